@@ -1,0 +1,59 @@
+"""spinbeam: a flexible Timoshenko beam with a tip body on a rotating hub.
+
+Centrifugal (geometric) stiffening, Rayleigh–Ritz discretisation with several trial-function
+families, prescribed-torque and prescribed-velocity maneuvers, exact reference solutions and
+modal analysis against spin rate. SI units and rad/s throughout.
+
+Quick use::
+
+    import spinbeam
+    result = spinbeam.run({"preset": "paper-hL0.10", "model": {"drive": "torque"}})
+    result.tip_deflection        # numpy array, m
+    result.to_csv("tip.csv")
+
+Nothing is computed at import time; plotting imports matplotlib only when called.
+"""
+
+from spinbeam.config import case_to_dict, load_config
+from spinbeam.errors import ConfigError, SimulationError, SmallDeflectionWarning, SpinbeamError
+from spinbeam.exact import clamped_frequencies, clamped_modes
+from spinbeam.inputs import Beam, Case, Hub, ModelOptions, SimulationOptions, Tip
+from spinbeam.maneuvers import ConstantRate, FunctionManeuver, Maneuver, Quintic, SpinUp, Table
+from spinbeam.matrices import RitzMatrices, assemble
+from spinbeam.presets import preset, preset_names
+from spinbeam.results import SimulationResult, load_result
+from spinbeam.simulate import run, simulate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Beam",
+    "Case",
+    "ConfigError",
+    "ConstantRate",
+    "FunctionManeuver",
+    "Hub",
+    "Maneuver",
+    "ModelOptions",
+    "Quintic",
+    "RitzMatrices",
+    "SimulationError",
+    "SimulationOptions",
+    "SimulationResult",
+    "SmallDeflectionWarning",
+    "SpinUp",
+    "SpinbeamError",
+    "Table",
+    "Tip",
+    "__version__",
+    "assemble",
+    "case_to_dict",
+    "clamped_frequencies",
+    "clamped_modes",
+    "load_config",
+    "load_result",
+    "preset",
+    "preset_names",
+    "run",
+    "simulate",
+]

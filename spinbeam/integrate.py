@@ -1,0 +1,380 @@
+"""Time integration of ``M₀ ÿ + K₀ y = f(t, y, ẏ)``.
+
+Default: ``etd``, an exponential integrator that is exact for the linear part
+------------------------------------------------------------------------------
+In the mass-normalised modes of the linear model (``y = Φx``) each mode is an oscillator
+
+    ẍ_k + ω_k² x_k = g_k(t, x, v),      g = Φᵀ f(t, Φx, Φv),
+
+whose linear part is integrated *exactly* over a step ``h`` (cosines and sines of
+``ω_k h``), while the remainder ``g`` (forcing, the θ̇²-terms, the ``full`` hub inertia) is
+handled by the fourth-order exponential Runge–Kutta scheme of Cox & Matthews (2002),
+ETDRK4. The φ-functions ``φ_j(z) = Σ z^m/(m+j)!`` of the 2×2 oscillator blocks are evaluated
+in closed form (Taylor series for small ``ω_k h``), so **no mode is ever too stiff**: the
+full Ritz model is integrated without modal truncation and the step size is set by how fast
+the *forcing and the response* vary, not by the highest Ritz frequency (~10⁵–10⁶ rad/s).
+
+Step control compares the ETDRK4 result with the second-order exponential trapezoidal rule
+built from the same stages; the difference (an over-estimate of the ETDRK4 error) is
+measured in the modal energy norm ``√Σ(ω̂_k² Δx_k² + Δv_k²)`` separately for rigid and
+elastic modes and kept below ``rtol`` times the largest norm of the solution so far.
+Steps land exactly on output times and on the maneuver's breakpoints.
+
+Alternative: ``radau``
+----------------------
+SciPy's ``solve_ivp(method="Radau")`` on the first-order form of the full system, for
+cross-checks; slow because the Ritz system is stiff (spec §7).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from spinbeam.eigen import Modes
+from spinbeam.equations import ModalForce
+
+__all__ = ["IntegrationOutput", "Monitor", "integrate_etd", "integrate_radau"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Monitor:
+    """Stop when ``|row · y|`` exceeds ``limit`` (or the state is not finite)."""
+
+    row: FloatArray
+    limit: float
+
+
+@dataclass
+class IntegrationOutput:
+    """States at the output times reached, and how the integration ended.
+
+    ``status`` is ``"ok"``, ``"diverged"`` (the monitor tripped at ``t_stop``) or
+    ``"failed"`` (step limit or solver failure; ``message`` says why).
+    """
+
+    t: FloatArray
+    y: FloatArray  # (D, T)
+    yd: FloatArray  # (D, T)
+    status: str = "ok"
+    message: str = ""
+    t_stop: float | None = None
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------------------- φ-functions
+_SERIES = 20  # Taylor terms of φ_3 for |ω h| < 1: the remainder is below 1e-21
+
+
+def _phis(y: FloatArray) -> list[NDArray[np.complex128]]:
+    """``φ_0..φ_3`` at ``z = i y`` (elementwise), without cancellation for small ``y``.
+
+    For ``|y| < 1``: φ_3 by its Taylor series, then the backward recurrence
+    ``φ_{k−1} = 1/(k−1)! + z φ_k``; otherwise ``φ_0 = e^z`` and the forward recurrence
+    ``φ_k = (φ_{k−1} − 1/(k−1)!)/z``.
+    """
+    z = 1j * y
+    small = np.abs(y) < 1.0
+    out = [np.empty(y.shape, dtype=complex) for _ in range(4)]
+    if np.any(small):
+        zs = z[small]
+        phi = np.full(zs.shape, 1.0 / math.factorial(3 + _SERIES), dtype=complex)
+        for m in range(_SERIES - 1, -1, -1):
+            phi = 1.0 / math.factorial(3 + m) + zs * phi
+        out[3][small] = phi
+        for k in (3, 2, 1):
+            phi = 1.0 / math.factorial(k - 1) + zs * phi
+            out[k - 1][small] = phi
+    big = ~small
+    if np.any(big):
+        zb = z[big]
+        phi = np.exp(zb)
+        out[0][big] = phi
+        for k in (1, 2, 3):
+            phi = (phi - 1.0 / math.factorial(k - 1)) / zb
+            out[k][big] = phi
+    return out
+
+
+@dataclass(frozen=True)
+class _Coefficients:
+    """Everything one ETDRK4 step of size ``h`` needs, for the packed state ``[x; v]``.
+
+    A block function ``F(hA)`` of the oscillator ``A = [[0, 1], [−ω², 0]]`` acts on
+    ``[x; v]`` as ``[Re F·x + (h Im F/y)·v; −ω²(h Im F/y)·x + Re F·v]`` with ``y = ωh``, and
+    on a forcing ``[0; g]`` as ``[h (Im F/y) g; Re F g]``.
+    """
+
+    half_same: FloatArray  # E(h/2) acting on [x; v]: same-position factors
+    half_cross: FloatArray  # ... and factors on the swapped [v; x]
+    full_same: FloatArray
+    full_cross: FloatArray
+    a: FloatArray  # (h/2) φ1(hA/2) on [0; g]
+    f1: FloatArray  # h f_j(hA) on [0; g] (ETDRK4 weights)
+    f2: FloatArray
+    f3: FloatArray
+    l1: FloatArray  # the embedded 2nd-order weights
+    l2: FloatArray
+
+
+def _coefficients(omega: FloatArray, h: float) -> _Coefficients:
+    w2 = omega * omega
+
+    def parts(phi: NDArray[np.complex128], y: FloatArray,
+              hh: float) -> tuple[FloatArray, FloatArray]:
+        # Re φ(iy) and hh·Im φ(iy)/y (the limit hh·φ'(0) at y = 0 is handled by _phis).
+        safe = np.where(y == 0.0, 1.0, y)
+        im_over_y = np.where(y == 0.0, 0.0, phi.imag / safe)
+        return phi.real, hh * im_over_y
+
+    def propagator(hh: float, phi0: NDArray[np.complex128],
+                   y: FloatArray) -> tuple[FloatArray, FloatArray]:
+        c, s = parts(phi0, y, hh)
+        s = np.where(y == 0.0, hh, s)  # sin(ωh)/ω → h
+        return np.concatenate([c, c]), np.concatenate([s, -w2 * s])
+
+    yh, yf = omega * 0.5 * h, omega * h
+    ph, pf = _phis(yh), _phis(yf)
+    half_same, half_cross = propagator(0.5 * h, ph[0], yh)
+    full_same, full_cross = propagator(h, pf[0], yf)
+
+    def forcing(phi: NDArray[np.complex128], y: FloatArray, hh: float, lead: float,
+                zero_limit: float) -> FloatArray:
+        # lead · F(hh A) [0; g] = lead · [hh (Im F / y) g; Re F g]
+        c, s = parts(phi, y, hh)
+        s = np.where(y == 0.0, hh * zero_limit, s)
+        return lead * np.concatenate([s, c])
+
+    # φ_j'(0) = 1/(j+1)!  gives the y → 0 limit of Im φ_j(iy)/y
+    d1, d2, d3 = 1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0
+    return _Coefficients(
+        half_same=half_same, half_cross=half_cross, full_same=full_same,
+        full_cross=full_cross,
+        a=forcing(ph[1], yh, 0.5 * h, 0.5 * h, d1),
+        f1=forcing(pf[1] - 3 * pf[2] + 4 * pf[3], yf, h, h, d1 - 3 * d2 + 4 * d3),
+        f2=forcing(pf[2] - 2 * pf[3], yf, h, h, d2 - 2 * d3),
+        f3=forcing(4 * pf[3] - pf[2], yf, h, h, 4 * d3 - d2),
+        l1=forcing(pf[1] - pf[2], yf, h, h, d1 - d2),
+        l2=forcing(pf[2], yf, h, h, d2),
+    )
+
+
+class _CoefficientCache:
+    """Coefficients per step size; keys are rounded to 12 digits so that steps that differ
+    only by rounding (landing on an output time) share one entry."""
+
+    def __init__(self, omega: FloatArray, size: int = 64) -> None:
+        self.omega = omega
+        self.size = size
+        self.store: dict[float, _Coefficients] = {}
+        self.misses = 0
+
+    def __call__(self, h: float) -> _Coefficients:
+        coef = self.store.get(h)
+        if coef is not None:
+            return coef
+        key = float(f"{h:.12e}")
+        coef = self.store.get(key)
+        if coef is None:
+            self.misses += 1
+            coef = _coefficients(self.omega, key)
+        if len(self.store) >= self.size:
+            self.store.pop(next(iter(self.store)))
+        self.store[h] = self.store[key] = coef
+        return coef
+
+
+_LADDER = 2.0 ** 0.125  # adaptive steps are powers of this factor (cache-friendly)
+
+
+def _on_ladder(h: float) -> float:
+    return _LADDER ** math.floor(math.log(h) / math.log(_LADDER))
+
+
+# ---------------------------------------------------------------------------- ETD driver
+def _stop_times(t_out: FloatArray, breakpoints: tuple[float, ...]) -> FloatArray:
+    t_end = float(t_out[-1])
+    extra = [b for b in breakpoints if 0.0 < b < t_end]
+    times = np.union1d(t_out, np.asarray(extra, dtype=float))
+    return times[times > 0.0]
+
+
+def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArray,
+                  t_out: FloatArray, *, rtol: float = 1e-6,
+                  breakpoints: tuple[float, ...] = (), monitor: Monitor | None = None,
+                  max_steps: int = 2_000_000) -> IntegrationOutput:
+    """Integrate with adaptive ETDRK4 in the modal coordinates of ``modes``.
+
+    Parameters
+    ----------
+    modes
+        Mass-normalised modes of the linear model ``(M₀, K₀)``.
+    force
+        ``g(t, x, v)``: the remainder in modal coordinates.
+    y0, yd0
+        Initial physical state.
+    t_out
+        Increasing output times, starting at the initial time.
+    rtol
+        Error per step relative to the largest solution norm seen so far.
+    breakpoints
+        Times where the forcing is not smooth; steps end on them.
+    monitor
+        Divergence check applied after every accepted step.
+    max_steps
+        Step budget.
+    """
+    start = time.perf_counter()
+    omega = modes.omega
+    nm = omega.size
+    rigid = modes.rigid
+    elastic = ~rigid
+    omega_ref = float(np.min(omega[elastic])) if np.any(elastic) else 1.0
+    weight = np.where(rigid, omega_ref, np.maximum(omega, omega_ref))
+    weight2 = np.concatenate([weight * weight, np.ones(nm)])
+    group_el = np.concatenate([elastic, elastic])
+    weight_el = np.where(group_el, weight2, 0.0)
+    weight_rig = np.where(group_el, 0.0, weight2)
+    has_rigid = bool(np.any(rigid))
+    swap = np.concatenate([np.arange(nm, 2 * nm), np.arange(nm)])
+    phi = modes.vectors
+    u = np.concatenate([modes.to_modal(y0), modes.to_modal(yd0)])
+    monitor_row = None if monitor is None else phi.T @ monitor.row
+    limit = math.inf if monitor is None else monitor.limit
+
+    out_u = np.empty((2 * nm, t_out.size))
+    out_u[:, 0] = u
+    stops = _stop_times(t_out, breakpoints)
+    is_output = np.isin(stops, t_out)
+    coefficients = _CoefficientCache(omega)
+
+    def norms(du: FloatArray) -> tuple[float, float]:
+        e = du * du
+        rig = math.sqrt(float(weight_rig @ e)) if has_rigid else 0.0
+        return math.sqrt(float(weight_el @ e)), rig
+
+    def g2(t: float, state: FloatArray) -> FloatArray:
+        g = force(t, state[:nm], state[nm:])
+        return np.concatenate([g, g])
+
+    t = float(t_out[0])
+    h = _on_ladder(0.02 / omega_ref)  # a fiftieth of a radian of the slowest elastic mode
+    peak_el, peak_rig = norms(u)
+    steps = rejected = 0
+    status, message, t_stop = "ok", "", None
+    k_out = 1
+    for target, output in zip(stops, is_output, strict=True):
+        while t < target:
+            if steps + rejected >= max_steps:
+                status = "failed"
+                message = f"step limit of {max_steps} reached at t = {t:.6g} s"
+                break
+            remaining = target - t
+            landing = h >= remaining * (1.0 - 1e-9)
+            step = remaining if landing else h
+            co = coefficients(step)
+            gu = g2(t, u)
+            half = co.half_same * u + co.half_cross * u[swap]
+            a = half + co.a * gu
+            ga = g2(t + 0.5 * step, a)
+            b = half + co.a * ga
+            gb = g2(t + 0.5 * step, b)
+            c = co.half_same * a + co.half_cross * a[swap] + co.a * (2.0 * gb - gu)
+            gc = g2(t + step, c)
+            full = co.full_same * u + co.full_cross * u[swap]
+            new = full + co.f1 * gu + co.f2 * (2.0 * (ga + gb)) + co.f3 * gc
+            low = full + co.l1 * gu + co.l2 * gc
+            err_el, err_rig = norms(new - low)
+            new_el, new_rig = norms(new)
+            ratio = max(err_el / (rtol * max(peak_el, new_el) + 1e-300),
+                        err_rig / (rtol * max(peak_rig, new_rig) + 1e-300))
+            if not math.isfinite(ratio):
+                ratio = 1e10 if math.isfinite(new_el + new_rig) else math.inf
+            if ratio <= 1.0 or step <= 1e-14 * max(abs(t), 1.0):
+                t = float(target) if landing else t + step
+                u = new
+                peak_el, peak_rig = max(peak_el, new_el), max(peak_rig, new_rig)
+                steps += 1
+                grow = 4.0 if ratio == 0.0 else min(4.0, 0.9 * ratio ** (-1.0 / 3.0))
+                if not landing or step >= h:
+                    h = _on_ladder(step * grow)
+                elif grow < 1.0:  # a step shortened to land on a stop time
+                    h = min(h, _on_ladder(step * grow))
+                if monitor_row is not None:
+                    value = float(monitor_row @ u[:nm])
+                    if not math.isfinite(value) or abs(value) > limit:
+                        status, t_stop = "diverged", t
+                        break
+            else:
+                rejected += 1
+                shrink = max(0.2, 0.9 * ratio ** (-1.0 / 3.0)) if math.isfinite(ratio) else 0.2
+                h = _on_ladder(step * shrink)
+        if status != "ok":
+            break
+        if output:
+            out_u[:, k_out] = u
+            k_out += 1
+    y = phi @ out_u[:nm, :k_out]
+    yd = phi @ out_u[nm:, :k_out]
+    stats = {"method": "etd", "steps": steps, "rejected": rejected,
+             "force_evaluations": 4 * (steps + rejected),
+             "coefficient_sets": coefficients.misses,
+             "modes": int(nm), "highest_frequency": float(np.max(omega)),
+             "seconds": time.perf_counter() - start}
+    return IntegrationOutput(t=t_out[:k_out].copy(), y=y, yd=yd, status=status,
+                             message=message, t_stop=t_stop, stats=stats)
+
+
+# ---------------------------------------------------------------------------- Radau
+def integrate_radau(accelerations: Callable[[float, FloatArray, FloatArray], FloatArray],
+                    mass: FloatArray, stiffness: FloatArray, y0: FloatArray,
+                    yd0: FloatArray, t_out: FloatArray, *, rtol: float = 1e-7,
+                    atol: float = 1e-12, monitor: Monitor | None = None) -> IntegrationOutput:
+    """Integrate the first-order form with ``scipy.integrate.solve_ivp(method="Radau")``.
+
+    The Jacobian passed to the solver is that of the linear model; the solver's Newton
+    iteration absorbs the nonlinear remainder.
+    """
+    from scipy.integrate import solve_ivp
+
+    start = time.perf_counter()
+    d = y0.size
+    jac = np.zeros((2 * d, 2 * d))
+    jac[:d, d:] = np.eye(d)
+    jac[d:, :d] = -np.linalg.solve(mass, stiffness)
+
+    def rhs(t: float, z: FloatArray) -> FloatArray:
+        return np.concatenate([z[d:], accelerations(t, z[:d], z[d:])])
+
+    events = None
+    if monitor is not None:
+        row, limit = monitor.row, monitor.limit
+
+        def diverged(t: float, z: FloatArray) -> float:
+            value = float(row @ z[:d])
+            return limit - abs(value) if math.isfinite(value) else -1.0
+
+        diverged.terminal = True  # type: ignore[attr-defined]
+        events = [diverged]
+    sol = solve_ivp(rhs, (float(t_out[0]), float(t_out[-1])), np.concatenate([y0, yd0]),
+                    method="Radau", t_eval=t_out, rtol=rtol, atol=atol, jac=jac,
+                    events=events)
+    status, message, t_stop = "ok", "", None
+    if sol.status == 1:
+        status, t_stop = "diverged", float(sol.t_events[0][0])
+    elif sol.status < 0:
+        status, message = "failed", str(sol.message)
+    stats = {"method": "radau", "steps": int(sol.t.size), "rhs_evaluations": int(sol.nfev),
+             "jacobian_evaluations": int(sol.njev), "lu_decompositions": int(sol.nlu),
+             "seconds": time.perf_counter() - start}
+    k = sol.t.size
+    return IntegrationOutput(t=t_out[:k].copy(), y=sol.y[:d], yd=sol.y[d:], status=status,
+                             message=message, t_stop=t_stop, stats=stats)
