@@ -174,8 +174,8 @@ SCHEMA: dict[str, tuple[Key, ...]] = {
             "response so far."),
         Key("small_deflection_limit", "number", "", 0.1,
             help="Warn when max |w(L)| exceeds this fraction of L."),
-        Key("divergence_limit", "number", "", 1.0,
-            help="Stop and report divergence when |w(L)| exceeds this fraction of L."),
+        Key("divergence_limit", "number", "", 100.0,
+            help="Stop and report divergence when |w(L)| exceeds this multiple of L."),
         Key("max_steps", "int", "", 2_000_000, "Integrator step budget."),
     ),
 }

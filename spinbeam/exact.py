@@ -32,7 +32,8 @@ give a 4×4 matrix whose determinant (rows and columns scaled to unit norm) vani
 natural frequency. Roots are bracketed on a grid fine enough that the phase of every
 solution advances by less than 0.1 rad per step, refined by Brent's method and kept only if
 the scaled matrix is singular to 1e-7 (this rejects the sign jumps where the representation
-changes).
+changes). Two roots closer than a grid step (just above the transition frequency) are split
+by minimising the signed determinant wherever ``|det|`` has a local minimum.
 
 Examples
 --------
@@ -195,28 +196,53 @@ def _phase(sec: _Section, omega: float) -> float:
     return sec.length * math.sqrt(max(abs(z1), abs(z2)))
 
 
+def _refine(sec: _Section, lo: float, hi: float, found: list[float]) -> None:
+    """Add the root in ``[lo, hi]`` (a sign change) if the matrix is truly singular there."""
+    root = brentq(lambda w: _det(sec, w), lo, hi, xtol=1e-15 * hi,
+                  rtol=4 * np.finfo(float).eps, maxiter=200)
+    sv = np.linalg.svd(_scaled(_bc_matrix(sec, root))[0], compute_uv=False)
+    if sv[-1] < _SINGULAR * sv[0] and all(abs(root - f) > 1e-12 * root for f in found):
+        found.append(float(root))
+
+
 @lru_cache(maxsize=64)
 def _find(sec: _Section, count: int) -> tuple[float, ...]:
+    """The first ``count`` roots of the frequency equation, ascending.
+
+    A root pair closer than one grid step (it happens just above the transition
+    frequency, where a new family of solutions starts) gives no sign change; it shows as
+    a local minimum of ``|det|`` between two values of the same sign, where the signed
+    determinant is minimised to split the pair.
+    """
+    from scipy.optimize import minimize_scalar
+
     scale = math.sqrt(sec.ei / (sec.rho_a * sec.length**4))
-    omega = 1e-6 * scale
+    grid = [1e-6 * scale]
+    values = [_det(sec, grid[0])]
     found: list[float] = []
-    previous = _det(sec, omega)
-    steps = 0
     while len(found) < count:
-        steps += 1
-        if steps > 2_000_000:
+        if len(grid) > 2_000_000:
             raise RuntimeError("exact frequency search did not find the requested roots")
-        phase = _phase(sec, omega)
-        nxt = omega * (1.0 + min(0.05, _PHASE_STEP / max(phase, 1e-12)))
+        omega = grid[-1]
+        nxt = omega * (1.0 + min(0.05, _PHASE_STEP / max(_phase(sec, omega), 1e-12)))
         value = _det(sec, nxt)
-        if previous == 0.0 or value == 0.0 or (previous < 0.0) != (value < 0.0):
-            root = brentq(lambda w: _det(sec, w), omega, nxt, xtol=1e-15 * nxt,
-                          rtol=4 * np.finfo(float).eps, maxiter=200)
-            sv = np.linalg.svd(_scaled(_bc_matrix(sec, root))[0], compute_uv=False)
-            if sv[-1] < _SINGULAR * sv[0] and (not found or root > found[-1] * (1 + 1e-12)):
-                found.append(float(root))
-        omega, previous = nxt, value
-    return tuple(found)
+        grid.append(nxt)
+        values.append(value)
+        a, b = values[-2], values[-1]
+        if a == 0.0 or b == 0.0 or (a < 0.0) != (b < 0.0):
+            _refine(sec, grid[-2], grid[-1], found)
+        elif len(values) >= 3:
+            c = values[-3]
+            if (c < 0.0) == (a < 0.0) and abs(a) < abs(c) and abs(a) < abs(b):
+                sign = 1.0 if a > 0.0 else -1.0
+                lo, hi = grid[-3], grid[-1]
+                best = minimize_scalar(lambda w: sign * _det(sec, w), bounds=(lo, hi),
+                                       method="bounded", options={"xatol": 1e-13 * hi})
+                if best.fun < 0.0:
+                    _refine(sec, lo, float(best.x), found)
+                    _refine(sec, float(best.x), hi, found)
+        found.sort()
+    return tuple(found[:count]) if len(found) >= count else tuple(found)
 
 
 def clamped_frequencies(beam: Beam, tip: Tip | None = None, count: int = 3, *,
@@ -277,9 +303,12 @@ def _modes(sec: _Section, count: int) -> ExactModes:
     xq = (xq + 1.0) * sec.length / 2.0
     coefs = []
     for omega in freqs:
-        b = _bc_matrix(sec, omega)
-        bs, cs = _scaled(b)
-        v = np.linalg.svd(bs)[2][-1] / cs
+        # coefficients in the null space of the two root conditions (exactly clamped),
+        # then the null vector of the two tip conditions within it
+        bs, cs = _scaled(_bc_matrix(sec, omega))
+        root_null = np.linalg.svd(bs[:2])[2][2:].T  # 4×2
+        tip = bs[2:] @ root_null
+        v = root_null @ np.linalg.svd(tip)[2][-1] / cs
         w = np.tensordot(v, _functions(sec, omega, xq, 0)[0][:, 0, :], axes=(0, 0))
         rms = math.sqrt(float(np.sum(wq * w * w)) / 2.0)
         wl = float(np.tensordot(v, _functions(sec, omega, np.array([sec.length]), 0)[0]

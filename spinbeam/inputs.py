@@ -297,8 +297,9 @@ class SimulationOptions:
     small_deflection_limit
         Warn when ``|w_L|`` exceeds this fraction of ``L`` (default 0.1).
     divergence_limit
-        Stop and report divergence when ``|w_L|`` exceeds this fraction of ``L``
-        (default 1.0: a deflection as large as the beam).
+        Stop and report divergence when ``|w_L|`` exceeds this multiple of ``L``
+        (default 100: far beyond any bounded response of a linear model, reached within a
+        few e-folding times by a genuine instability).
     max_steps
         Give up after this many integrator steps.
     """
@@ -308,7 +309,7 @@ class SimulationOptions:
     method: Method = "etd"
     rtol: float = 1e-6
     small_deflection_limit: float = 0.1
-    divergence_limit: float = 1.0
+    divergence_limit: float = 100.0
     max_steps: int = 2_000_000
 
     def __post_init__(self) -> None:

@@ -210,7 +210,7 @@ def _stop_times(t_out: FloatArray, breakpoints: tuple[float, ...]) -> FloatArray
 def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArray,
                   t_out: FloatArray, *, rtol: float = 1e-6,
                   breakpoints: tuple[float, ...] = (), monitor: Monitor | None = None,
-                  max_steps: int = 2_000_000) -> IntegrationOutput:
+                  max_steps: int = 2_000_000, step: float | None = None) -> IntegrationOutput:
     """Integrate with adaptive ETDRK4 in the modal coordinates of ``modes``.
 
     Parameters
@@ -231,6 +231,9 @@ def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArr
         Divergence check applied after every accepted step.
     max_steps
         Step budget.
+    step
+        Fixed step size without error control (for convergence studies); steps still end
+        on output times and breakpoints.
     """
     start = time.perf_counter()
     omega = modes.omega
@@ -266,7 +269,7 @@ def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArr
         return np.concatenate([g, g])
 
     t = float(t_out[0])
-    h = _on_ladder(0.02 / omega_ref)  # a fiftieth of a radian of the slowest elastic mode
+    h = _on_ladder(0.02 / omega_ref) if step is None else float(step)
     peak_el, peak_rig = norms(u)
     steps = rejected = 0
     status, message, t_stop = "ok", "", None
@@ -279,16 +282,16 @@ def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArr
                 break
             remaining = target - t
             landing = h >= remaining * (1.0 - 1e-9)
-            step = remaining if landing else h
-            co = coefficients(step)
+            size = remaining if landing else h
+            co = coefficients(size)
             gu = g2(t, u)
             half = co.half_same * u + co.half_cross * u[swap]
             a = half + co.a * gu
-            ga = g2(t + 0.5 * step, a)
+            ga = g2(t + 0.5 * size, a)
             b = half + co.a * ga
-            gb = g2(t + 0.5 * step, b)
+            gb = g2(t + 0.5 * size, b)
             c = co.half_same * a + co.half_cross * a[swap] + co.a * (2.0 * gb - gu)
-            gc = g2(t + step, c)
+            gc = g2(t + size, c)
             full = co.full_same * u + co.full_cross * u[swap]
             new = full + co.f1 * gu + co.f2 * (2.0 * (ga + gb)) + co.f3 * gc
             low = full + co.l1 * gu + co.l2 * gc
@@ -298,16 +301,17 @@ def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArr
                         err_rig / (rtol * max(peak_rig, new_rig) + 1e-300))
             if not math.isfinite(ratio):
                 ratio = 1e10 if math.isfinite(new_el + new_rig) else math.inf
-            if ratio <= 1.0 or step <= 1e-14 * max(abs(t), 1.0):
-                t = float(target) if landing else t + step
+            if ratio <= 1.0 or step is not None or size <= 1e-14 * max(abs(t), 1.0):
+                t = float(target) if landing else t + size
                 u = new
                 peak_el, peak_rig = max(peak_el, new_el), max(peak_rig, new_rig)
                 steps += 1
-                grow = 4.0 if ratio == 0.0 else min(4.0, 0.9 * ratio ** (-1.0 / 3.0))
-                if not landing or step >= h:
-                    h = _on_ladder(step * grow)
-                elif grow < 1.0:  # a step shortened to land on a stop time
-                    h = min(h, _on_ladder(step * grow))
+                if step is None:
+                    grow = 4.0 if ratio == 0.0 else min(4.0, 0.9 * ratio ** (-1.0 / 3.0))
+                    if not landing or size >= h:
+                        h = _on_ladder(size * grow)
+                    elif grow < 1.0:  # a step shortened to land on a stop time
+                        h = min(h, _on_ladder(size * grow))
                 if monitor_row is not None:
                     value = float(monitor_row @ u[:nm])
                     if not math.isfinite(value) or abs(value) > limit:
@@ -316,7 +320,7 @@ def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArr
             else:
                 rejected += 1
                 shrink = max(0.2, 0.9 * ratio ** (-1.0 / 3.0)) if math.isfinite(ratio) else 0.2
-                h = _on_ladder(step * shrink)
+                h = _on_ladder(size * shrink)
         if status != "ok":
             break
         if output:

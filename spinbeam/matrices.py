@@ -125,6 +125,7 @@ class RitzMatrices:
     tip_slope_row: FloatArray
     root_moment_row: FloatArray
     root_shear_row: FloatArray
+    transform: FloatArray | None = None
 
     @property
     def size(self) -> int:
@@ -133,12 +134,21 @@ class RitzMatrices:
 
     @property
     def coordinate_names(self) -> tuple[str, ...]:
-        """``p1..pn`` (deflection) then ``q1..qn`` (rotation, Timoshenko only)."""
+        """``p1..pn`` (deflection) then ``q1..qn`` (rotation, Timoshenko only); with the
+        massless rotations condensed out, ``qtip`` is the one left (if ``J_t > 0``)."""
         n = self.functions.n
         names = tuple(f"p{k + 1}" for k in range(n))
         if self.functions.shear:
-            names += tuple(f"q{k + 1}" for k in range(n))
+            if self.transform is None:
+                names += tuple(f"q{k + 1}" for k in range(n))
+            elif self.size > n:
+                names += ("qtip",)
         return names
+
+    def expand(self, e: ArrayLike) -> FloatArray:
+        """Coordinates ``[p; q]`` of the trial functions (undoes the condensation)."""
+        e = np.asarray(e, dtype=float)
+        return e if self.transform is None else e @ self.transform.T
 
     def centrifugal(self, variant: str) -> FloatArray:
         """``K_c`` of a model variant, so that the stiffness at rate θ̇ is ``K + θ̇² K_c``.
@@ -160,11 +170,11 @@ class RitzMatrices:
 
     def deflection(self, x: ArrayLike, e: ArrayLike) -> FloatArray:
         """``w(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``: shape ``(…, len(x))``."""
-        return np.asarray(e) @ self.maps(x).w
+        return self.expand(e) @ self.maps(x).w
 
     def rotation(self, x: ArrayLike, e: ArrayLike) -> FloatArray:
         """``ψ(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``."""
-        return np.asarray(e) @ self.maps(x).psi
+        return self.expand(e) @ self.maps(x).psi
 
 
 def _symmetric(a: FloatArray) -> FloatArray:
@@ -217,12 +227,48 @@ def assemble(beam: Beam, hub: Hub, tip: Tip, model: ModelOptions) -> RitzMatrice
         assert root.d3w is not None
         root_shear = -ei * root.d3w[:, 0]
 
+    rows = [wl.copy(), pl.copy(), ei * root.dpsi[:, 0], root_shear]
+    transform = None
+    if model.shear and not model.rotary_inertia:
+        transform = _condensation(stiffness, pl[functions.n:], functions.n,
+                                 tip.rotary_inertia)
+        mass, stiffness, geometric, softening = (
+            _symmetric(transform.T @ a @ transform)
+            for a in (mass, stiffness, geometric, softening))
+        coupling = transform.T @ coupling
+        rows = [transform.T @ r for r in rows]
     return RitzMatrices(
         beam=beam, hub=hub, tip=tip, model=model, functions=functions,
         mass=mass, stiffness=stiffness, geometric=geometric, softening=softening,
         coupling=coupling,
         rigid_inertia=rigid_inertia(beam, hub, tip, bending=model.bending,
                                     rotary_inertia=model.rotary_inertia),
-        tip_deflection_row=wl.copy(), tip_slope_row=pl.copy(),
-        root_moment_row=ei * root.dpsi[:, 0], root_shear_row=root_shear,
+        tip_deflection_row=rows[0], tip_slope_row=rows[1], root_moment_row=rows[2],
+        root_shear_row=rows[3], transform=transform,
     )
+
+
+def _condensation(stiffness: FloatArray, psi_tip: FloatArray, n: int,
+                  tip_inertia: float) -> FloatArray:
+    """Exact static condensation of the massless rotations of a Timoshenko beam without
+    rotary inertia.
+
+    Without ``ρI`` the rotation coordinates ``q`` carry mass only through the tip body
+    (``J_t Ψ_L Ψ_Lᵀ``, rank ≤ 1), so the mass matrix is singular. In the massless
+    directions ``N`` the equations of motion reduce to ``Nᵀ K e = 0``: the centrifugal
+    matrix (``K_σ`` acts on ``p``; ``−M`` vanishes on ``N``) and the hub coupling
+    (``c ∈ range(M)``) have no component there. Hence ``e = S a`` with
+    ``S = T − N K_NN⁻¹ K_NT`` is exact; ``T`` spans ``p`` and the massive rotation.
+    """
+    size = stiffness.shape[0]
+    q_basis = np.linalg.svd(psi_tip[None, :])[2]  # rows: the Ψ_L direction, then the rest
+    massive_q = q_basis[:1] if tip_inertia > 0.0 else q_basis[:0]
+    massless_q = q_basis[1:] if tip_inertia > 0.0 else q_basis
+    t = np.zeros((size, n + massive_q.shape[0]))
+    t[:n, :n] = np.eye(n)
+    t[n:, n:] = massive_q.T
+    nn = np.zeros((size, massless_q.shape[0]))
+    nn[n:, :] = massless_q.T
+    k_nn = nn.T @ stiffness @ nn
+    k_nt = nn.T @ stiffness @ t
+    return t - nn @ np.linalg.solve(k_nn, k_nt)

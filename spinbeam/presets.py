@@ -29,7 +29,7 @@ from spinbeam.errors import ConfigError
 from spinbeam.inputs import Beam, Case, Hub, ModelOptions, SimulationOptions, Tip
 from spinbeam.maneuvers import Quintic, SpinUp
 
-__all__ = ["PAPER_HEIGHTS", "paper_beam", "preset", "preset_names"]
+__all__ = ["PAPER_HEIGHTS", "describe_preset", "paper_beam", "preset", "preset_names"]
 
 #: The two heights of Table 1 (m) and the captions' h/L that the paper printed for them.
 PAPER_HEIGHTS = {0.0725: 0.01, 0.03625: 0.005}
@@ -48,7 +48,7 @@ def _paper(height: float) -> Case:
     return Case(beam=beam, hub=Hub(inertia=1.25e-3, radius=0.0), tip=tip,
                 model=ModelOptions(), maneuver=Quintic(angle=math.pi / 2, duration=0.1),
                 simulation=SimulationOptions(t_end=0.5, dt=1e-4),
-                name=f"paper, h = {height:g} m (h/L = {height / 0.725:.2f})")
+                name=f"paper-hL{height / 0.725:.2f}")
 
 
 def _spin_up() -> Case:
@@ -59,8 +59,14 @@ def _spin_up() -> Case:
                 model=ModelOptions(shear=False, rotary_inertia=False),
                 maneuver=SpinUp(rate=6.0, duration=15.0),
                 simulation=SimulationOptions(t_end=20.0, dt=0.01),
-                name="spin-up (Kane, Ryan & Banerjee 1987)")
+                name="spin-up")
 
+
+_DESCRIPTIONS = {
+    "paper-hL0.10": "the paper's Table 1 beam, h = 0.0725 m (h/L = 0.10; captions: 0.01)",
+    "paper-hL0.05": "the paper's Table 1 beam, h = 0.03625 m (h/L = 0.05; captions: 0.005)",
+    "spin-up": "Kane, Ryan & Banerjee (1987) spin-up beam, Euler-Bernoulli, 0-6 rad/s",
+}
 
 _PRESETS: dict[str, Callable[[], Case]] = {
     "paper-hL0.10": lambda: _paper(0.0725),
@@ -72,6 +78,11 @@ _PRESETS: dict[str, Callable[[], Case]] = {
 def preset_names() -> tuple[str, ...]:
     """Names accepted by :func:`preset`."""
     return tuple(_PRESETS)
+
+
+def describe_preset(name: str) -> str:
+    """One line saying what the preset is."""
+    return _DESCRIPTIONS[name]
 
 
 def preset(name: str) -> Case:

@@ -1,0 +1,88 @@
+"""Matplotlib plots. Every function takes ``ax=`` (a new figure if omitted) and returns it.
+
+matplotlib is imported only when a plot is drawn.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from spinbeam.results import LABELS, UNITS
+
+if TYPE_CHECKING:
+    import matplotlib.axes
+    import matplotlib.figure
+
+    from spinbeam.maneuvers import Maneuver
+    from spinbeam.results import SimulationResult
+
+__all__ = ["figure", "plot_comparison", "plot_profile", "plot_signal"]
+
+#: Display scale for signals whose SI values are awkward to read.
+_SCALE = {"tip_deflection": (1e3, "mm"), "tip_slope": (1e3, "mrad")}
+
+
+def _axes(ax: matplotlib.axes.Axes | None) -> matplotlib.axes.Axes:
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(figsize=(6.4, 3.6), layout="constrained")[1]
+
+
+def figure(width: float = 6.4, height: float = 3.6) -> tuple[matplotlib.figure.Figure,
+                                                             matplotlib.axes.Axes]:
+    """A stand-alone figure (no pyplot state; for scripts that save files)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), layout="constrained")
+    return fig, fig.subplots()
+
+
+def _ylabel(signal: str) -> str:
+    scale, unit = _SCALE.get(signal, (1.0, UNITS[signal]))
+    return f"{LABELS[signal]} ({unit})"
+
+
+def plot_signal(result: SimulationResult, signal: str = "tip_deflection",
+                ax: matplotlib.axes.Axes | None = None, **kwargs: Any) -> matplotlib.axes.Axes:
+    """One named signal of a result against time."""
+    if signal not in UNITS:
+        raise ValueError(f"signal: expected one of {', '.join(UNITS)}, got {signal!r}")
+    ax = _axes(ax)
+    scale = _SCALE.get(signal, (1.0, ""))[0]
+    ax.plot(result.t, np.asarray(getattr(result, signal)) * scale, **kwargs)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(_ylabel(signal))
+    end = result.maneuver_end
+    if end is not None and result.t.size and end < result.t[-1]:
+        ax.axvline(end, color="0.6", lw=0.8, ls=":")
+    ax.grid(True, lw=0.3)
+    return ax
+
+
+def plot_comparison(results: Mapping[str, SimulationResult], signal: str = "tip_deflection",
+                    ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
+    """The same signal from several results, labelled by the mapping's keys."""
+    ax = _axes(ax)
+    styles = [{"color": "C0", "lw": 1.6}, {"color": "C3", "lw": 1.0},
+              {"color": "C2", "lw": 1.0, "ls": "--"}, {"color": "C1", "lw": 1.0, "ls": "-."}]
+    for k, (label, result) in enumerate(results.items()):
+        plot_signal(result, signal, ax=ax, label=label, **styles[k % len(styles)])
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_profile(maneuver: Maneuver, t: np.ndarray, quantity: str = "theta_dot",
+                 ax: matplotlib.axes.Axes | None = None, **kwargs: Any) -> matplotlib.axes.Axes:
+    """A maneuver's prescribed ``theta``, ``theta_dot`` or ``theta_ddot`` against time."""
+    ax = _axes(ax)
+    index = {"theta": 0, "theta_dot": 1, "theta_ddot": 2}[quantity]
+    ax.plot(t, maneuver.kinematics(t)[index], **kwargs)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(_ylabel(quantity))
+    ax.grid(True, lw=0.3)
+    return ax

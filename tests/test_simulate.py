@@ -1,0 +1,166 @@
+"""Physics checks of whole simulations: energy balances, limits, stability, determinism,
+and convergence in the number of Ritz terms."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import spinbeam
+from spinbeam import SmallDeflectionWarning
+
+
+def _run(preset="paper-hL0.05", **sections):
+    return spinbeam.run({"preset": preset, **sections})
+
+
+@pytest.mark.parametrize("drive", ["torque", "velocity"])
+@pytest.mark.parametrize("variant, conserves", [("linear", True), ("full", True),
+                                                ("paper", False), ("softening", False)])
+def test_jacobi_integral_balances_the_hub_work(drive, variant, conserves):
+    # h − h(0) = ∫ M θ̇ dt holds exactly for the linear and full variants (spec §4; issue
+    # item 11); paper and softening drop terms of the Lagrangian, so they must not balance.
+    r = _run(model={"drive": drive, "variant": variant, "terms": 6},
+             simulation={"t_end": 0.15, "dt": 1e-5, "rtol": 1e-9})
+    imbalance = np.abs(r.energy - r.energy[0] - r.work).max() / np.abs(r.work).max()
+    if conserves:
+        assert imbalance < 1e-8
+    else:
+        assert imbalance > 1e-5
+
+
+def test_softening_loses_stability_above_the_first_frequency():
+    # references §6: without stiffening the spin-up diverges once Ω passes ω₁ ≈ 3.80 rad/s
+    r = _run("spin-up", model={"variant": "softening"})
+    assert r.status == "diverged"
+    first = spinbeam.clamped_frequencies(r.case.beam, None, 1, shear=False,
+                                         rotary_inertia=False)[0]
+    assert first == pytest.approx(3.80, abs=0.005)
+    crossing = r.t[np.argmax(r.theta_dot > first)]
+    assert r.t[-1] > crossing  # it diverged after θ̇ crossed ω₁ ...
+    assert r.theta_dot[-1] > first  # ... while spinning faster than ω₁
+    assert "softening" in r.message and "first bending frequency" in r.message
+    assert np.abs(r.tip_deflection).max() > 10 * r.case.beam.length
+
+
+def test_stiffened_spin_up_stays_bounded_and_settles():
+    # references §6: with geometric stiffening the tip deflection stays well under L/10 and
+    # returns to a small residual oscillation after the spin-up
+    r = _run("spin-up")
+    L = r.case.beam.length
+    assert r.ok
+    assert np.abs(r.tip_deflection).max() < 0.1 * L
+    after = r.t > 16.0
+    assert np.abs(r.tip_deflection[after]).max() < 0.01 * np.abs(r.tip_deflection).max()
+
+
+def test_heavy_hub_torque_drive_tends_to_the_velocity_drive():
+    # limit I_h → ∞: the torque μ θ̈_ref then drives the hub along θ_ref exactly; the gap
+    # (a frequency shift of the hub-free modes, then phase drift) falls like 1/I_h
+    gaps = []
+    for inertia in (1e5, 1e7):
+        heavy = {"hub": {"inertia": inertia}}
+        torque = _run(model={"drive": "torque"}, **heavy)
+        velocity = _run(model={"drive": "velocity"}, **heavy)
+        peak = np.abs(velocity.tip_deflection).max()
+        gaps.append(np.abs(torque.tip_deflection - velocity.tip_deflection).max() / peak)
+        assert np.abs(torque.theta - velocity.theta).max() < 1e-3 / inertia**0.5
+    assert gaps[1] < 2e-5
+    assert gaps[0] / gaps[1] == pytest.approx(100.0, rel=0.1)
+
+
+def test_slow_maneuver_makes_paper_and_linear_agree():
+    # limit Ω → 0: the θ̇² terms vanish quadratically with the maneuver's speed
+    gaps = []
+    for angle in (0.2, 0.1):
+        runs = [_run(model={"variant": v}, maneuver={"profile": "quintic", "angle": angle})
+                for v in ("linear", "paper")]
+        gap = np.abs(runs[0].tip_deflection - runs[1].tip_deflection).max()
+        gaps.append(gap / np.abs(runs[0].tip_deflection).max())
+    assert gaps[0] / gaps[1] == pytest.approx(4.0, rel=0.02)  # relative gap ∝ θ_f ∝ θ̇²/θ̇
+
+
+def test_tip_mass_to_zero_is_continuous():
+    base = {"tip": {"mass": 0.0, "rotary_inertia": 0.0}}
+    zero = _run(**base)
+    tiny = _run(tip={"mass": 1e-9, "rotary_inertia": 1e-12})
+    assert np.allclose(tiny.tip_deflection, zero.tip_deflection, rtol=0,
+                       atol=1e-6 * np.abs(zero.tip_deflection).max())
+
+
+def test_same_inputs_give_the_same_numbers():
+    a = _run(model={"drive": "torque"})
+    b = _run(model={"drive": "torque"})
+    for name in ("tip_deflection", "theta_dot", "root_moment", "hub_torque"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_velocity_drive_follows_the_prescribed_kinematics():
+    r = _run(simulation={"dt": 5e-4})
+    theta, rate, accel = r.case.maneuver.kinematics(r.t)
+    assert np.array_equal(r.theta, theta) and np.array_equal(r.theta_dot, rate)
+    assert np.array_equal(r.theta_ddot, accel)
+
+
+@pytest.mark.parametrize("drive, tolerances", [("velocity", (1e-4, 1e-7, 2e-9)),
+                                               ("torque", (5e-3, 5e-5, 1e-6))])
+def test_hub_equilibrium_converges(drive, tolerances):
+    # continuum identity (R = 0, linear model): M − I_h θ̈ = −EI ψ'(0). The Ritz hub torque
+    # (μθ̈ + cᵀë) and the Ritz root moment are computed independently; their gap must
+    # vanish as n grows. (The paper variant's θ̇² beam terms have no counterpart in its
+    # hub equation, so there the identity fails by design during the maneuver.)
+    for n, tol in zip((6, 12, 24), tolerances, strict=True):
+        r = _run(model={"terms": n, "variant": "linear", "drive": drive},
+                 simulation={"dt": 5e-4})
+        gap = r.hub_torque - r.case.hub.inertia * r.theta_ddot + r.root_moment
+        assert np.abs(gap).max() < tol * np.abs(r.hub_torque).max()
+
+
+def test_root_loads_agree_with_the_deformed_shape():
+    r = _run(simulation={"dt": 1e-3})
+    x = np.array([0.0, r.case.beam.length])
+    w = r.deflection(x)
+    assert np.allclose(w[:, 0], 0.0, atol=1e-15)
+    assert np.allclose(w[:, 1], r.tip_deflection, rtol=1e-12, atol=1e-16)
+    psi = r.section_rotation(x)
+    assert np.allclose(psi[:, 1], r.tip_slope, rtol=1e-12, atol=1e-16)
+    # quasi-static check during the maneuver: the root moment has the sign of −θ̈
+    mid = (r.t > 0.01) & (r.t < 0.04)
+    assert np.all(r.root_moment[mid] < 0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("preset", ["paper-hL0.10", "paper-hL0.05"])
+@pytest.mark.parametrize("drive", ["torque", "velocity"])
+def test_convergence_in_ritz_terms(preset, drive):
+    # spec §7: the velocity drive converges fast in n, the torque drive more slowly; the
+    # default n = 12 is within 1e-4 of the converged (n = 24) peak-relative response.
+    runs = {n: _run(preset, model={"drive": drive, "terms": n},
+                    simulation={"dt": 2e-4, "rtol": 1e-9}) for n in (4, 8, 12, 24)}
+    ref = runs[24].tip_deflection
+    peak = np.abs(ref).max()
+    errors = {n: np.abs(runs[n].tip_deflection - ref).max() / peak for n in (4, 8, 12)}
+    assert errors[4] > errors[8] > errors[12]
+    assert errors[12] < 1e-4
+    if drive == "velocity":
+        assert errors[8] < 1e-6
+    else:
+        assert errors[8] > 1e-5  # the torque drive needs more terms (hub–root coupling)
+
+
+def test_small_deflection_warning():
+    with pytest.warns(SmallDeflectionWarning, match="small-deflection"):
+        r = _run(beam={"height": 0.003625})  # the caption's h/L = 0.005
+    assert r.ok and r.warnings and np.abs(r.tip_deflection).max() > 0.1 * r.case.beam.length
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SmallDeflectionWarning)
+        assert not _run().warnings
+
+
+def test_divergence_returns_the_part_computed():
+    r = _run("spin-up", model={"variant": "softening"}, simulation={"divergence_limit": 1.0})
+    assert r.status == "diverged" and not r.ok
+    assert 0 < r.t[-1] < 20.0 and r.t.size == r.tip_deflection.size
+    assert all(np.all(np.isfinite(getattr(r, n))) for n in ("tip_deflection", "theta_dot"))
+    assert "diverged at t = " in r.message and math.isfinite(r.stats["seconds"])
