@@ -46,11 +46,13 @@ def _terms(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number from 1 to {MAX_TERMS}, "
-                                         f"got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number from 1 to {MAX_TERMS}, got {text!r}"
+        ) from None
     if not 1 <= value <= MAX_TERMS:
-        raise argparse.ArgumentTypeError(f"expected a whole number from 1 to {MAX_TERMS}, "
-                                         f"got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number from 1 to {MAX_TERMS}, got {text!r}"
+        )
     return value
 
 
@@ -67,22 +69,31 @@ def _model_overrides(sub: argparse.ArgumentParser, *, drive: bool = True) -> Non
     if drive:
         sub.add_argument("--drive", choices=DRIVES, help="override model.drive")
     sub.add_argument("--model", choices=VARIANTS, help="override model.variant")
-    sub.add_argument("--terms", type=_terms, metavar="N",
-                     help="Ritz terms per field (override model.terms)")
-    sub.add_argument("--trial-functions", choices=family_names(),
-                     help="override model.trial_functions")
+    sub.add_argument(
+        "--terms", type=_terms, metavar="N", help="Ritz terms per field (override model.terms)"
+    )
+    sub.add_argument(
+        "--trial-functions", choices=family_names(), help="override model.trial_functions"
+    )
 
 
 def _overrides(args: argparse.Namespace) -> dict[str, Any]:
     model: dict[str, Any] = {}
-    for attr, key in (("drive", "drive"), ("model", "variant"), ("terms", "terms"),
-                      ("trial_functions", "trial_functions")):
+    for attr, key in (
+        ("drive", "drive"),
+        ("model", "variant"),
+        ("terms", "terms"),
+        ("trial_functions", "trial_functions"),
+    ):
         value = getattr(args, attr, None)
         if value is not None:
             model[key] = value
     out: dict[str, Any] = {"model": model} if model else {}
-    simulation = {k: v for k, v in (("t_end", getattr(args, "t_end", None)),
-                                    ("dt", getattr(args, "dt", None))) if v is not None}
+    simulation = {
+        k: v
+        for k, v in (("t_end", getattr(args, "t_end", None)), ("dt", getattr(args, "dt", None)))
+        if v is not None
+    }
     if simulation:
         out["simulation"] = simulation
     return out
@@ -120,32 +131,43 @@ def _simulate(args: argparse.Namespace) -> int:
         partial = out.with_name(out.stem + ".partial.csv")
         if result.t.size:
             result.to_csv(partial)
-        print(f"spinbeam simulate: error: {result.message or result.status}"
-              + (f" (the part computed, to t = {result.t[-1]:.6g} s, is in {partial})"
-                 if result.t.size else ""), file=sys.stderr)
+        print(
+            f"spinbeam simulate: error: {result.message or result.status}"
+            + (
+                f" (the part computed, to t = {result.t[-1]:.6g} s, is in {partial})"
+                if result.t.size
+                else ""
+            ),
+            file=sys.stderr,
+        )
         return EXIT_FAILED
     result.to_csv(out)
     if plot is not None:
-        from spinbeam.io import atomic_write
-        from spinbeam.plotting import figure
+        from spinbeam.plotting import figure, save_figure
 
         fig, ax = figure()
         result.plot("tip_deflection", ax=ax, color="C0")
         ax.set_title(case.name or "tip deflection", fontsize="small")
-        atomic_write(plot, lambda p: fig.savefig(p, dpi=130, format=plot.suffix[1:]))
+        save_figure(fig, plot)
     if not args.quiet:
         s = result.summary()
         m = case.model
         b = case.beam
-        print(f"{case.name or 'case'} (L = {b.length:g} m, h = {b.height:.5g} m, h/L = "
-              f"{b.height / b.length:.4g}): {m.drive} drive, variant {m.variant}, {m.terms} "
-              f"{m.trial_functions} terms, {case.maneuver.describe()}")
-        print(f"  peak |tip deflection| {1e3 * s['peak_tip_deflection']:.4f} mm "
-              f"(during {1e3 * s['peak_tip_deflection_during']:.4f}, after "
-              f"{1e3 * s['peak_tip_deflection_after']:.4f} mm); residual "
-              f"{s['residual_frequency_rad_s']:.2f} rad/s")
-        print(f"  {result.stats['steps']} steps in {result.stats['seconds']:.3f} s; wrote {out}"
-              + (f" and {plot}" if plot else ""))
+        print(
+            f"{case.name or 'case'} (L = {b.length:g} m, h = {b.height:.5g} m, h/L = "
+            f"{b.height / b.length:.4g}): {m.drive} drive, variant {m.variant}, {m.terms} "
+            f"{m.trial_functions} terms, {case.maneuver.describe()}"
+        )
+        print(
+            f"  peak |tip deflection| {1e3 * s['peak_tip_deflection']:.4f} mm "
+            f"(during {1e3 * s['peak_tip_deflection_during']:.4f}, after "
+            f"{1e3 * s['peak_tip_deflection_after']:.4f} mm); residual "
+            f"{s['residual_frequency_rad_s']:.2f} rad/s"
+        )
+        print(
+            f"  {result.stats['steps']} steps in {result.stats['seconds']:.3f} s; wrote {out}"
+            + (f" and {plot}" if plot else "")
+        )
     return 0
 
 
@@ -159,8 +181,13 @@ def _paper(args: argparse.Namespace) -> int:
         from spinbeam.config import load_config
 
         load_config({"preset": "paper-hL0.10"}, overrides=_overrides(args))  # validate
-    figures = reproduce(out, terms=args.terms, trial_functions=args.trial_functions,
-                        dt=args.dt, log=None if args.quiet else print)
+    figures = reproduce(
+        out,
+        terms=args.terms,
+        trial_functions=args.trial_functions,
+        dt=args.dt,
+        log=None if args.quiet else print,
+    )
     if not args.quiet:
         print(f"wrote {len(figures)} figures (PNG + CSV), summary.txt and summary.csv to {out}")
     return 0
@@ -179,20 +206,28 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``spinbeam`` command."""
     from spinbeam import __version__
 
-    parser = _Parser(prog="spinbeam", description="Dynamics of a flexible beam on a rotating "
-                     "hub (Timoshenko beam, tip body, centrifugal stiffening).")
+    parser = _Parser(
+        prog="spinbeam",
+        description="Dynamics of a flexible beam on a rotating "
+        "hub (Timoshenko beam, tip body, centrifugal stiffening).",
+    )
     parser.add_argument("--version", action="version", version=f"spinbeam {__version__}")
-    subs = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
-                                 metavar="COMMAND")
+    subs = parser.add_subparsers(
+        dest="command", required=True, parser_class=_Parser, metavar="COMMAND"
+    )
 
     sim = subs.add_parser("simulate", help="simulate a maneuver and write the outputs as CSV")
     _case_source(sim)
     _model_overrides(sim)
-    sim.add_argument("--modes", type=_terms, dest="terms", metavar="N",
-                     help="number of Ritz terms (the paper's 'modes'); same as --terms")
+    sim.add_argument(
+        "--modes",
+        type=_terms,
+        dest="terms",
+        metavar="N",
+        help="number of Ritz terms (the paper's 'modes'); same as --terms",
+    )
     sim.add_argument("--t-end", type=_positive_float, metavar="S", help="override t_end (s)")
-    sim.add_argument("--dt", type=_positive_float, metavar="S",
-                     help="override the output step (s)")
+    sim.add_argument("--dt", type=_positive_float, metavar="S", help="override the output step (s)")
     sim.add_argument("--out", required=True, metavar="FILE.csv", help="output CSV")
     sim.add_argument("--plot", metavar="FILE.png", help="also plot the tip deflection")
     sim.add_argument("--quiet", action="store_true", help="print nothing on success")
@@ -203,9 +238,12 @@ def build_parser() -> argparse.ArgumentParser:
     pap.add_argument("--terms", type=_terms, metavar="N", help="Ritz terms (default 12)")
     from spinbeam.basis import family_names
 
-    pap.add_argument("--trial-functions", choices=family_names(),
-                     help="trial functions (default legendre; 'modes' with --terms 2 is the "
-                          "paper's own discretisation)")
+    pap.add_argument(
+        "--trial-functions",
+        choices=family_names(),
+        help="trial functions (default legendre; 'modes' with --terms 2 is the "
+        "paper's own discretisation)",
+    )
     pap.add_argument("--dt", type=_positive_float, metavar="S", help="output step (s)")
     pap.add_argument("--quiet", action="store_true", help="print nothing")
     pap.set_defaults(handler=_paper)

@@ -45,8 +45,9 @@ class Modes:
         return self.vectors.T @ (self.mass @ y)
 
 
-def generalized_modes(stiffness: FloatArray, mass: FloatArray, *,
-                      what: str = "model.trial_functions") -> Modes:
+def generalized_modes(
+    stiffness: FloatArray, mass: FloatArray, *, what: str = "model.trial_functions"
+) -> Modes:
     """Solve ``K φ = ω² M φ`` for all modes, lowest first.
 
     Parameters
@@ -59,16 +60,25 @@ def generalized_modes(stiffness: FloatArray, mass: FloatArray, *,
     try:
         lam, vec = scipy.linalg.eigh(stiffness, mass, check_finite=True)
     except np.linalg.LinAlgError:
-        raise ConfigError(what, "trial functions that are numerically independent (the mass "
-                          "matrix is singular to working precision); use fewer terms or the "
-                          "'legendre' family") from None
+        raise ConfigError(
+            what,
+            "trial functions that are numerically independent (the mass "
+            "matrix is singular to working precision); use fewer terms or the "
+            "'legendre' family",
+        ) from None
     except ValueError as exc:  # NaN or infinity in the matrices
         raise ConfigError(what, "finite Ritz matrices", str(exc)) from None
     return Modes(eigenvalues=lam, vectors=vec, mass=mass)
 
 
-def free_hub_modes(stiffness: FloatArray, mass: FloatArray, coupling: FloatArray,
-                   rigid_inertia: float, *, what: str = "model.trial_functions") -> Modes:
+def free_hub_modes(
+    stiffness: FloatArray,
+    mass: FloatArray,
+    coupling: FloatArray,
+    rigid_inertia: float,
+    *,
+    what: str = "model.trial_functions",
+) -> Modes:
     """Modes of the hub–beam system with the hub free: coordinates ``[θ, e]``.
 
     The system mass is ``[[μ, cᵀ], [c, M_e]]`` and the stiffness ``diag(0, K)``. The rigid
@@ -87,5 +97,6 @@ def free_hub_modes(stiffness: FloatArray, mass: FloatArray, coupling: FloatArray
     full_mass[0, 0] = rigid_inertia
     full_mass[0, 1:] = full_mass[1:, 0] = coupling
     full_mass[1:, 1:] = mass
-    return Modes(eigenvalues=np.concatenate([[0.0], elastic.eigenvalues]), vectors=vectors,
-                 mass=full_mass)
+    return Modes(
+        eigenvalues=np.concatenate([[0.0], elastic.eigenvalues]), vectors=vectors, mass=full_mass
+    )

@@ -62,11 +62,13 @@ class EquationsOfMotion:
         What drives the hub (:mod:`spinbeam.maneuvers`).
     """
 
-    def __init__(self, matrices: RitzMatrices, variant: str, drive: str,
-                 maneuver: Maneuver) -> None:
+    def __init__(
+        self, matrices: RitzMatrices, variant: str, drive: str, maneuver: Maneuver
+    ) -> None:
         if not maneuver.supports(drive):
-            raise ConfigError("maneuver", f"a profile that can drive model.drive = '{drive}'",
-                              maneuver.describe())
+            raise ConfigError(
+                "maneuver", f"a profile that can drive model.drive = '{drive}'", maneuver.describe()
+            )
         self.matrices = matrices
         self.variant = variant
         self.drive = drive
@@ -90,9 +92,12 @@ class EquationsOfMotion:
         try:
             self._cho = scipy.linalg.cho_factor(m0)
         except np.linalg.LinAlgError:
-            raise ConfigError("model.trial_functions", "trial functions that are numerically "
-                              "independent (the mass matrix is singular to working precision); "
-                              "use fewer terms or the 'legendre' family") from None
+            raise ConfigError(
+                "model.trial_functions",
+                "trial functions that are numerically "
+                "independent (the mass matrix is singular to working precision); "
+                "use fewer terms or the 'legendre' family",
+            ) from None
 
     # ------------------------------------------------------------------ structure
     @property
@@ -109,7 +114,7 @@ class EquationsOfMotion:
 
     def elastic(self, y: FloatArray) -> FloatArray:
         """The elastic coordinates ``e`` inside ``y`` (rows)."""
-        return y[self.offset:]
+        return y[self.offset :]
 
     def output_row(self, row: FloatArray) -> FloatArray:
         """A row acting on ``e`` extended to act on ``y``."""
@@ -124,16 +129,19 @@ class EquationsOfMotion:
         return y0, yd0
 
     # ------------------------------------------------------------------ physics
-    def hub_motion(self, t: FloatArray, y: FloatArray, yd: FloatArray,
-                   ydd: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def hub_motion(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """θ, θ̇, θ̈ at times ``t`` for states given as columns."""
         if self.hub:
             return _columns(y)[0], _columns(yd)[0], _columns(ydd)[0]
         theta, rate, accel = self.maneuver.kinematics(t)
         shape = np.shape(t)
-        return (np.broadcast_to(theta, shape).astype(float),
-                np.broadcast_to(rate, shape).astype(float),
-                np.broadcast_to(accel, shape).astype(float))
+        return (
+            np.broadcast_to(theta, shape).astype(float),
+            np.broadcast_to(rate, shape).astype(float),
+            np.broadcast_to(accel, shape).astype(float),
+        )
 
     def _quadratic(self, e: FloatArray, ed: FloatArray) -> tuple[FloatArray, FloatArray]:
         ae = self.deformation_inertia @ e
@@ -151,7 +159,7 @@ class EquationsOfMotion:
             return f[:, 0] if single else f
         rate = yd2[0]
         torque = self.maneuver.torque(t_arr, self.mu)
-        f = np.vstack([torque[None, :], -rate**2 * (self.centrifugal @ e)])
+        f = np.vstack([torque[None, :], -(rate**2) * (self.centrifugal @ e)])
         if self.variant == "full":
             s, q = self._quadratic(e, self.elastic(yd2))
             f[0] -= 2.0 * rate * q
@@ -161,13 +169,13 @@ class EquationsOfMotion:
             f[0] -= s * accel
         return f[:, 0] if single else f
 
-    def accelerations(self, t: FloatArray | float, y: FloatArray,
-                      yd: FloatArray) -> FloatArray:
+    def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         """``ÿ`` from the equations of motion (states as columns, or one state)."""
         return scipy.linalg.cho_solve(self._cho, self.force(t, y, yd) - self.stiffness @ y)
 
-    def hub_torque(self, t: FloatArray, y: FloatArray, yd: FloatArray,
-                   ydd: FloatArray) -> FloatArray:
+    def hub_torque(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
+    ) -> FloatArray:
         """The hub torque: prescribed (torque drive) or needed (velocity drive), N m."""
         if self.hub:
             return self.maneuver.torque(t, self.mu)
@@ -179,15 +187,17 @@ class EquationsOfMotion:
             torque = torque + s * accel + 2.0 * rate * q
         return np.asarray(torque)
 
-    def energy(self, t: FloatArray, y: FloatArray, yd: FloatArray,
-               rate: FloatArray) -> FloatArray:
+    def energy(self, t: FloatArray, y: FloatArray, yd: FloatArray, rate: FloatArray) -> FloatArray:
         """The Jacobi integral ``h`` (J) of the module docstring, per column."""
         m = self.matrices
         e, ed = self.elastic(_columns(y)), self.elastic(_columns(yd))
-        return (0.5 * self.mu * rate**2 + rate * (m.coupling @ ed)
-                + 0.5 * np.sum(ed * (m.mass @ ed), axis=0)
-                - 0.5 * rate**2 * np.sum(e * (self.centrifugal @ e), axis=0)
-                + 0.5 * np.sum(e * (m.stiffness @ e), axis=0))
+        return (
+            0.5 * self.mu * rate**2
+            + rate * (m.coupling @ ed)
+            + 0.5 * np.sum(ed * (m.mass @ ed), axis=0)
+            - 0.5 * rate**2 * np.sum(e * (self.centrifugal @ e), axis=0)
+            + 0.5 * np.sum(e * (m.stiffness @ e), axis=0)
+        )
 
     # ------------------------------------------------------------------ modal form
     def modal_force(self, modes: Modes) -> ModalForce:
@@ -196,12 +206,13 @@ class EquationsOfMotion:
         This is the integrator's hot path; it must agree with :meth:`force` (tested).
         """
         phi = modes.vectors
-        pe = phi[self.offset:]  # e = pe @ x
+        pe = phi[self.offset :]  # e = pe @ x
         kc = pe.T @ self.centrifugal @ pe
         maneuver = self.maneuver
         if not self.hub:
             coupling = phi.T @ self.matrices.coupling
             if self.variant == "linear":
+
                 def velocity_linear(t: float, x: FloatArray, v: FloatArray) -> FloatArray:
                     return -maneuver.at(t)[2] * coupling
 
@@ -216,11 +227,13 @@ class EquationsOfMotion:
         hub_row = phi[0].copy()  # θ = hub_row @ x ; Φᵀ e_θ = hub_row
         mu = self.mu
         if self.variant == "linear":
+
             def torque_linear(t: float, x: FloatArray, v: FloatArray) -> FloatArray:
                 return maneuver.torque_at(t, mu) * hub_row
 
             return torque_linear
         if self.variant != "full":
+
             def torque(t: float, x: FloatArray, v: FloatArray) -> FloatArray:
                 rate = float(hub_row @ v)
                 return maneuver.torque_at(t, mu) * hub_row - (rate * rate) * (kc @ x)

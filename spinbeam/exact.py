@@ -40,7 +40,7 @@ Examples
 >>> from spinbeam.presets import paper_beam
 >>> from spinbeam.exact import clamped_frequencies
 >>> beam, tip = paper_beam(0.0725)
->>> [round(w, 3) for w in clamped_frequencies(beam, tip, 3)]
+>>> [round(float(w), 3) for w in clamped_frequencies(beam, tip, 3)]
 [299.087, 2823.002, 7364.963]
 """
 
@@ -81,11 +81,15 @@ class _Section:
 
 
 def _section(beam: Beam, tip: Tip, shear: bool, rotary_inertia: bool) -> _Section:
-    return _Section(length=beam.length, ei=beam.bending_stiffness,
-                    kga=beam.shear_stiffness if shear else math.inf,
-                    rho_a=beam.mass_per_length,
-                    rho_i=beam.rotary_inertia_per_length if rotary_inertia else 0.0,
-                    tip_mass=tip.mass, tip_inertia=tip.rotary_inertia)
+    return _Section(
+        length=beam.length,
+        ei=beam.bending_stiffness,
+        kga=beam.shear_stiffness if shear else math.inf,
+        rho_a=beam.mass_per_length,
+        rho_i=beam.rotary_inertia_per_length if rotary_inertia else 0.0,
+        tip_mass=tip.mass,
+        tip_inertia=tip.rotary_inertia,
+    )
 
 
 def _roots(sec: _Section, omega: float) -> tuple[float, float]:
@@ -102,8 +106,9 @@ def _roots(sec: _Section, omega: float) -> tuple[float, float]:
     return (z1, z2) if z1 >= z2 else (z2, z1)
 
 
-def _pair(z: float, x: FloatArray, order: int, length: float) -> tuple[FloatArray, FloatArray,
-                                                                       bool]:
+def _pair(
+    z: float, x: FloatArray, order: int, length: float
+) -> tuple[FloatArray, FloatArray, bool]:
     """Derivatives ``0..order`` of the two solutions belonging to root ``z``.
 
     Returns ``(f1, f2, exponential)`` with ``f[d]`` the d-th derivative at ``x``.
@@ -132,8 +137,9 @@ def _pair(z: float, x: FloatArray, order: int, length: float) -> tuple[FloatArra
     return cd, sd, False
 
 
-def _functions(sec: _Section, omega: float, x: FloatArray,
-               order: int) -> tuple[FloatArray, FloatArray]:
+def _functions(
+    sec: _Section, omega: float, x: FloatArray, order: int
+) -> tuple[FloatArray, FloatArray]:
     """The four solutions at frequency ``omega``: ``(w, psi)``, each (4, order+1, len(x)).
 
     For shear-rigid beams ``psi`` is ``w'``.
@@ -166,14 +172,19 @@ def _bc_matrix(sec: _Section, omega: float) -> FloatArray:
     w, p = _functions(sec, omega, x, 3)
     w2 = omega**2
     if sec.shear:
-        rows = [w[:, 0, 0], p[:, 0, 0] * sec.length,
-                sec.kga * (w[:, 1, 1] - p[:, 0, 1]) - sec.tip_mass * w2 * w[:, 0, 1],
-                sec.ei * p[:, 1, 1] - sec.tip_inertia * w2 * p[:, 0, 1]]
+        rows = [
+            w[:, 0, 0],
+            p[:, 0, 0] * sec.length,
+            sec.kga * (w[:, 1, 1] - p[:, 0, 1]) - sec.tip_mass * w2 * w[:, 0, 1],
+            sec.ei * p[:, 1, 1] - sec.tip_inertia * w2 * p[:, 0, 1],
+        ]
     else:
-        rows = [w[:, 0, 0], w[:, 1, 0] * sec.length,
-                -sec.ei * w[:, 3, 1] - sec.rho_i * w2 * w[:, 1, 1]
-                - sec.tip_mass * w2 * w[:, 0, 1],
-                sec.ei * w[:, 2, 1] - sec.tip_inertia * w2 * w[:, 1, 1]]
+        rows = [
+            w[:, 0, 0],
+            w[:, 1, 0] * sec.length,
+            -sec.ei * w[:, 3, 1] - sec.rho_i * w2 * w[:, 1, 1] - sec.tip_mass * w2 * w[:, 0, 1],
+            sec.ei * w[:, 2, 1] - sec.tip_inertia * w2 * w[:, 1, 1],
+        ]
     return np.array(rows)
 
 
@@ -198,8 +209,9 @@ def _phase(sec: _Section, omega: float) -> float:
 
 def _refine(sec: _Section, lo: float, hi: float, found: list[float]) -> None:
     """Add the root in ``[lo, hi]`` (a sign change) if the matrix is truly singular there."""
-    root = brentq(lambda w: _det(sec, w), lo, hi, xtol=1e-15 * hi,
-                  rtol=4 * np.finfo(float).eps, maxiter=200)
+    root = brentq(
+        lambda w: _det(sec, w), lo, hi, xtol=1e-15 * hi, rtol=4 * np.finfo(float).eps, maxiter=200
+    )
     sv = np.linalg.svd(_scaled(_bc_matrix(sec, root))[0], compute_uv=False)
     if sv[-1] < _SINGULAR * sv[0] and all(abs(root - f) > 1e-12 * root for f in found):
         found.append(float(root))
@@ -236,8 +248,12 @@ def _find(sec: _Section, count: int) -> tuple[float, ...]:
             if (c < 0.0) == (a < 0.0) and abs(a) < abs(c) and abs(a) < abs(b):
                 sign = 1.0 if a > 0.0 else -1.0
                 lo, hi = grid[-3], grid[-1]
-                best = minimize_scalar(lambda w: sign * _det(sec, w), bounds=(lo, hi),
-                                       method="bounded", options={"xatol": 1e-13 * hi})
+                best = minimize_scalar(
+                    lambda w, s=sign: s * _det(sec, w),
+                    bounds=(lo, hi),
+                    method="bounded",
+                    options={"xatol": 1e-13 * hi},
+                )
                 if best.fun < 0.0:
                     _refine(sec, lo, float(best.x), found)
                     _refine(sec, float(best.x), hi, found)
@@ -245,8 +261,14 @@ def _find(sec: _Section, count: int) -> tuple[float, ...]:
     return tuple(found[:count]) if len(found) >= count else tuple(found)
 
 
-def clamped_frequencies(beam: Beam, tip: Tip | None = None, count: int = 3, *,
-                        shear: bool = True, rotary_inertia: bool = True) -> FloatArray:
+def clamped_frequencies(
+    beam: Beam,
+    tip: Tip | None = None,
+    count: int = 3,
+    *,
+    shear: bool = True,
+    rotary_inertia: bool = True,
+) -> FloatArray:
     """First ``count`` natural frequencies (rad/s) of the non-rotating clamped beam.
 
     Parameters
@@ -281,8 +303,7 @@ class ExactModes:
     def _evaluate(self, x: ArrayLike, order: int, field: int) -> FloatArray:
         x = np.atleast_1d(np.asarray(x, dtype=float))
         out = np.empty((order + 1, len(self.frequencies), x.size))
-        for k, (omega, coef) in enumerate(zip(self.frequencies, self.coefficients,
-                                              strict=True)):
+        for k, (omega, coef) in enumerate(zip(self.frequencies, self.coefficients, strict=True)):
             funcs = _functions(self.section, omega, x, order)[field]
             out[:, k, :] = np.tensordot(np.asarray(coef), funcs, axes=(0, 0))
         return out
@@ -311,15 +332,24 @@ def _modes(sec: _Section, count: int) -> ExactModes:
         v = root_null @ np.linalg.svd(tip)[2][-1] / cs
         w = np.tensordot(v, _functions(sec, omega, xq, 0)[0][:, 0, :], axes=(0, 0))
         rms = math.sqrt(float(np.sum(wq * w * w)) / 2.0)
-        wl = float(np.tensordot(v, _functions(sec, omega, np.array([sec.length]), 0)[0]
-                                [:, 0, 0], axes=(0, 0)))
+        wl = float(
+            np.tensordot(
+                v, _functions(sec, omega, np.array([sec.length]), 0)[0][:, 0, 0], axes=(0, 0)
+            )
+        )
         ref = wl if abs(wl) > 1e-6 * rms else float(w[np.argmax(np.abs(w))])
         coefs.append(tuple(float(c) for c in v * (math.copysign(1.0, ref) / rms)))
     return ExactModes(section=sec, frequencies=freqs, coefficients=tuple(coefs))
 
 
-def clamped_modes(beam: Beam, tip: Tip | None = None, count: int = 3, *, shear: bool = True,
-                  rotary_inertia: bool = True) -> ExactModes:
+def clamped_modes(
+    beam: Beam,
+    tip: Tip | None = None,
+    count: int = 3,
+    *,
+    shear: bool = True,
+    rotary_inertia: bool = True,
+) -> ExactModes:
     """Exact frequencies and mode shapes of the first ``count`` modes (see
     :class:`ExactModes`). Results are cached per beam, so repeated calls are cheap."""
     return _modes(_section(beam, tip or Tip(), shear, rotary_inertia), int(count))

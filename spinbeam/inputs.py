@@ -48,8 +48,9 @@ Bending = Literal["in-plane", "out-of-plane"]
 Method = Literal["etd", "radau"]
 
 
-def check_number(key: str, value: Any, *, minimum: float = 0.0, strict: bool = True,
-                 unit: str = "") -> float:
+def check_number(
+    key: str, value: Any, *, minimum: float = 0.0, strict: bool = True, unit: str = ""
+) -> float:
     """Return ``value`` as a float or raise a ConfigError naming ``key``.
 
     ``strict`` selects ``value > minimum`` (else ``value >= minimum``). NaN, infinities,
@@ -120,24 +121,48 @@ class Beam:
     shear_coefficient: float = 5.0 / 6.0
 
     def __post_init__(self) -> None:
-        for name, unit in (("length", "m"), ("youngs_modulus", "Pa"), ("density", "kg/m^3"),
-                           ("area", "m^2"), ("area_moment", "m^4"), ("shear_coefficient", "")):
-            object.__setattr__(self, name, check_number(f"beam.{name}", getattr(self, name),
-                                                        unit=unit))
+        for name, unit in (
+            ("length", "m"),
+            ("youngs_modulus", "Pa"),
+            ("density", "kg/m^3"),
+            ("area", "m^2"),
+            ("area_moment", "m^4"),
+            ("shear_coefficient", ""),
+        ):
+            object.__setattr__(
+                self, name, check_number(f"beam.{name}", getattr(self, name), unit=unit)
+            )
         if self.shear_modulus is not None:
-            object.__setattr__(self, "shear_modulus",
-                               check_number("beam.shear_modulus", self.shear_modulus, unit="Pa"))
+            object.__setattr__(
+                self,
+                "shear_modulus",
+                check_number("beam.shear_modulus", self.shear_modulus, unit="Pa"),
+            )
 
     @classmethod
-    def rectangular(cls, *, length: float, youngs_modulus: float, shear_modulus: float | None,
-                    density: float, area: float, height: float,
-                    shear_coefficient: float = 5.0 / 6.0) -> Beam:
+    def rectangular(
+        cls,
+        *,
+        length: float,
+        youngs_modulus: float,
+        shear_modulus: float | None,
+        density: float,
+        area: float,
+        height: float,
+        shear_coefficient: float = 5.0 / 6.0,
+    ) -> Beam:
         """Beam of rectangular section with ``height`` in the bending plane (``I = A h²/12``)."""
         h = check_number("beam.height", height, unit="m")
         a = check_number("beam.area", area, unit="m^2")
-        return cls(length=length, youngs_modulus=youngs_modulus, shear_modulus=shear_modulus,
-                   density=density, area=a, area_moment=a * h * h / 12.0,
-                   shear_coefficient=shear_coefficient)
+        return cls(
+            length=length,
+            youngs_modulus=youngs_modulus,
+            shear_modulus=shear_modulus,
+            density=density,
+            area=a,
+            area_moment=a * h * h / 12.0,
+            shear_coefficient=shear_coefficient,
+        )
 
     def with_height(self, height: float) -> Beam:
         """Copy with the section height changed (``I = A h²/12``), all else kept."""
@@ -195,10 +220,12 @@ class Hub:
     radius: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "inertia", check_number("hub.inertia", self.inertia,
-                                                         strict=False, unit="kg m^2"))
-        object.__setattr__(self, "radius", check_number("hub.radius", self.radius,
-                                                        strict=False, unit="m"))
+        object.__setattr__(
+            self, "inertia", check_number("hub.inertia", self.inertia, strict=False, unit="kg m^2")
+        )
+        object.__setattr__(
+            self, "radius", check_number("hub.radius", self.radius, strict=False, unit="m")
+        )
 
 
 @dataclass(frozen=True)
@@ -210,11 +237,14 @@ class Tip:
     rotary_inertia: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "mass", check_number("tip.mass", self.mass, strict=False,
-                                                      unit="kg"))
-        object.__setattr__(self, "rotary_inertia",
-                           check_number("tip.rotary_inertia", self.rotary_inertia,
-                                        strict=False, unit="kg m^2"))
+        object.__setattr__(
+            self, "mass", check_number("tip.mass", self.mass, strict=False, unit="kg")
+        )
+        object.__setattr__(
+            self,
+            "rotary_inertia",
+            check_number("tip.rotary_inertia", self.rotary_inertia, strict=False, unit="kg m^2"),
+        )
 
 
 MAX_TERMS = 60
@@ -269,8 +299,7 @@ class ModelOptions:
         check_bool("model.shear", self.shear)
         check_bool("model.rotary_inertia", self.rotary_inertia)
         if self.quadrature_points is not None:
-            check_int("model.quadrature_points", self.quadrature_points, minimum=4,
-                      maximum=2000)
+            check_int("model.quadrature_points", self.quadrature_points, minimum=4, maximum=2000)
 
     @property
     def n_quadrature(self) -> int:
@@ -313,12 +342,12 @@ class SimulationOptions:
     max_steps: int = 2_000_000
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "t_end", check_number("simulation.t_end", self.t_end,
-                                                       unit="s"))
+        object.__setattr__(self, "t_end", check_number("simulation.t_end", self.t_end, unit="s"))
         object.__setattr__(self, "dt", check_number("simulation.dt", self.dt, unit="s"))
         if self.dt > self.t_end:
-            raise ConfigError("simulation.dt", f"an output step no larger than t_end = "
-                              f"{self.t_end:g} s", self.dt)
+            raise ConfigError(
+                "simulation.dt", f"an output step no larger than t_end = {self.t_end:g} s", self.dt
+            )
         if self.t_end / self.dt > 5e7:
             raise ConfigError("simulation.dt", "at most 5e7 output steps in t_end", self.dt)
         check_choice("simulation.method", self.method, METHODS)
@@ -326,18 +355,23 @@ class SimulationOptions:
         if not rtol < 0.1:
             raise ConfigError("simulation.rtol", "a number between 0 and 0.1", self.rtol)
         object.__setattr__(self, "rtol", rtol)
-        object.__setattr__(self, "small_deflection_limit",
-                           check_number("simulation.small_deflection_limit",
-                                        self.small_deflection_limit))
-        object.__setattr__(self, "divergence_limit",
-                           check_number("simulation.divergence_limit", self.divergence_limit))
+        object.__setattr__(
+            self,
+            "small_deflection_limit",
+            check_number("simulation.small_deflection_limit", self.small_deflection_limit),
+        )
+        object.__setattr__(
+            self,
+            "divergence_limit",
+            check_number("simulation.divergence_limit", self.divergence_limit),
+        )
         check_int("simulation.max_steps", self.max_steps, minimum=10, maximum=10**9)
 
     def output_times(self) -> Any:
         """The output grid ``0, dt, 2 dt, …`` ending exactly at ``t_end``."""
         import numpy as np
 
-        count = int(math.floor(self.t_end / self.dt * (1 + 1e-12))) + 1
+        count = math.floor(self.t_end / self.dt * (1 + 1e-12)) + 1
         times = np.arange(count) * self.dt
         if self.t_end - times[-1] > 1e-9 * self.dt:
             times = np.append(times, self.t_end)
@@ -366,8 +400,10 @@ class Case:
         if not isinstance(self.beam, Beam):
             raise ConfigError("beam", "a spinbeam.Beam", self.beam)
         if self.model.shear and self.beam.shear_modulus is None:
-            raise ConfigError("beam.shear_modulus", "a value when model.shear = true "
-                              "(or set model.shear = false for Euler-Bernoulli)")
+            raise ConfigError(
+                "beam.shear_modulus",
+                "a value when model.shear = true (or set model.shear = false for Euler-Bernoulli)",
+            )
 
     def with_model(self, **changes: Any) -> Case:
         """Copy with some :class:`ModelOptions` fields changed."""

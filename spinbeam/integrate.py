@@ -128,15 +128,17 @@ class _Coefficients:
 def _coefficients(omega: FloatArray, h: float) -> _Coefficients:
     w2 = omega * omega
 
-    def parts(phi: NDArray[np.complex128], y: FloatArray,
-              hh: float) -> tuple[FloatArray, FloatArray]:
+    def parts(
+        phi: NDArray[np.complex128], y: FloatArray, hh: float
+    ) -> tuple[FloatArray, FloatArray]:
         # Re φ(iy) and hh·Im φ(iy)/y (the limit hh·φ'(0) at y = 0 is handled by _phis).
         safe = np.where(y == 0.0, 1.0, y)
         im_over_y = np.where(y == 0.0, 0.0, phi.imag / safe)
         return phi.real, hh * im_over_y
 
-    def propagator(hh: float, phi0: NDArray[np.complex128],
-                   y: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def propagator(
+        hh: float, phi0: NDArray[np.complex128], y: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
         c, s = parts(phi0, y, hh)
         s = np.where(y == 0.0, hh, s)  # sin(ωh)/ω → h
         return np.concatenate([c, c]), np.concatenate([s, -w2 * s])
@@ -146,8 +148,9 @@ def _coefficients(omega: FloatArray, h: float) -> _Coefficients:
     half_same, half_cross = propagator(0.5 * h, ph[0], yh)
     full_same, full_cross = propagator(h, pf[0], yf)
 
-    def forcing(phi: NDArray[np.complex128], y: FloatArray, hh: float, lead: float,
-                zero_limit: float) -> FloatArray:
+    def forcing(
+        phi: NDArray[np.complex128], y: FloatArray, hh: float, lead: float, zero_limit: float
+    ) -> FloatArray:
         # lead · F(hh A) [0; g] = lead · [hh (Im F / y) g; Re F g]
         c, s = parts(phi, y, hh)
         s = np.where(y == 0.0, hh * zero_limit, s)
@@ -156,7 +159,9 @@ def _coefficients(omega: FloatArray, h: float) -> _Coefficients:
     # φ_j'(0) = 1/(j+1)!  gives the y → 0 limit of Im φ_j(iy)/y
     d1, d2, d3 = 1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0
     return _Coefficients(
-        half_same=half_same, half_cross=half_cross, full_same=full_same,
+        half_same=half_same,
+        half_cross=half_cross,
+        full_same=full_same,
         full_cross=full_cross,
         a=forcing(ph[1], yh, 0.5 * h, 0.5 * h, d1),
         f1=forcing(pf[1] - 3 * pf[2] + 4 * pf[3], yf, h, h, d1 - 3 * d2 + 4 * d3),
@@ -192,7 +197,7 @@ class _CoefficientCache:
         return coef
 
 
-_LADDER = 2.0 ** 0.125  # adaptive steps are powers of this factor (cache-friendly)
+_LADDER = 2.0**0.125  # adaptive steps are powers of this factor (cache-friendly)
 
 
 def _on_ladder(h: float) -> float:
@@ -207,10 +212,19 @@ def _stop_times(t_out: FloatArray, breakpoints: tuple[float, ...]) -> FloatArray
     return times[times > 0.0]
 
 
-def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArray,
-                  t_out: FloatArray, *, rtol: float = 1e-6,
-                  breakpoints: tuple[float, ...] = (), monitor: Monitor | None = None,
-                  max_steps: int = 2_000_000, step: float | None = None) -> IntegrationOutput:
+def integrate_etd(
+    modes: Modes,
+    force: ModalForce,
+    y0: FloatArray,
+    yd0: FloatArray,
+    t_out: FloatArray,
+    *,
+    rtol: float = 1e-6,
+    breakpoints: tuple[float, ...] = (),
+    monitor: Monitor | None = None,
+    max_steps: int = 2_000_000,
+    step: float | None = None,
+) -> IntegrationOutput:
     """Integrate with adaptive ETDRK4 in the modal coordinates of ``modes``.
 
     Parameters
@@ -297,17 +311,27 @@ def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArr
             low = full + co.l1 * gu + co.l2 * gc
             err_el, err_rig = norms(new - low)
             new_el, new_rig = norms(new)
-            ratio = max(err_el / (rtol * max(peak_el, new_el) + 1e-300),
-                        err_rig / (rtol * max(peak_rig, new_rig) + 1e-300))
+            ratio = max(
+                err_el / (rtol * max(peak_el, new_el) + 1e-300),
+                err_rig / (rtol * max(peak_rig, new_rig) + 1e-300),
+            )
+            if not math.isfinite(new_el + new_rig):
+                if size <= 1e-12 * max(abs(t), 1.0) or step is not None:
+                    status, t_stop = "diverged", t  # the state itself blows up
+                    message = f"the state became non-finite at t = {t:.6g} s"
+                    break
+                rejected += 1
+                h = _on_ladder(size * 0.2)
+                continue
             if not math.isfinite(ratio):
-                ratio = 1e10 if math.isfinite(new_el + new_rig) else math.inf
+                ratio = 1e10
             if ratio <= 1.0 or step is not None or size <= 1e-14 * max(abs(t), 1.0):
                 t = float(target) if landing else t + size
                 u = new
                 peak_el, peak_rig = max(peak_el, new_el), max(peak_rig, new_rig)
                 steps += 1
                 if step is None:
-                    grow = 4.0 if ratio == 0.0 else min(4.0, 0.9 * ratio ** (-1.0 / 3.0))
+                    grow = 4.0 if ratio == 0.0 else max(0.2, min(4.0, 0.9 * ratio ** (-1 / 3)))
                     if not landing or size >= h:
                         h = _on_ladder(size * grow)
                     elif grow < 1.0:  # a step shortened to land on a stop time
@@ -319,8 +343,7 @@ def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArr
                         break
             else:
                 rejected += 1
-                shrink = max(0.2, 0.9 * ratio ** (-1.0 / 3.0)) if math.isfinite(ratio) else 0.2
-                h = _on_ladder(size * shrink)
+                h = _on_ladder(size * max(0.2, 0.9 * ratio ** (-1.0 / 3.0)))
         if status != "ok":
             break
         if output:
@@ -328,20 +351,40 @@ def integrate_etd(modes: Modes, force: ModalForce, y0: FloatArray, yd0: FloatArr
             k_out += 1
     y = phi @ out_u[:nm, :k_out]
     yd = phi @ out_u[nm:, :k_out]
-    stats = {"method": "etd", "steps": steps, "rejected": rejected,
-             "force_evaluations": 4 * (steps + rejected),
-             "coefficient_sets": coefficients.misses,
-             "modes": int(nm), "highest_frequency": float(np.max(omega)),
-             "seconds": time.perf_counter() - start}
-    return IntegrationOutput(t=t_out[:k_out].copy(), y=y, yd=yd, status=status,
-                             message=message, t_stop=t_stop, stats=stats)
+    stats = {
+        "method": "etd",
+        "steps": steps,
+        "rejected": rejected,
+        "force_evaluations": 4 * (steps + rejected),
+        "coefficient_sets": coefficients.misses,
+        "modes": int(nm),
+        "highest_frequency": float(np.max(omega)),
+        "seconds": time.perf_counter() - start,
+    }
+    return IntegrationOutput(
+        t=t_out[:k_out].copy(),
+        y=y,
+        yd=yd,
+        status=status,
+        message=message,
+        t_stop=t_stop,
+        stats=stats,
+    )
 
 
 # ---------------------------------------------------------------------------- Radau
-def integrate_radau(accelerations: Callable[[float, FloatArray, FloatArray], FloatArray],
-                    mass: FloatArray, stiffness: FloatArray, y0: FloatArray,
-                    yd0: FloatArray, t_out: FloatArray, *, rtol: float = 1e-7,
-                    atol: float = 1e-12, monitor: Monitor | None = None) -> IntegrationOutput:
+def integrate_radau(
+    accelerations: Callable[[float, FloatArray, FloatArray], FloatArray],
+    mass: FloatArray,
+    stiffness: FloatArray,
+    y0: FloatArray,
+    yd0: FloatArray,
+    t_out: FloatArray,
+    *,
+    rtol: float = 1e-7,
+    atol: float = 1e-12,
+    monitor: Monitor | None = None,
+) -> IntegrationOutput:
     """Integrate the first-order form with ``scipy.integrate.solve_ivp(method="Radau")``.
 
     The Jacobian passed to the solver is that of the linear model; the solver's Newton
@@ -368,17 +411,37 @@ def integrate_radau(accelerations: Callable[[float, FloatArray, FloatArray], Flo
 
         diverged.terminal = True  # type: ignore[attr-defined]
         events = [diverged]
-    sol = solve_ivp(rhs, (float(t_out[0]), float(t_out[-1])), np.concatenate([y0, yd0]),
-                    method="Radau", t_eval=t_out, rtol=rtol, atol=atol, jac=jac,
-                    events=events)
+    sol = solve_ivp(
+        rhs,
+        (float(t_out[0]), float(t_out[-1])),
+        np.concatenate([y0, yd0]),
+        method="Radau",
+        t_eval=t_out,
+        rtol=rtol,
+        atol=atol,
+        jac=jac,
+        events=events,
+    )
     status, message, t_stop = "ok", "", None
     if sol.status == 1:
         status, t_stop = "diverged", float(sol.t_events[0][0])
     elif sol.status < 0:
         status, message = "failed", str(sol.message)
-    stats = {"method": "radau", "steps": int(sol.t.size), "rhs_evaluations": int(sol.nfev),
-             "jacobian_evaluations": int(sol.njev), "lu_decompositions": int(sol.nlu),
-             "seconds": time.perf_counter() - start}
+    stats = {
+        "method": "radau",
+        "steps": int(sol.t.size),
+        "rhs_evaluations": int(sol.nfev),
+        "jacobian_evaluations": int(sol.njev),
+        "lu_decompositions": int(sol.nlu),
+        "seconds": time.perf_counter() - start,
+    }
     k = sol.t.size
-    return IntegrationOutput(t=t_out[:k].copy(), y=sol.y[:d], yd=sol.y[d:], status=status,
-                             message=message, t_stop=t_stop, stats=stats)
+    return IntegrationOutput(
+        t=t_out[:k].copy(),
+        y=sol.y[:d],
+        yd=sol.y[d:],
+        status=status,
+        message=message,
+        t_stop=t_stop,
+        stats=stats,
+    )

@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["atomic_write", "csv_text", "write_csv"]
+__all__ = ["atomic_write", "csv_text", "write_csv", "write_text"]
 
 
-def atomic_write(path: str | Path, writer: Callable[[Path], None]) -> Path:
+def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
     """Call ``writer(tmp_path)`` and move the temporary file to ``path`` if it succeeds."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -36,8 +36,11 @@ def atomic_write(path: str | Path, writer: Callable[[Path], None]) -> Path:
 def csv_text(columns: Mapping[str, ArrayLike]) -> str:
     """CSV with a header row; numbers in full double precision (``repr`` round-trips)."""
     names = list(columns)
-    data = np.column_stack([np.asarray(columns[n], dtype=float).ravel() for n in names]) \
-        if names else np.empty((0, 0))
+    data = (
+        np.column_stack([np.asarray(columns[n], dtype=float).ravel() for n in names])
+        if names
+        else np.empty((0, 0))
+    )
     buffer = io.StringIO()
     buffer.write(",".join(names) + "\n")
     np.savetxt(buffer, data, delimiter=",", fmt="%.17g")
@@ -46,5 +49,9 @@ def csv_text(columns: Mapping[str, ArrayLike]) -> str:
 
 def write_csv(path: str | Path, columns: Mapping[str, ArrayLike]) -> Path:
     """Write ``columns`` (name → 1-D array, equal lengths) to ``path`` atomically."""
-    text = csv_text(columns)
+    return write_text(path, csv_text(columns))
+
+
+def write_text(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
     return atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))

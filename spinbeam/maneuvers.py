@@ -115,12 +115,16 @@ class Quintic(Maneuver):
     profile = "quintic"
 
     def __post_init__(self) -> None:
-        if isinstance(self.angle, bool) or not isinstance(self.angle, int | float) or \
-                not math.isfinite(self.angle):
+        if (
+            isinstance(self.angle, bool)
+            or not isinstance(self.angle, int | float)
+            or not math.isfinite(self.angle)
+        ):
             raise ConfigError("maneuver.angle", "a finite number (rad)", self.angle)
         object.__setattr__(self, "angle", float(self.angle))
-        object.__setattr__(self, "duration", check_number("maneuver.duration", self.duration,
-                                                          unit="s"))
+        object.__setattr__(
+            self, "duration", check_number("maneuver.duration", self.duration, unit="s")
+        )
 
     @property
     def active_until(self) -> float:
@@ -157,9 +161,11 @@ class Quintic(Maneuver):
         if t > tc:
             return a, 0.0, 0.0
         tau = t / tc
-        return (a * tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau),
-                a / tc * 30.0 * tau * tau * (1.0 - tau) ** 2,
-                a / tc**2 * 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau))
+        return (
+            a * tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau),
+            a / tc * 30.0 * tau * tau * (1.0 - tau) ** 2,
+            a / tc**2 * 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau),
+        )
 
     def torque_at(self, t: float, rigid_inertia: float) -> float:
         return rigid_inertia * self.at(t)[2]
@@ -179,8 +185,11 @@ class ConstantRate(Maneuver):
     profile = "constant"
 
     def __post_init__(self) -> None:
-        if isinstance(self.rate, bool) or not isinstance(self.rate, int | float) or \
-                not math.isfinite(self.rate):
+        if (
+            isinstance(self.rate, bool)
+            or not isinstance(self.rate, int | float)
+            or not math.isfinite(self.rate)
+        ):
             raise ConfigError("maneuver.rate", "a finite number (rad/s)", self.rate)
         object.__setattr__(self, "rate", float(self.rate))
 
@@ -223,12 +232,16 @@ class SpinUp(Maneuver):
     profile = "spin-up"
 
     def __post_init__(self) -> None:
-        if isinstance(self.rate, bool) or not isinstance(self.rate, int | float) or \
-                not math.isfinite(self.rate):
+        if (
+            isinstance(self.rate, bool)
+            or not isinstance(self.rate, int | float)
+            or not math.isfinite(self.rate)
+        ):
             raise ConfigError("maneuver.rate", "a finite number (rad/s)", self.rate)
         object.__setattr__(self, "rate", float(self.rate))
-        object.__setattr__(self, "duration", check_number("maneuver.duration", self.duration,
-                                                          unit="s"))
+        object.__setattr__(
+            self, "duration", check_number("maneuver.duration", self.duration, unit="s")
+        )
 
     @property
     def active_until(self) -> float:
@@ -255,8 +268,11 @@ class SpinUp(Maneuver):
         if t >= ts:
             return om * ts / 2.0 + om * (t - ts), om, 0.0
         tt = max(t, 0.0)
-        return (om / ts * (tt * tt / 2.0 + (math.cos(k * tt) - 1.0) / k**2),
-                om / ts * (tt - math.sin(k * tt) / k), om / ts * (1.0 - math.cos(k * tt)))
+        return (
+            om / ts * (tt * tt / 2.0 + (math.cos(k * tt) - 1.0) / k**2),
+            om / ts * (tt - math.sin(k * tt) / k),
+            om / ts * (1.0 - math.cos(k * tt)),
+        )
 
     def torque_at(self, t: float, rigid_inertia: float) -> float:
         return rigid_inertia * self.at(t)[2]
@@ -292,8 +308,9 @@ class Table(Maneuver):
         v = np.asarray(self.values, dtype=float)
         minimum = 4 if self.quantity == "theta" else 2
         if t.ndim != 1 or t.shape != v.shape or t.size < minimum:
-            raise ConfigError(key, f"at least {minimum} (t, {self.quantity}) samples",
-                              f"{t.size} samples")
+            raise ConfigError(
+                key, f"at least {minimum} (t, {self.quantity}) samples", f"{t.size} samples"
+            )
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
             raise ConfigError(key, "finite numbers only (found NaN or infinity)")
         if t[0] != 0.0:
@@ -318,18 +335,27 @@ class Table(Maneuver):
             text = path.read_text(encoding="utf-8")
         except OSError as exc:
             raise ConfigError("maneuver.file", "a readable CSV file", str(path)) from exc
-        rows = [r for r in csv.reader(line for line in text.splitlines()
-                                      if line.strip() and not line.lstrip().startswith("#"))]
+        rows = [
+            r
+            for r in csv.reader(
+                line
+                for line in text.splitlines()
+                if line.strip() and not line.lstrip().startswith("#")
+            )
+        ]
         if not rows:
             raise ConfigError("maneuver.file", "a CSV file with a header row", str(path))
         header = [h.strip().lower() for h in rows[0]]
         if "t" not in header:
-            raise ConfigError("maneuver.file", "a header row with a 't' column and a "
-                              "'theta' or 'torque' column", ",".join(rows[0]))
+            raise ConfigError(
+                "maneuver.file",
+                "a header row with a 't' column and a 'theta' or 'torque' column",
+                ",".join(rows[0]),
+            )
         wanted = [quantity] if quantity else [q for q in ("theta", "torque") if q in header]
         if not wanted or wanted[0] not in header:
-            raise ConfigError("maneuver.file", "a 'theta' or 'torque' column",
-                              ",".join(rows[0]))
+            what = f"a '{quantity}' column" if quantity else "a 'theta' or 'torque' column"
+            raise ConfigError("maneuver.file", what, ",".join(rows[0]))
         column = wanted[0]
         it, iv = header.index("t"), header.index(column)
         times, values = [], []
@@ -338,10 +364,12 @@ class Table(Maneuver):
                 times.append(float(row[it]))
                 values.append(float(row[iv]))
             except (ValueError, IndexError) as exc:
-                raise ConfigError("maneuver.file", f"numbers in every row ({path.name} "
-                                  f"row {line_no})", ",".join(row)) from exc
-        return cls(times=tuple(times), values=tuple(values), quantity=column,
-                   source=str(path))
+                raise ConfigError(
+                    "maneuver.file",
+                    f"numbers in every row ({path.name} row {line_no})",
+                    ",".join(row),
+                ) from exc
+        return cls(times=tuple(times), values=tuple(values), quantity=column, source=str(path))
 
     def supports(self, drive: str) -> bool:
         return (drive == "velocity") == (self.quantity == "theta")
@@ -356,8 +384,11 @@ class Table(Maneuver):
 
     def kinematics(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         if self.quantity != "theta":
-            raise ConfigError("maneuver.file", "a 'theta' column for the velocity drive",
-                              self.source or "torque table")
+            raise ConfigError(
+                "maneuver.file",
+                "a 'theta' column for the velocity drive",
+                self.source or "torque table",
+            )
         t = np.asarray(t, dtype=float)
         end = self.times[-1]
         tt = np.clip(t, 0.0, end)
@@ -369,8 +400,11 @@ class Table(Maneuver):
 
     def torque(self, t: ArrayLike, rigid_inertia: float) -> FloatArray:
         if self.quantity != "torque":
-            raise ConfigError("maneuver.file", "a 'torque' column for the torque drive",
-                              self.source or "theta table")
+            raise ConfigError(
+                "maneuver.file",
+                "a 'torque' column for the torque drive",
+                self.source or "theta table",
+            )
         t = np.asarray(t, dtype=float)
         value = np.interp(t, self.times, self.values)
         return np.where(t <= self.times[-1], value, 0.0)
@@ -419,22 +453,27 @@ class FunctionManeuver(Maneuver):
         check_choice("maneuver.quantity", self.quantity, ("theta", "torque"))
         probe = self._call(np.array([0.0, 1e-3]))
         if self.quantity == "theta" and probe.shape != (3, 2):
-            raise ConfigError("maneuver.function",
-                              "a callable returning (theta, theta_dot, theta_ddot)")
+            raise ConfigError(
+                "maneuver.function", "a callable returning (theta, theta_dot, theta_ddot)"
+            )
 
     def _call(self, t: FloatArray) -> FloatArray:
         try:
             out = np.asarray(self.function(t), dtype=float)
             expected = (3, t.size) if self.quantity == "theta" else (t.size,)
             if out.shape != expected:
-                out = np.broadcast_to(out.T if out.ndim == 2 and self.quantity == "theta"
-                                      else out, expected).copy()
+                out = np.broadcast_to(
+                    out.T if out.ndim == 2 and self.quantity == "theta" else out, expected
+                ).copy()
         except Exception:
             try:
                 out = np.array([np.asarray(self.function(float(x)), dtype=float) for x in t])
             except Exception as exc:
-                raise ConfigError("maneuver.function", "a callable of time that returns "
-                                  "numbers", f"{type(exc).__name__}: {exc}") from exc
+                raise ConfigError(
+                    "maneuver.function",
+                    "a callable of time that returns numbers",
+                    f"{type(exc).__name__}: {exc}",
+                ) from exc
             out = out.T if self.quantity == "theta" else out.reshape(t.size)
         if not np.all(np.isfinite(out)):
             raise ConfigError("maneuver.function", "finite values", "NaN or infinity")
@@ -453,16 +492,15 @@ class FunctionManeuver(Maneuver):
 
     def kinematics(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         if self.quantity != "theta":
-            raise ConfigError("maneuver.quantity", "'theta' for the velocity drive",
-                              self.quantity)
+            raise ConfigError("maneuver.quantity", "'theta' for the velocity drive", self.quantity)
         t = np.asarray(t, dtype=float)
         out = self._call(np.atleast_1d(t).ravel())
-        return tuple(o.reshape(t.shape) for o in out)  # type: ignore[return-value]
+        theta, rate, accel = (o.reshape(t.shape) for o in out)
+        return theta, rate, accel
 
     def torque(self, t: ArrayLike, rigid_inertia: float) -> FloatArray:
         if self.quantity != "torque":
-            raise ConfigError("maneuver.quantity", "'torque' for the torque drive",
-                              self.quantity)
+            raise ConfigError("maneuver.quantity", "'torque' for the torque drive", self.quantity)
         t = np.asarray(t, dtype=float)
         return self._call(np.atleast_1d(t).ravel()).reshape(t.shape)
 

@@ -32,6 +32,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,12 +53,12 @@ def axial_force_coefficient(beam: Beam, hub: Hub, tip: Tip, x: ArrayLike) -> Flo
     """
     x = np.asarray(x, dtype=float)
     r, length = hub.radius, beam.length
-    return tip.mass * (r + length) + 0.5 * beam.mass_per_length * ((r + length) ** 2
-                                                                  - (r + x) ** 2)
+    return tip.mass * (r + length) + 0.5 * beam.mass_per_length * ((r + length) ** 2 - (r + x) ** 2)
 
 
-def rigid_inertia(beam: Beam, hub: Hub, tip: Tip, *, bending: str = "in-plane",
-                  rotary_inertia: bool = True) -> float:
+def rigid_inertia(
+    beam: Beam, hub: Hub, tip: Tip, *, bending: str = "in-plane", rotary_inertia: bool = True
+) -> float:
     """Total inertia ``μ`` of the undeformed system about the hub axis (kg m²).
 
     In-plane (spec §3): ``I_h + ∫ρA(R+x)² + ρI L + m_t (R+L)² + J_t``. Out-of-plane the
@@ -85,8 +86,9 @@ class FieldMaps:
     d3w: FloatArray | None = None  # only for shear-rigid beams (root shear)
 
 
-def field_maps(functions: TrialFunctions, length: float, x: ArrayLike,
-               third: bool = False) -> FieldMaps:
+def field_maps(
+    functions: TrialFunctions, length: float, x: ArrayLike, third: bool = False
+) -> FieldMaps:
     """Field maps of ``functions`` at points ``x`` (m)."""
     xi = np.atleast_1d(np.asarray(x, dtype=float)) / length
     n = functions.n
@@ -94,12 +96,20 @@ def field_maps(functions: TrialFunctions, length: float, x: ArrayLike,
         wv = functions.w(xi, 1)
         pv = functions.psi(xi, 1)
         zero = np.zeros((n, xi.size))
-        return FieldMaps(w=np.vstack([wv[0], zero]), dw=np.vstack([wv[1] / length, zero]),
-                         psi=np.vstack([zero, pv[0]]),
-                         dpsi=np.vstack([zero, pv[1] / length]))
+        return FieldMaps(
+            w=np.vstack([wv[0], zero]),
+            dw=np.vstack([wv[1] / length, zero]),
+            psi=np.vstack([zero, pv[0]]),
+            dpsi=np.vstack([zero, pv[1] / length]),
+        )
     wv = functions.w(xi, 3 if third else 2)
-    return FieldMaps(w=wv[0], dw=wv[1] / length, psi=wv[1] / length,
-                     dpsi=wv[2] / length**2, d3w=wv[3] / length**3 if third else None)
+    return FieldMaps(
+        w=wv[0],
+        dw=wv[1] / length,
+        psi=wv[1] / length,
+        dpsi=wv[2] / length**2,
+        d3w=wv[3] / length**3 if third else None,
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -164,6 +174,21 @@ class RitzMatrices:
             return self.geometric - self.softening
         raise ValueError(f"unknown variant {variant!r}")
 
+    def critical_rate(self, variant: str) -> float:
+        """Lowest constant spin rate at which ``K + θ̇² K_c`` stops being positive definite
+        (rad/s); ``inf`` if it never does. Above it the clamped free vibration of the
+        variant is unstable (divergence): for ``softening`` near the first bending
+        frequency, for ``paper`` only where rotary softening ``−θ̇²(ρI + J_t)`` beats
+        bending.
+        """
+        kc = self.centrifugal(variant)
+        if not np.any(kc):
+            return math.inf
+        chol = np.linalg.cholesky(self.stiffness)
+        inner = np.linalg.solve(chol, np.linalg.solve(chol, kc).T)
+        lowest = float(np.linalg.eigvalsh(0.5 * (inner + inner.T))[0])
+        return math.sqrt(-1.0 / lowest) if lowest < 0.0 else math.inf
+
     def maps(self, x: ArrayLike) -> FieldMaps:
         """Field maps at points ``x`` (m)."""
         return field_maps(self.functions, self.beam.length, x)
@@ -183,9 +208,11 @@ def _symmetric(a: FloatArray) -> FloatArray:
 
 def assemble(beam: Beam, hub: Hub, tip: Tip, model: ModelOptions) -> RitzMatrices:
     """Assemble the Ritz matrices of spec §3 for the given inputs and options."""
-    functions = build(model.trial_functions, model.terms,
-                      Problem(beam=beam, tip=tip, shear=model.shear,
-                              rotary_inertia=model.rotary_inertia))
+    functions = build(
+        model.trial_functions,
+        model.terms,
+        Problem(beam=beam, tip=tip, shear=model.shear, rotary_inertia=model.rotary_inertia),
+    )
     length, radius = beam.length, hub.radius
     xg, wg = np.polynomial.legendre.leggauss(model.n_quadrature)
     x = 0.5 * length * (xg + 1.0)
@@ -215,8 +242,12 @@ def assemble(beam: Beam, hub: Hub, tip: Tip, model: ModelOptions) -> RitzMatrice
 
     if model.bending == "in-plane":
         softening = mass
-        coupling = (q.w @ (wq * rho_a * (radius + x)) + tip.mass * (radius + length) * wl
-                    + q.psi @ (wq * rho_i) + tip.rotary_inertia * pl)
+        coupling = (
+            q.w @ (wq * rho_a * (radius + x))
+            + tip.mass * (radius + length) * wl
+            + q.psi @ (wq * rho_i)
+            + tip.rotary_inertia * pl
+        )
     else:
         softening = _symmetric(mass_psi)
         coupling = np.zeros(mass.shape[0])
@@ -230,26 +261,37 @@ def assemble(beam: Beam, hub: Hub, tip: Tip, model: ModelOptions) -> RitzMatrice
     rows = [wl.copy(), pl.copy(), ei * root.dpsi[:, 0], root_shear]
     transform = None
     if model.shear and not model.rotary_inertia:
-        transform = _condensation(stiffness, pl[functions.n:], functions.n,
-                                 tip.rotary_inertia)
+        transform = _condensation(stiffness, pl[functions.n :], functions.n, tip.rotary_inertia)
         mass, stiffness, geometric, softening = (
-            _symmetric(transform.T @ a @ transform)
-            for a in (mass, stiffness, geometric, softening))
+            _symmetric(transform.T @ a @ transform) for a in (mass, stiffness, geometric, softening)
+        )
         coupling = transform.T @ coupling
         rows = [transform.T @ r for r in rows]
     return RitzMatrices(
-        beam=beam, hub=hub, tip=tip, model=model, functions=functions,
-        mass=mass, stiffness=stiffness, geometric=geometric, softening=softening,
+        beam=beam,
+        hub=hub,
+        tip=tip,
+        model=model,
+        functions=functions,
+        mass=mass,
+        stiffness=stiffness,
+        geometric=geometric,
+        softening=softening,
         coupling=coupling,
-        rigid_inertia=rigid_inertia(beam, hub, tip, bending=model.bending,
-                                    rotary_inertia=model.rotary_inertia),
-        tip_deflection_row=rows[0], tip_slope_row=rows[1], root_moment_row=rows[2],
-        root_shear_row=rows[3], transform=transform,
+        rigid_inertia=rigid_inertia(
+            beam, hub, tip, bending=model.bending, rotary_inertia=model.rotary_inertia
+        ),
+        tip_deflection_row=rows[0],
+        tip_slope_row=rows[1],
+        root_moment_row=rows[2],
+        root_shear_row=rows[3],
+        transform=transform,
     )
 
 
-def _condensation(stiffness: FloatArray, psi_tip: FloatArray, n: int,
-                  tip_inertia: float) -> FloatArray:
+def _condensation(
+    stiffness: FloatArray, psi_tip: FloatArray, n: int, tip_inertia: float
+) -> FloatArray:
     """Exact static condensation of the massless rotations of a Timoshenko beam without
     rotary inertia.
 

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from spinbeam.inputs import Case
-from spinbeam.io import atomic_write, write_csv
+from spinbeam.io import atomic_write, write_csv, write_text
 from spinbeam.maneuvers import Quintic
 from spinbeam.matrices import rigid_inertia
 from spinbeam.presets import PAPER_HEIGHTS, preset
@@ -56,21 +56,28 @@ class PaperFigure:
 
     def table(self) -> str:
         """The statistics as aligned text tables (tip deflection; hub rate for Figs. 4, 7)."""
-        head = (f"{'model':<20} {'peak |w_L| during':>18} {'peak |w_L| after':>17} "
-                f"{'residual freq':>14} {'':>9}")
+        head = (
+            f"{'model':<20} {'peak |w_L| during':>18} {'peak |w_L| after':>17} "
+            f"{'residual freq':>14} {'':>9}"
+        )
         units = f"{'':<20} {'(mm)':>18} {'(mm)':>17} {'(rad/s)':>14} {'(Hz)':>9}"
         lines = [f"Fig. {self.number}: {self.caption}", head, units]
         for r in self.rows:
-            lines.append(f"{r['model']:<20} {r['peak_during_mm']:>18.4f} "
-                         f"{r['peak_after_mm']:>17.4f} {r['residual_rad_s']:>14.2f} "
-                         f"{r['residual_hz']:>9.2f}")
+            lines.append(
+                f"{r['model']:<20} {r['peak_during_mm']:>18.4f} "
+                f"{r['peak_after_mm']:>17.4f} {r['residual_rad_s']:>14.2f} "
+                f"{r['residual_hz']:>9.2f}"
+            )
         if self.signal == "theta_dot":
-            lines += [f"{'':<20} {'peak θ̇ during':>18} {'peak |θ̇| after':>17} "
-                      f"{'θ̇ residual freq':>14}",
-                      f"{'':<20} {'(rad/s)':>18} {'(rad/s)':>17} {'(rad/s)':>14}"]
+            lines += [
+                f"{'':<20} {'peak θ̇ during':>18} {'peak |θ̇| after':>17} {'θ̇ residual freq':>14}",
+                f"{'':<20} {'(rad/s)':>18} {'(rad/s)':>17} {'(rad/s)':>14}",
+            ]
             for r in self.rows:
-                lines.append(f"{r['model']:<20} {r['peak_rate_during']:>18.3f} "
-                             f"{r['peak_rate_after']:>17.3f} {r['rate_residual_rad_s']:>14.2f}")
+                lines.append(
+                    f"{r['model']:<20} {r['peak_rate_during']:>18.3f} "
+                    f"{r['peak_rate_after']:>17.3f} {r['rate_residual_rad_s']:>14.2f}"
+                )
         return "\n".join(lines)
 
 
@@ -85,18 +92,26 @@ def _row(model: str, result: SimulationResult) -> dict[str, Any]:
     s = result.summary()
     after = result.t > (result.maneuver_end or 0.0)
     rate = result.theta_dot
-    return {"model": model, "peak_during_mm": 1e3 * s["peak_tip_deflection_during"],
-            "peak_after_mm": 1e3 * s["peak_tip_deflection_after"],
-            "residual_rad_s": s["residual_frequency_rad_s"],
-            "residual_hz": s["residual_frequency_hz"],
-            "peak_rate_during": float(np.max(rate[~after])),
-            "peak_rate_after": float(np.max(np.abs(rate[after]))),
-            "rate_residual_rad_s": dominant_frequency(result.t[after], rate[after])}
+    return {
+        "model": model,
+        "peak_during_mm": 1e3 * s["peak_tip_deflection_during"],
+        "peak_after_mm": 1e3 * s["peak_tip_deflection_after"],
+        "residual_rad_s": s["residual_frequency_rad_s"],
+        "residual_hz": s["residual_frequency_hz"],
+        "peak_rate_during": float(np.max(rate[~after])),
+        "peak_rate_after": float(np.max(np.abs(rate[after]))),
+        "rate_residual_rad_s": dominant_frequency(result.t[after], rate[after]),
+    }
 
 
-def reproduce(out_dir: str | Path, *, terms: int | None = None,
-              trial_functions: str | None = None, dt: float | None = None,
-              log: Callable[[str], None] | None = print) -> list[PaperFigure]:
+def reproduce(
+    out_dir: str | Path,
+    *,
+    terms: int | None = None,
+    trial_functions: str | None = None,
+    dt: float | None = None,
+    log: Callable[[str], None] | None = print,
+) -> list[PaperFigure]:
     """Write Figs. 2–9 (PNG + CSV), ``summary.txt`` and ``summary.csv`` to ``out_dir``.
 
     Parameters
@@ -112,7 +127,7 @@ def reproduce(out_dir: str | Path, *, terms: int | None = None,
     log
         Where to print the tables (``None``: silent).
     """
-    from spinbeam.plotting import figure, plot_comparison, plot_profile
+    from spinbeam.plotting import figure, plot_comparison, plot_profile, save_figure
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -130,26 +145,38 @@ def reproduce(out_dir: str | Path, *, terms: int | None = None,
     base = preset("paper-hL0.10")
     maneuver = base.maneuver
     assert isinstance(maneuver, Quintic)
-    t = base.simulation.output_times() if dt is None else \
-        base.with_simulation(dt=dt).simulation.output_times()
-    discretisation = (f"{terms or base.model.terms} "
-                      f"{trial_functions or base.model.trial_functions} terms per field")
+    t = (
+        base.simulation.output_times()
+        if dt is None
+        else base.with_simulation(dt=dt).simulation.output_times()
+    )
+    discretisation = (
+        f"{terms or base.model.terms} "
+        f"{trial_functions or base.model.trial_functions} terms per field"
+    )
 
     # Figs. 2 and 3: the profiles
-    mu = {h: rigid_inertia(preset(name).beam, preset(name).hub, preset(name).tip)
-          for h, name in ((0.0725, "paper-hL0.10"), (0.03625, "paper-hL0.05"))}
-    for number, quantity, title in ((2, "theta_dot", "Prescribed hub velocity"),
-                                    (3, "theta_ddot", "Prescribed hub acceleration")):
+    mu = {
+        h: rigid_inertia(preset(name).beam, preset(name).hub, preset(name).tip)
+        for h, name in ((0.0725, "paper-hL0.10"), (0.03625, "paper-hL0.05"))
+    }
+    for number, quantity, title in (
+        (2, "theta_dot", "Prescribed hub velocity"),
+        (3, "theta_ddot", "Prescribed hub acceleration"),
+    ):
         fig, ax = figure()
         plot_profile(maneuver, t, quantity, ax=ax, color="C0")
-        caption = (f"quintic rest-to-rest, θ_f = π/2 in t_c = {maneuver.duration:g} s: "
-                   f"peak θ̇ = {maneuver.peak_rate:.2f} rad/s, mean {maneuver.angle / maneuver.duration:.2f} rad/s, "
-                   f"peak |θ̈| = {maneuver.peak_acceleration:.1f} rad/s²")
-        data: dict[str, Any] = {"t": t, quantity: maneuver.kinematics(t)[1 if number == 2
-                                                                         else 2]}
+        mean_rate = maneuver.angle / maneuver.duration
+        caption = (
+            f"quintic rest-to-rest, θ_f = π/2 in t_c = {maneuver.duration:g} s: "
+            f"peak θ̇ = {maneuver.peak_rate:.2f} rad/s, mean {mean_rate:.2f} rad/s, "
+            f"peak |θ̈| = {maneuver.peak_acceleration:.1f} rad/s²"
+        )
+        data: dict[str, Any] = {"t": t, quantity: maneuver.kinematics(t)[1 if number == 2 else 2]}
         if number == 3:
             caption += "; torque M = μ θ̈ with μ = " + ", ".join(
-                f"{v:.4f} kg m² (h = {h:g} m)" for h, v in mu.items())
+                f"{v:.4f} kg m² (h = {h:g} m)" for h, v in mu.items()
+            )
             for h, v in mu.items():
                 data[f"torque_h{h:g}"] = v * data[quantity]
             ax.set_xlim(0.0, 2.0 * maneuver.duration)
@@ -159,20 +186,24 @@ def reproduce(out_dir: str | Path, *, terms: int | None = None,
             torque_axis.set_ylabel("torque M = μθ̈ (N m), h = 0.0725 m")
         ax.set_title(f"Fig. {number}. {title}", fontsize="medium")
         png, data_csv = out / f"fig{number}.png", out / f"fig{number}.csv"
-        atomic_write(png, lambda p, f=fig: f.savefig(p, dpi=130, format="png"))
+        save_figure(fig, png)
         write_csv(data_csv, data)
         figures.append(PaperFigure(number, title, caption, png, data_csv))
         if log:
             log(f"Fig. {number}: {caption}\n")
 
     # Figs. 4–9: the simulations
-    specs = ((0.03625, "paper-hL0.05", "torque", (4, 5)),
-             (0.03625, "paper-hL0.05", "velocity", (6,)),
-             (0.0725, "paper-hL0.10", "torque", (7, 8)),
-             (0.0725, "paper-hL0.10", "velocity", (9,)))
+    specs = (
+        (0.03625, "paper-hL0.05", "torque", (4, 5)),
+        (0.03625, "paper-hL0.05", "velocity", (6,)),
+        (0.0725, "paper-hL0.10", "torque", (7, 8)),
+        (0.0725, "paper-hL0.10", "velocity", (9,)),
+    )
     for height, name, drive, numbers in specs:
-        results = {label: simulate(configure(preset(name), drive, variant))
-                   for variant, label in MODELS.items()}
+        results = {
+            label: simulate(configure(preset(name), drive, variant))
+            for variant, label in MODELS.items()
+        }
         rows = [_row(label, r) for label, r in results.items()]
         for number in numbers:
             signal = "theta_dot" if number in (4, 7) else "tip_deflection"
@@ -181,23 +212,25 @@ def reproduce(out_dir: str | Path, *, terms: int | None = None,
             caption = f"{title}; {_caption(height)}; {discretisation}"
             fig, ax = figure()
             plot_comparison(results, signal, ax=ax)
-            ax.set_title(f"Fig. {number}. {what}; {_caption(height)}, prescribed {drive}",
-                         fontsize="small")
+            ax.set_title(
+                f"Fig. {number}. {what}; {_caption(height)}, prescribed {drive}", fontsize="small"
+            )
             png, data_csv = out / f"fig{number}.png", out / f"fig{number}.csv"
-            atomic_write(png, lambda p, f=fig: f.savefig(p, dpi=130, format="png"))
+            save_figure(fig, png)
             columns: dict[str, Any] = {"t": next(iter(results.values())).t}
             for variant, label in MODELS.items():
                 columns[f"{signal}_{variant}"] = getattr(results[label], signal)
             write_csv(data_csv, columns)
-            record = PaperFigure(number, title, caption, png, data_csv, rows=rows,
-                                 signal=signal)
+            record = PaperFigure(number, title, caption, png, data_csv, rows=rows, signal=signal)
             figures.append(record)
             if log:
                 log(record.table() + "\n")
 
-    text = "\n\n".join(f.table() if f.rows else f"Fig. {f.number}: {f.caption}"
-                       for f in figures) + "\n"
-    atomic_write(out / "summary.txt", lambda p: p.write_text(text, encoding="utf-8"))
+    text = (
+        "\n\n".join(f.table() if f.rows else f"Fig. {f.number}: {f.caption}" for f in figures)
+        + "\n"
+    )
+    write_text(out / "summary.txt", text)
     rows = [{"figure": f.number, **r} for f in figures for r in f.rows]
 
     def write_summary(path: Path) -> None:

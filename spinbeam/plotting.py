@@ -6,10 +6,12 @@ matplotlib is imported only when a plot is drawn.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from spinbeam.io import atomic_write
 from spinbeam.results import LABELS, UNITS
 
 if TYPE_CHECKING:
@@ -19,7 +21,7 @@ if TYPE_CHECKING:
     from spinbeam.maneuvers import Maneuver
     from spinbeam.results import SimulationResult
 
-__all__ = ["figure", "plot_comparison", "plot_profile", "plot_signal"]
+__all__ = ["figure", "plot_comparison", "plot_profile", "plot_signal", "save_figure"]
 
 #: Display scale for signals whose SI values are awkward to read.
 _SCALE = {"tip_deflection": (1e3, "mm"), "tip_slope": (1e3, "mrad")}
@@ -33,8 +35,9 @@ def _axes(ax: matplotlib.axes.Axes | None) -> matplotlib.axes.Axes:
     return plt.subplots(figsize=(6.4, 3.6), layout="constrained")[1]
 
 
-def figure(width: float = 6.4, height: float = 3.6) -> tuple[matplotlib.figure.Figure,
-                                                             matplotlib.axes.Axes]:
+def figure(
+    width: float = 6.4, height: float = 3.6
+) -> tuple[matplotlib.figure.Figure, matplotlib.axes.Axes]:
     """A stand-alone figure (no pyplot state; for scripts that save files)."""
     from matplotlib.figure import Figure
 
@@ -42,13 +45,24 @@ def figure(width: float = 6.4, height: float = 3.6) -> tuple[matplotlib.figure.F
     return fig, fig.subplots()
 
 
+def save_figure(fig: matplotlib.figure.Figure, path: str | Path, dpi: int = 130) -> Path:
+    """Save ``fig`` atomically; the format follows the file's suffix (png, pdf, svg)."""
+    target = Path(path)
+    fmt = target.suffix.lstrip(".").lower() or "png"
+    return atomic_write(target, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt))
+
+
 def _ylabel(signal: str) -> str:
-    scale, unit = _SCALE.get(signal, (1.0, UNITS[signal]))
+    _scale, unit = _SCALE.get(signal, (1.0, UNITS[signal]))
     return f"{LABELS[signal]} ({unit})"
 
 
-def plot_signal(result: SimulationResult, signal: str = "tip_deflection",
-                ax: matplotlib.axes.Axes | None = None, **kwargs: Any) -> matplotlib.axes.Axes:
+def plot_signal(
+    result: SimulationResult,
+    signal: str = "tip_deflection",
+    ax: matplotlib.axes.Axes | None = None,
+    **kwargs: Any,
+) -> matplotlib.axes.Axes:
     """One named signal of a result against time."""
     if signal not in UNITS:
         raise ValueError(f"signal: expected one of {', '.join(UNITS)}, got {signal!r}")
@@ -64,20 +78,32 @@ def plot_signal(result: SimulationResult, signal: str = "tip_deflection",
     return ax
 
 
-def plot_comparison(results: Mapping[str, SimulationResult], signal: str = "tip_deflection",
-                    ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
+def plot_comparison(
+    results: Mapping[str, SimulationResult],
+    signal: str = "tip_deflection",
+    ax: matplotlib.axes.Axes | None = None,
+) -> matplotlib.axes.Axes:
     """The same signal from several results, labelled by the mapping's keys."""
     ax = _axes(ax)
-    styles = [{"color": "C0", "lw": 1.6}, {"color": "C3", "lw": 1.0},
-              {"color": "C2", "lw": 1.0, "ls": "--"}, {"color": "C1", "lw": 1.0, "ls": "-."}]
+    styles = [
+        {"color": "C0", "lw": 1.6},
+        {"color": "C3", "lw": 1.0},
+        {"color": "C2", "lw": 1.0, "ls": "--"},
+        {"color": "C1", "lw": 1.0, "ls": "-."},
+    ]
     for k, (label, result) in enumerate(results.items()):
         plot_signal(result, signal, ax=ax, label=label, **styles[k % len(styles)])
     ax.legend(loc="best", fontsize="small")
     return ax
 
 
-def plot_profile(maneuver: Maneuver, t: np.ndarray, quantity: str = "theta_dot",
-                 ax: matplotlib.axes.Axes | None = None, **kwargs: Any) -> matplotlib.axes.Axes:
+def plot_profile(
+    maneuver: Maneuver,
+    t: np.ndarray,
+    quantity: str = "theta_dot",
+    ax: matplotlib.axes.Axes | None = None,
+    **kwargs: Any,
+) -> matplotlib.axes.Axes:
     """A maneuver's prescribed ``theta``, ``theta_dot`` or ``theta_ddot`` against time."""
     ax = _axes(ax)
     index = {"theta": 0, "theta_dot": 1, "theta_ddot": 2}[quantity]

@@ -37,29 +37,50 @@ PAPER_HEIGHTS = {0.0725: 0.01, 0.03625: 0.005}
 
 def paper_beam(height: float = 0.0725) -> tuple[Beam, Tip]:
     """The Table 1 beam of section height ``height`` and its tip body."""
-    beam = Beam.rectangular(length=0.725, youngs_modulus=6.5e10, shear_modulus=2.8e10,
-                            density=2753.0, area=3.175e-4, height=height,
-                            shear_coefficient=5.0 / 6.0)
+    beam = Beam.rectangular(
+        length=0.725,
+        youngs_modulus=6.5e10,
+        shear_modulus=2.8e10,
+        density=2753.0,
+        area=3.175e-4,
+        height=height,
+        shear_coefficient=5.0 / 6.0,
+    )
     return beam, Tip(mass=beam.mass, rotary_inertia=1.25e-3)
 
 
 def _paper(height: float) -> Case:
     beam, tip = paper_beam(height)
-    return Case(beam=beam, hub=Hub(inertia=1.25e-3, radius=0.0), tip=tip,
-                model=ModelOptions(), maneuver=Quintic(angle=math.pi / 2, duration=0.1),
-                simulation=SimulationOptions(t_end=0.5, dt=1e-4),
-                name=f"paper-hL{height / 0.725:.2f}")
+    return Case(
+        beam=beam,
+        hub=Hub(inertia=1.25e-3, radius=0.0),
+        tip=tip,
+        model=ModelOptions(),
+        maneuver=Quintic(angle=math.pi / 2, duration=0.1),
+        simulation=SimulationOptions(t_end=0.5, dt=1e-4),
+        name=f"paper-hL{height / 0.725:.2f}",
+    )
 
 
 def _spin_up() -> Case:
     e = 7e10
-    beam = Beam(length=10.0, youngs_modulus=e, shear_modulus=e / 2.6, density=3000.0,
-                area=4e-4, area_moment=2e-7)
-    return Case(beam=beam, hub=Hub(inertia=0.0, radius=0.0), tip=Tip(),
-                model=ModelOptions(shear=False, rotary_inertia=False),
-                maneuver=SpinUp(rate=6.0, duration=15.0),
-                simulation=SimulationOptions(t_end=20.0, dt=0.01),
-                name="spin-up")
+    beam = Beam(
+        length=10.0,
+        youngs_modulus=e,
+        shear_modulus=e / 2.6,
+        density=3000.0,
+        area=4e-4,
+        area_moment=2e-7,
+    )
+    return Case(
+        beam=beam,
+        hub=Hub(inertia=0.0, radius=0.0),
+        tip=Tip(),
+        model=ModelOptions(shear=False, rotary_inertia=False),
+        maneuver=SpinUp(rate=6.0, duration=15.0),
+        simulation=SimulationOptions(t_end=20.0, dt=0.01),
+        name="spin-up",
+    )
 
 
 _DESCRIPTIONS = {
@@ -90,5 +111,6 @@ def preset(name: str) -> Case:
     try:
         return _PRESETS[name]()
     except KeyError:
-        raise ConfigError("preset", "one of " + ", ".join(repr(p) for p in _PRESETS),
-                          name) from None
+        raise ConfigError(
+            "preset", "one of " + ", ".join(repr(p) for p in _PRESETS), name
+        ) from None

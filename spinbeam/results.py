@@ -31,20 +31,48 @@ __all__ = ["COLUMNS", "UNITS", "SimulationResult"]
 FloatArray = NDArray[np.float64]
 
 #: Columns of :meth:`SimulationResult.to_csv`, in order: the outputs of spec §6.
-COLUMNS = ("t", "theta", "theta_dot", "theta_ddot", "hub_torque", "tip_deflection",
-           "tip_slope", "root_moment", "root_shear", "energy", "work")
+COLUMNS = (
+    "t",
+    "theta",
+    "theta_dot",
+    "theta_ddot",
+    "hub_torque",
+    "tip_deflection",
+    "tip_slope",
+    "root_moment",
+    "root_shear",
+    "energy",
+    "work",
+)
 
 #: SI unit of each column.
-UNITS = {"t": "s", "theta": "rad", "theta_dot": "rad/s", "theta_ddot": "rad/s^2",
-         "hub_torque": "N m", "tip_deflection": "m", "tip_slope": "rad",
-         "root_moment": "N m", "root_shear": "N", "energy": "J", "work": "J"}
+UNITS = {
+    "t": "s",
+    "theta": "rad",
+    "theta_dot": "rad/s",
+    "theta_ddot": "rad/s^2",
+    "hub_torque": "N m",
+    "tip_deflection": "m",
+    "tip_slope": "rad",
+    "root_moment": "N m",
+    "root_shear": "N",
+    "energy": "J",
+    "work": "J",
+}
 
-LABELS = {"t": "time", "theta": "hub angle θ", "theta_dot": "hub rate θ̇",
-          "theta_ddot": "hub acceleration θ̈", "hub_torque": "hub torque M",
-          "tip_deflection": "tip deflection w(L)", "tip_slope": "tip section rotation ψ(L)",
-          "root_moment": "root bending moment EIψ'(0)",
-          "root_shear": "root shear force κGA(w'(0) − ψ(0))",
-          "energy": "Jacobi integral h", "work": "hub work ∫M θ̇ dt"}
+LABELS = {
+    "t": "time",
+    "theta": "hub angle θ",
+    "theta_dot": "hub rate θ̇",
+    "theta_ddot": "hub acceleration θ̈",
+    "hub_torque": "hub torque M",
+    "tip_deflection": "tip deflection w(L)",
+    "tip_slope": "tip section rotation ψ(L)",
+    "root_moment": "root bending moment EIψ'(0)",
+    "root_shear": "root shear force κGA(w'(0) − ψ(0))",
+    "energy": "Jacobi integral h",
+    "work": "hub work ∫M θ̇ dt",
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,12 +160,16 @@ root_shear
         w = self.tip_deflection
         during = self.t <= end if end is not None else np.ones_like(self.t, dtype=bool)
         after = ~during
-        out = {"peak_tip_deflection": float(np.max(np.abs(w))) if w.size else math.nan,
-               "peak_tip_deflection_during": float(np.max(np.abs(w[during])))
-               if np.any(during) else math.nan,
-               "peak_tip_deflection_after": float(np.max(np.abs(w[after])))
-               if np.any(after) else math.nan,
-               "peak_theta_dot": float(np.max(np.abs(self.theta_dot))) if w.size else math.nan}
+        out = {
+            "peak_tip_deflection": float(np.max(np.abs(w))) if w.size else math.nan,
+            "peak_tip_deflection_during": float(np.max(np.abs(w[during])))
+            if np.any(during)
+            else math.nan,
+            "peak_tip_deflection_after": float(np.max(np.abs(w[after])))
+            if np.any(after)
+            else math.nan,
+            "peak_theta_dot": float(np.max(np.abs(self.theta_dot))) if w.size else math.nan,
+        }
         freq = dominant_frequency(self.t[after], w[after]) if np.sum(after) >= 8 else math.nan
         out["residual_frequency_rad_s"] = freq
         out["residual_frequency_hz"] = freq / (2.0 * math.pi)
@@ -153,13 +185,13 @@ root_shear
         try:
             import pandas as pd
         except ImportError:  # pragma: no cover - depends on the environment
-            raise ImportError("to_dataframe needs pandas: pip install 'spinbeam[pandas]'") \
-                from None
+            raise ImportError("to_dataframe needs pandas: pip install 'spinbeam[pandas]'") from None
         frame = pd.DataFrame(self.columns())
         return frame.set_index("t")
 
-    def plot(self, signal: str = "tip_deflection", ax: matplotlib.axes.Axes | None = None,
-             **kwargs: Any) -> matplotlib.axes.Axes:
+    def plot(
+        self, signal: str = "tip_deflection", ax: matplotlib.axes.Axes | None = None, **kwargs: Any
+    ) -> matplotlib.axes.Axes:
         """Plot one named signal against time; returns the axes."""
         from spinbeam.plotting import plot_signal
 
@@ -169,17 +201,22 @@ root_shear
         """Save arrays and metadata to a ``.npz`` archive (see :func:`load_result`)."""
         from spinbeam.config import case_to_dict
 
-        meta = {"status": self.status, "message": self.message,
-                "warnings": list(self.warnings), "stats": self.stats,
-                "case": case_to_dict(self.case) if self.case is not None else None}
+        meta = {
+            "status": self.status,
+            "message": self.message,
+            "warnings": list(self.warnings),
+            "stats": self.stats,
+            "case": case_to_dict(self.case) if self.case is not None else None,
+        }
         arrays = {name: getattr(self, name) for name in COLUMNS}
         arrays["coordinates"] = self.coordinates
         arrays["coordinate_rates"] = self.coordinate_rates
 
         def write(target: Path) -> None:
             with open(target, "wb") as handle:
-                np.savez_compressed(handle, metadata=np.array(json.dumps(meta, default=str)),
-                                    **arrays)
+                np.savez_compressed(
+                    handle, metadata=np.array(json.dumps(meta, default=str)), **arrays
+                )
 
         path = Path(path)
         if path.suffix != ".npz":
@@ -207,6 +244,12 @@ def load_result(path: str | Path) -> SimulationResult:
             matrices = assemble(case.beam, case.hub, case.tip, case.model)
         except Exception:  # the case could not be rebuilt: keep the arrays
             case = matrices = None
-    return SimulationResult(**arrays, case=case, matrices=matrices, status=meta["status"],
-                            message=meta["message"], warnings=tuple(meta["warnings"]),
-                            stats=meta["stats"])
+    return SimulationResult(
+        **arrays,
+        case=case,
+        matrices=matrices,
+        status=meta["status"],
+        message=meta["message"],
+        warnings=tuple(meta["warnings"]),
+        stats=meta["stats"],
+    )

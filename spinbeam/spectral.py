@@ -31,28 +31,29 @@ def dominant_frequency(t: ArrayLike, y: ArrayLike) -> float:
     """
     from scipy.optimize import minimize_scalar
 
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if t.size < 8 or not np.all(np.isfinite(y)):
+    times = np.asarray(t, dtype=float)
+    values = np.asarray(y, dtype=float)
+    if times.size < 8 or not np.all(np.isfinite(values)):
         return math.nan
-    y = y - y.mean()
-    if not np.any(y):
+    values = values - values.mean()
+    if not np.any(values):
         return math.nan
-    dt = float(t[1] - t[0])
-    window = np.hanning(y.size)
-    pad = 1 << int(math.ceil(math.log2(y.size * 8)))
-    spectrum = np.abs(np.fft.rfft(y * window, pad))
+    dt = float(times[1] - times[0])
+    window = np.hanning(values.size)
+    pad = 1 << math.ceil(math.log2(values.size * 8))
+    spectrum = np.abs(np.fft.rfft(values * window, pad))
     spectrum[0] = 0.0
     k = int(np.argmax(spectrum))
     if k == 0:
         return math.nan
     omega_bin = 2.0 * math.pi / (pad * dt)
-    tc = t - t[0]
+    tc = times - times[0]
 
     def negative_power(omega: float) -> float:
-        return -abs(np.sum(window * y * np.exp(-1j * omega * tc)))
+        return -abs(np.sum(window * values * np.exp(-1j * omega * tc)))
 
     lo, hi = max((k - 1) * omega_bin, 0.0), (k + 1) * omega_bin
-    best = minimize_scalar(negative_power, bounds=(lo, hi), method="bounded",
-                           options={"xatol": 1e-10 * hi})
+    best = minimize_scalar(
+        negative_power, bounds=(lo, hi), method="bounded", options={"xatol": 1e-10 * hi}
+    )
     return float(best.x)

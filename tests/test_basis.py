@@ -40,13 +40,14 @@ def test_registering_a_family_needs_no_other_change(problem):
     register("test-legendre", lambda n, p: IntegratedLegendre(n, p.shear))
     assert "test-legendre" in family_names()
     assert build("test-legendre", 3, problem).n == 3
-    with pytest.raises(ConfigError, match="^model.trial_functions: expected one of"):
+    with pytest.raises(ConfigError, match=r"^model.trial_functions: expected one of"):
         build("no-such-family", 3, problem)
 
 
 def test_monomials_fail_clearly_when_numerically_dependent():
     import spinbeam
 
-    with pytest.raises(ConfigError, match="numerically independent"):
-        spinbeam.run({"preset": "paper-hL0.10",
-                      "model": {"trial_functions": "monomial", "terms": 14}})
+    with pytest.raises(ConfigError, match=r"numerically independent"):
+        spinbeam.run(
+            {"preset": "paper-hL0.10", "model": {"trial_functions": "monomial", "terms": 14}}
+        )

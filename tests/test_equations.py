@@ -24,8 +24,9 @@ def test_modal_force_is_the_projection_of_the_physical_force(variant, drive):
         x = rng.normal(size=eom.size) * 1e-2
         v = rng.normal(size=eom.size)
         f = eom.force(t, modes.vectors @ x, modes.vectors @ v)
-        assert np.allclose(g(t, x, v), modes.vectors.T @ f, rtol=1e-10,
-                           atol=1e-10 * np.abs(f).max())
+        assert np.allclose(
+            g(t, x, v), modes.vectors.T @ f, rtol=1e-10, atol=1e-10 * np.abs(f).max()
+        )
 
 
 def test_modes_are_mass_normalised_and_the_rigid_mode_is_exact():
@@ -33,8 +34,9 @@ def test_modes_are_mass_normalised_and_the_rigid_mode_is_exact():
     modes = eom.modes()
     phi = modes.vectors
     assert np.allclose(phi.T @ eom.mass @ phi, np.eye(eom.size), atol=1e-9)
-    assert np.allclose(phi.T @ eom.stiffness @ phi, np.diag(modes.eigenvalues),
-                       atol=1e-9 * modes.eigenvalues.max())
+    assert np.allclose(
+        phi.T @ eom.stiffness @ phi, np.diag(modes.eigenvalues), atol=1e-9 * modes.eigenvalues.max()
+    )
     assert modes.eigenvalues[0] == 0.0 and modes.rigid.sum() == 1
     assert phi[1:, 0] == pytest.approx(0.0)
 

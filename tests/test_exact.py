@@ -8,12 +8,15 @@ from spinbeam import Beam, Tip, assemble, clamped_frequencies, clamped_modes, pr
 from spinbeam.presets import paper_beam
 
 
-@pytest.mark.parametrize("height, expected", [
-    (0.0725, [299.087, 2823.002, 7364.963]),
-    (0.03625, [150.000, 1442.986, 3827.430]),
-    (0.00725, [30.029, 290.704, 775.651]),
-    (0.003625, [15.015, 145.385, 387.988]),
-])
+@pytest.mark.parametrize(
+    "height, expected",
+    [
+        (0.0725, [299.087, 2823.002, 7364.963]),
+        (0.03625, [150.000, 1442.986, 3827.430]),
+        (0.00725, [30.029, 290.704, 775.651]),
+        (0.003625, [15.015, 145.385, 387.988]),
+    ],
+)
 def test_spec_section_8_frequencies(height, expected):
     # spec §8: exact Timoshenko frequency equation with tip mass and rotary inertia
     beam, tip = paper_beam(height)
@@ -25,8 +28,14 @@ def _unit_beam(slenderness=None, shear_ratio=3.12):
     area_moment = 1.0 if slenderness is None else 1.0 / slenderness**2
     area = 1.0
     youngs = 1.0 / area_moment
-    return Beam(length=1.0, youngs_modulus=youngs, shear_modulus=youngs / shear_ratio / (5 / 6),
-                density=1.0, area=area, area_moment=area_moment)
+    return Beam(
+        length=1.0,
+        youngs_modulus=youngs,
+        shear_modulus=youngs / shear_ratio / (5 / 6),
+        density=1.0,
+        area=area,
+        area_moment=area_moment,
+    )
 
 
 def test_euler_bernoulli_cantilever_thomson():
@@ -41,11 +50,14 @@ def test_tip_mass_cantilever_hindawi():
     assert w == pytest.approx([1.557298, 16.25009, 50.89584, 105.1983, 179.2320], rel=6e-7)
 
 
-@pytest.mark.parametrize("mass, inertia, expected", [
-    (0.0, 0.0, [3.22713, 14.46893, 31.50254]),
-    (1.0, 0.0, [1.47862, 11.59590, 27.61922]),
-    (1.0, 0.1, [1.37615, 5.50489, 15.54014]),
-])
+@pytest.mark.parametrize(
+    "mass, inertia, expected",
+    [
+        (0.0, 0.0, [3.22713, 14.46893, 31.50254]),
+        (1.0, 0.0, [1.47862, 11.59590, 27.61922]),
+        (1.0, 0.1, [1.37615, 5.50489, 15.54014]),
+    ],
+)
 def test_timoshenko_tip_body_table(mass, inertia, expected):
     # references §5: S = 10, E/(κG) = 3.12, rotary inertia included (exact, 6 digits)
     beam = _unit_beam(slenderness=10.0)

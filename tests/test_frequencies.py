@@ -15,8 +15,9 @@ def _ritz(height, family, n, **options):
     return np.sqrt(eigh(m.stiffness, m.mass, eigvals_only=True))
 
 
-@pytest.mark.parametrize("family, n, tol", [("legendre", 12, 3e-8), ("modes", 3, 3e-8),
-                                            ("monomial", 10, 1e-6)])
+@pytest.mark.parametrize(
+    "family, n, tol", [("legendre", 12, 3e-8), ("modes", 3, 3e-8), ("monomial", 10, 1e-6)]
+)
 @pytest.mark.parametrize("height", [0.0725, 0.03625, 0.00725, 0.003625])
 def test_spec_section_8_with_each_family(family, n, tol, height):
     # spec §8 to the digits printed (and far beyond). Rounding limits the agreement: at
@@ -44,8 +45,12 @@ def test_modes_basis_is_exact_for_the_modes_it_contains():
 def test_convergence_in_ritz_terms_is_monotone_and_fast(shear):
     # Rayleigh–Ritz: upper bounds that decrease with n (nested polynomial spaces)
     exact = clamped_frequencies(*paper_beam(0.03625), 3, shear=shear)
-    errors = np.array([(_ritz(0.03625, "legendre", n, shear=shear)[:3] - exact) / exact
-                       for n in (3, 4, 5, 6, 7, 8)])
+    errors = np.array(
+        [
+            (_ritz(0.03625, "legendre", n, shear=shear)[:3] - exact) / exact
+            for n in (3, 4, 5, 6, 7, 8)
+        ]
+    )
     assert np.all(errors > -1e-10)  # upper bounds, up to rounding once converged
     assert np.all(np.diff(errors[:, 2]) < 0)
     assert errors[-1, 2] < 1e-4 * errors[0, 2]  # third mode: ≥ 4 decades from n = 3 to 8
@@ -60,13 +65,15 @@ def test_shear_rigid_is_the_limit_of_stiff_shear():
     exact_eb = clamped_frequencies(beam, tip, 3, shear=False)
     eb = assemble(beam, case.hub, tip, case.with_model(terms=16, shear=False).model)
     assert np.sqrt(eigh(eb.stiffness, eb.mass, eigvals_only=True))[:3] == pytest.approx(
-        exact_eb, rel=1e-9)
+        exact_eb, rel=1e-9
+    )
     diffs = []
     for factor in (10.0, 100.0):
         stiff = replace(beam, shear_modulus=beam.shear_modulus * factor)
         m = assemble(stiff, case.hub, tip, case.model)
-        diffs.append(np.abs(np.sqrt(eigh(m.stiffness, m.mass, eigvals_only=True))[:3]
-                            / exact_eb - 1))
+        diffs.append(
+            np.abs(np.sqrt(eigh(m.stiffness, m.mass, eigvals_only=True))[:3] / exact_eb - 1)
+        )
     ratio = diffs[0] / diffs[1]
     assert np.all((ratio > 9.0) & (ratio < 11.0))  # the shear correction ∝ 1/G
 

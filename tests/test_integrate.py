@@ -42,8 +42,17 @@ def test_fourth_order_in_the_step_size():
 
     t = np.linspace(0.0, 4.0, 5)
     x0 = np.array([1.0, 0.5])
-    run = lambda h: integrate_etd(_oscillators(omegas), force, x0, np.zeros(2), t,  # noqa: E731
-                                  step=h).y[:, -1]
+
+    def run(h):
+        return integrate_etd(
+            _oscillators(omegas),
+            force,
+            x0,
+            np.zeros(2),
+            t,
+            step=h,
+        ).y[:, -1]
+
     ref = run(1e-4)
     errors = [np.abs(run(h) - ref).max() for h in (0.04, 0.02, 0.01)]
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
@@ -51,22 +60,25 @@ def test_fourth_order_in_the_step_size():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("variant, drive", [("paper", "torque"), ("full", "torque"),
-                                            ("paper", "velocity")])
+@pytest.mark.parametrize(
+    "variant, drive", [("paper", "torque"), ("full", "torque"), ("paper", "velocity")]
+)
 def test_etd_agrees_with_scipy_radau(variant, drive):
     # an independent integrator on the same Ritz equations. The shear-rigid model keeps the
     # highest frequency near 5e3 rad/s so that Radau finishes in seconds (on the Timoshenko
     # model the two also agree, to ~1e-9, but Radau needs minutes: see benchmarks/).
-    case = preset("paper-hL0.05").with_model(terms=3, variant=variant, drive=drive,
-                                             shear=False, rotary_inertia=False)
+    case = preset("paper-hL0.05").with_model(
+        terms=3, variant=variant, drive=drive, shear=False, rotary_inertia=False
+    )
     m = assemble(case.beam, case.hub, case.tip, case.model)
     eom = EquationsOfMotion(m, variant, drive, case.maneuver)
     y0, yd0 = eom.initial_state()
     t = np.linspace(0.0, 0.06, 121)
     modes = eom.modes()
     etd = integrate_etd(modes, eom.modal_force(modes), y0, yd0, t, rtol=1e-9)
-    radau = integrate_radau(eom.accelerations, eom.mass, eom.stiffness, y0, yd0, t,
-                            rtol=1e-8, atol=1e-12)
+    radau = integrate_radau(
+        eom.accelerations, eom.mass, eom.stiffness, y0, yd0, t, rtol=1e-8, atol=1e-12
+    )
     tip = eom.output_row(m.tip_deflection_row)
     a, b = tip @ etd.y, tip @ radau.y
     assert np.abs(a - b).max() < 1e-8 * np.abs(b).max()

@@ -21,21 +21,26 @@ def test_quintic_reproduces_the_papers_rates():
     assert q.kinematics(0.3)[1] == 0.0 and q.kinematics(0.3)[2] == 0.0
 
 
-@pytest.mark.parametrize("maneuver", [Quintic(angle=1.2, duration=0.2),
-                                      SpinUp(rate=6.0, duration=15.0),
-                                      ConstantRate(rate=3.0)], ids=lambda m: m.profile)
+@pytest.mark.parametrize(
+    "maneuver",
+    [Quintic(angle=1.2, duration=0.2), SpinUp(rate=6.0, duration=15.0), ConstantRate(rate=3.0)],
+    ids=lambda m: m.profile,
+)
 def test_derivatives_are_consistent_and_fast_path_agrees(maneuver):
     end = 2.0 * (maneuver.active_until or 1.0)
     t = np.linspace(0.0, end, 4001)
     theta, rate, accel = maneuver.kinematics(t)
     assert np.allclose(np.gradient(theta, t), rate, atol=1e-3 * max(1.0, np.abs(rate).max()))
-    assert np.allclose(np.gradient(rate, t)[1:-1], accel[1:-1],
-                       atol=2e-2 * max(1.0, np.abs(accel).max()))
+    assert np.allclose(
+        np.gradient(rate, t)[1:-1], accel[1:-1], atol=2e-2 * max(1.0, np.abs(accel).max())
+    )
     for tk in t[::97]:
         assert maneuver.at(float(tk)) == pytest.approx(
-            tuple(float(a) for a in maneuver.kinematics(tk)), rel=1e-12, abs=1e-12)
+            tuple(float(a) for a in maneuver.kinematics(tk)), rel=1e-12, abs=1e-12
+        )
         assert maneuver.torque_at(float(tk), 2.0) == pytest.approx(
-            float(maneuver.torque(tk, 2.0)), rel=1e-12, abs=1e-12)
+            float(maneuver.torque(tk, 2.0)), rel=1e-12, abs=1e-12
+        )
 
 
 def test_spin_up_matches_kane_profile():
@@ -51,8 +56,10 @@ def test_table_interpolates_and_holds_the_final_rate(tmp_path):
     q = Quintic()
     t = np.linspace(0.0, 0.1, 201)
     path = tmp_path / "theta.csv"
-    path.write_text("t,theta\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, q.kinematics(t)[0],
-                                                                          strict=True)))
+    theta = q.kinematics(t)[0]
+    path.write_text(
+        "t,theta\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, theta, strict=True))
+    )
     table = Table.from_csv(path)
     tt = np.linspace(0.0, 0.1, 37)
     assert np.allclose(table.kinematics(tt)[1], q.kinematics(tt)[1], atol=2e-3)
@@ -61,17 +68,20 @@ def test_table_interpolates_and_holds_the_final_rate(tmp_path):
     assert table.supports("velocity") and not table.supports("torque")
 
 
-@pytest.mark.parametrize("text, message", [
-    ("t,theta\n0,0\n0.1,1\n", "at least 4"),
-    ("t,angle\n0,0\n", "'theta' or 'torque' column"),
-    ("t,torque\n0,1\nx,2\n", "numbers in every row"),
-    ("t,torque\n0.1,1\n0.2,2\n", "a first time of 0 s"),
-    ("t,torque\n0,1\n0,2\n", "strictly increasing times"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("t,theta\n0,0\n0.1,1\n", "at least 4"),
+        ("t,angle\n0,0\n", "'theta' or 'torque' column"),
+        ("t,torque\n0,1\nx,2\n", "numbers in every row"),
+        ("t,torque\n0.1,1\n0.2,2\n", "a first time of 0 s"),
+        ("t,torque\n0,1\n0,2\n", "strictly increasing times"),
+    ],
+)
 def test_bad_tables_are_reported(tmp_path, text, message):
     path = tmp_path / "bad.csv"
     path.write_text(text)
-    with pytest.raises(ConfigError, match="maneuver.file") as info:
+    with pytest.raises(ConfigError, match=r"maneuver.file") as info:
         Table.from_csv(path)
     assert message in str(info.value)
 
@@ -82,5 +92,5 @@ def test_function_maneuver_accepts_scalar_only_functions():
 
     m = FunctionManeuver(scalar_only, quantity="torque")
     assert m.torque(np.array([0.0, 1.0]), 1.0) == pytest.approx([0.0, 2.0 * math.sin(1.0)])
-    with pytest.raises(ConfigError, match="maneuver.function"):
+    with pytest.raises(ConfigError, match=r"maneuver.function"):
         FunctionManeuver(lambda t: (t, t), quantity="theta")

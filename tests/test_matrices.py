@@ -23,7 +23,8 @@ def _spec_blocks(beam, hub, tip, n):
         ci = leg.legint(c, lbnd=-1) / 2
         W[k], dW[k], WL[k] = leg.legval(xg, ci), leg.legval(xg, c) / L, leg.legval(1.0, ci)
     rA, rI = beam.density * beam.area, beam.density * beam.area_moment
-    kGA, EI = beam.shear_coefficient * beam.shear_modulus * beam.area, beam.youngs_modulus * beam.area_moment
+    kGA = beam.shear_coefficient * beam.shear_modulus * beam.area
+    EI = beam.youngs_modulus * beam.area_moment
     mt, Jt = tip.mass, tip.rotary_inertia
     sigma = mt * (R + L) + 0.5 * rA * ((R + L) ** 2 - (R + x) ** 2)
     integral = lambda f, g, wt: (f * wq * wt) @ g.T  # noqa: E731
@@ -48,8 +49,11 @@ def test_assembly_equals_the_spec_definitions(radius):
     hub = replace(case.hub, radius=radius)
     m = assemble(case.beam, hub, case.tip, case.with_model(terms=7).model)
     ref = _spec_blocks(case.beam, hub, case.tip, 7)
-    for got, want in ((m.stiffness, ref["K"]), (m.mass, ref["M"]),
-                      (m.centrifugal("paper"), ref["Kc"])):
+    for got, want in (
+        (m.stiffness, ref["K"]),
+        (m.mass, ref["M"]),
+        (m.centrifugal("paper"), ref["Kc"]),
+    ):
         assert np.allclose(got, want, rtol=1e-12, atol=1e-13 * np.abs(want).max())
     assert np.allclose(m.coupling, ref["c"], rtol=1e-12, atol=1e-15)
     assert m.rigid_inertia == pytest.approx(ref["mu"], rel=1e-14)
@@ -64,8 +68,15 @@ def test_variants_select_the_centrifugal_terms():
     assert np.allclose(m.centrifugal("paper"), m.geometric - m.mass)
 
 
-@pytest.mark.parametrize("options", [{}, {"shear": False}, {"bending": "out-of-plane"},
-                                     {"rotary_inertia": False, "trial_functions": "modes"}])
+@pytest.mark.parametrize(
+    "options",
+    [
+        {},
+        {"shear": False},
+        {"bending": "out-of-plane"},
+        {"rotary_inertia": False, "trial_functions": "modes"},
+    ],
+)
 def test_matrices_are_symmetric_and_definite(options):
     case = preset("paper-hL0.10").with_model(terms=6, **options)
     m = assemble(case.beam, case.hub, case.tip, case.model)
@@ -85,8 +96,13 @@ def test_axial_force_and_rigid_inertia_formulas():
     total = t.mass * 0.925 + b.mass_per_length * b.length * (0.2 + b.length / 2)
     assert axial_force_coefficient(b, hub, t, 0.0) == pytest.approx(total)
     # in-plane μ: I_h + ∫ρA(R+x)² + ρIL + m_t(R+L)² + J_t
-    expected = (0.01 + b.mass_per_length * (0.925**3 - 0.2**3) / 3
-                + b.rotary_inertia_per_length * b.length + t.mass * 0.925**2 + t.rotary_inertia)
+    expected = (
+        0.01
+        + b.mass_per_length * (0.925**3 - 0.2**3) / 3
+        + b.rotary_inertia_per_length * b.length
+        + t.mass * 0.925**2
+        + t.rotary_inertia
+    )
     assert rigid_inertia(b, hub, t) == pytest.approx(expected, rel=1e-14)
 
 

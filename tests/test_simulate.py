@@ -16,13 +16,16 @@ def _run(preset="paper-hL0.05", **sections):
 
 
 @pytest.mark.parametrize("drive", ["torque", "velocity"])
-@pytest.mark.parametrize("variant, conserves", [("linear", True), ("full", True),
-                                                ("paper", False), ("softening", False)])
+@pytest.mark.parametrize(
+    "variant, conserves", [("linear", True), ("full", True), ("paper", False), ("softening", False)]
+)
 def test_jacobi_integral_balances_the_hub_work(drive, variant, conserves):
     # h − h(0) = ∫ M θ̇ dt holds exactly for the linear and full variants (spec §4; issue
     # item 11); paper and softening drop terms of the Lagrangian, so they must not balance.
-    r = _run(model={"drive": drive, "variant": variant, "terms": 6},
-             simulation={"t_end": 0.15, "dt": 1e-5, "rtol": 1e-9})
+    r = _run(
+        model={"drive": drive, "variant": variant, "terms": 6},
+        simulation={"t_end": 0.15, "dt": 1e-5, "rtol": 1e-9},
+    )
     imbalance = np.abs(r.energy - r.energy[0] - r.work).max() / np.abs(r.work).max()
     if conserves:
         assert imbalance < 1e-8
@@ -34,8 +37,7 @@ def test_softening_loses_stability_above_the_first_frequency():
     # references §6: without stiffening the spin-up diverges once Ω passes ω₁ ≈ 3.80 rad/s
     r = _run("spin-up", model={"variant": "softening"})
     assert r.status == "diverged"
-    first = spinbeam.clamped_frequencies(r.case.beam, None, 1, shear=False,
-                                         rotary_inertia=False)[0]
+    first = spinbeam.clamped_frequencies(r.case.beam, None, 1, shear=False, rotary_inertia=False)[0]
     assert first == pytest.approx(3.80, abs=0.005)
     crossing = r.t[np.argmax(r.theta_dot > first)]
     assert r.t[-1] > crossing  # it diverged after θ̇ crossed ω₁ ...
@@ -74,8 +76,10 @@ def test_slow_maneuver_makes_paper_and_linear_agree():
     # limit Ω → 0: the θ̇² terms vanish quadratically with the maneuver's speed
     gaps = []
     for angle in (0.2, 0.1):
-        runs = [_run(model={"variant": v}, maneuver={"profile": "quintic", "angle": angle})
-                for v in ("linear", "paper")]
+        runs = [
+            _run(model={"variant": v}, maneuver={"profile": "quintic", "angle": angle})
+            for v in ("linear", "paper")
+        ]
         gap = np.abs(runs[0].tip_deflection - runs[1].tip_deflection).max()
         gaps.append(gap / np.abs(runs[0].tip_deflection).max())
     assert gaps[0] / gaps[1] == pytest.approx(4.0, rel=0.02)  # relative gap ∝ θ_f ∝ θ̇²/θ̇
@@ -85,8 +89,12 @@ def test_tip_mass_to_zero_is_continuous():
     base = {"tip": {"mass": 0.0, "rotary_inertia": 0.0}}
     zero = _run(**base)
     tiny = _run(tip={"mass": 1e-9, "rotary_inertia": 1e-12})
-    assert np.allclose(tiny.tip_deflection, zero.tip_deflection, rtol=0,
-                       atol=1e-6 * np.abs(zero.tip_deflection).max())
+    assert np.allclose(
+        tiny.tip_deflection,
+        zero.tip_deflection,
+        rtol=0,
+        atol=1e-6 * np.abs(zero.tip_deflection).max(),
+    )
 
 
 def test_same_inputs_give_the_same_numbers():
@@ -103,16 +111,16 @@ def test_velocity_drive_follows_the_prescribed_kinematics():
     assert np.array_equal(r.theta_ddot, accel)
 
 
-@pytest.mark.parametrize("drive, tolerances", [("velocity", (1e-4, 1e-7, 2e-9)),
-                                               ("torque", (5e-3, 5e-5, 1e-6))])
+@pytest.mark.parametrize(
+    "drive, tolerances", [("velocity", (1e-4, 1e-7, 2e-9)), ("torque", (5e-3, 5e-5, 1e-6))]
+)
 def test_hub_equilibrium_converges(drive, tolerances):
     # continuum identity (R = 0, linear model): M − I_h θ̈ = −EI ψ'(0). The Ritz hub torque
     # (μθ̈ + cᵀë) and the Ritz root moment are computed independently; their gap must
     # vanish as n grows. (The paper variant's θ̇² beam terms have no counterpart in its
     # hub equation, so there the identity fails by design during the maneuver.)
     for n, tol in zip((6, 12, 24), tolerances, strict=True):
-        r = _run(model={"terms": n, "variant": "linear", "drive": drive},
-                 simulation={"dt": 5e-4})
+        r = _run(model={"terms": n, "variant": "linear", "drive": drive}, simulation={"dt": 5e-4})
         gap = r.hub_torque - r.case.hub.inertia * r.theta_ddot + r.root_moment
         assert np.abs(gap).max() < tol * np.abs(r.hub_torque).max()
 
@@ -136,8 +144,10 @@ def test_root_loads_agree_with_the_deformed_shape():
 def test_convergence_in_ritz_terms(preset, drive):
     # spec §7: the velocity drive converges fast in n, the torque drive more slowly; the
     # default n = 12 is within 1e-4 of the converged (n = 24) peak-relative response.
-    runs = {n: _run(preset, model={"drive": drive, "terms": n},
-                    simulation={"dt": 2e-4, "rtol": 1e-9}) for n in (4, 8, 12, 24)}
+    runs = {
+        n: _run(preset, model={"drive": drive, "terms": n}, simulation={"dt": 2e-4, "rtol": 1e-9})
+        for n in (4, 8, 12, 24)
+    }
     ref = runs[24].tip_deflection
     peak = np.abs(ref).max()
     errors = {n: np.abs(runs[n].tip_deflection - ref).max() / peak for n in (4, 8, 12)}
@@ -150,7 +160,7 @@ def test_convergence_in_ritz_terms(preset, drive):
 
 
 def test_small_deflection_warning():
-    with pytest.warns(SmallDeflectionWarning, match="small-deflection"):
+    with pytest.warns(SmallDeflectionWarning, match=r"small-deflection"):
         r = _run(beam={"height": 0.003625})  # the caption's h/L = 0.005
     assert r.ok and r.warnings and np.abs(r.tip_deflection).max() > 0.1 * r.case.beam.length
     with warnings.catch_warnings():

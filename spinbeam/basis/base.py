@@ -83,6 +83,7 @@ def build(name: str, n: int, problem: Problem) -> TrialFunctions:
     try:
         builder = _REGISTRY[name]
     except KeyError:
-        raise ConfigError("model.trial_functions",
-                          "one of " + ", ".join(repr(f) for f in _REGISTRY), name) from None
+        raise ConfigError(
+            "model.trial_functions", "one of " + ", ".join(repr(f) for f in _REGISTRY), name
+        ) from None
     return builder(int(n), problem)

@@ -24,9 +24,9 @@ class ExactModeFunctions(TrialFunctions):
 
     def __init__(self, n: int, problem: Problem) -> None:
         super().__init__(n, problem.shear)
-        self.modes: ExactModes = clamped_modes(problem.beam, problem.tip, n,
-                                               shear=problem.shear,
-                                               rotary_inertia=problem.rotary_inertia)
+        self.modes: ExactModes = clamped_modes(
+            problem.beam, problem.tip, n, shear=problem.shear, rotary_inertia=problem.rotary_inertia
+        )
         self.length = problem.beam.length
 
     def _scaled(self, values: FloatArray) -> FloatArray:

@@ -6,7 +6,7 @@ import numpy as np
 from numpy.polynomial import legendre as leg
 from numpy.typing import ArrayLike
 
-from spinbeam.basis.base import FloatArray, Problem, TrialFunctions, register
+from spinbeam.basis.base import FloatArray, TrialFunctions, register
 
 __all__ = ["IntegratedLegendre", "Monomial"]
 
@@ -39,7 +39,7 @@ class IntegratedLegendre(_Polynomial):
     --------
     >>> import numpy as np
     >>> f = IntegratedLegendre(3, shear=True)
-    >>> np.round(f.w([0.0, 1.0], 0)[0], 12).tolist()   # W_k(0) = 0; W_k(1) = δ_k1
+    >>> np.abs(np.round(f.w([0.0, 1.0], 0)[0], 12)).tolist()   # W_k(0) = 0; W_k(1) = δ_k1
     [[0.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
     """
 
@@ -52,11 +52,15 @@ class IntegratedLegendre(_Polynomial):
             c = np.zeros(k + 1)
             c[-1] = 1.0  # P_k in u = 2ξ − 1
             for _ in range(clamp):
-                c = leg.legint(c, lbnd=-1, scl=0.5)  # ∫ dξ = ∫ du / 2
+                c = np.asarray(leg.legint(c, lbnd=-1, scl=0.5), dtype=float)  # ∫dξ = ∫du/2
             derivs = [c]
             for _ in range(self._DERIVATIVES):
-                derivs.append(leg.legder(derivs[-1], scl=2.0) if derivs[-1].size > 1
-                              else np.zeros(1))
+                last = derivs[-1]
+                derivs.append(
+                    np.asarray(leg.legder(last, scl=2.0), dtype=float)
+                    if last.size > 1
+                    else np.zeros(1)
+                )
             table.append(derivs)
         return table
 

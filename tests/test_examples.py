@@ -1,0 +1,36 @@
+"""The examples run (so they never rot) and print sensible numbers."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+from conftest import ROOT
+
+EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
+
+
+def _load(path: Path):
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_every_example_is_tested():
+    assert {p.stem for p in EXAMPLES} >= {"quickstart", "custom_maneuver"}
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+def test_example_runs(path, tmp_path, monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    monkeypatch.chdir(tmp_path)
+    module = _load(path)
+    out = module.main()
+    assert out
+    if path.stem == "quickstart":
+        assert (tmp_path / "quickstart.png").exists()
+        assert out["linear"] > out["paper"]  # stiffening lowers the peak (Fig. 9)
+    if path.stem == "custom_maneuver":
+        assert out["gap"] < 1e-3 * out["peak"]

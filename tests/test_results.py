@@ -1,0 +1,72 @@
+"""Result objects: CSV, DataFrame, plot, save/load, summaries."""
+
+import csv
+
+import numpy as np
+import pytest
+
+import spinbeam
+from spinbeam.results import COLUMNS
+
+
+@pytest.fixture(scope="module")
+def result():
+    return spinbeam.run({"preset": "paper-hL0.10", "simulation": {"dt": 1e-3}})
+
+
+def test_named_outputs_and_csv(result, tmp_path):
+    path = result.to_csv(tmp_path / "out.csv")
+    with open(path) as handle:
+        rows = list(csv.reader(handle))
+    assert tuple(rows[0]) == COLUMNS
+    assert rows[0][:9] == [
+        "t",
+        "theta",
+        "theta_dot",
+        "theta_ddot",
+        "hub_torque",
+        "tip_deflection",
+        "tip_slope",
+        "root_moment",
+        "root_shear",
+    ]
+    data = np.array(rows[1:], dtype=float)
+    assert data.shape == (result.t.size, len(COLUMNS))
+    assert np.array_equal(data[:, 5], result.tip_deflection)  # full precision
+
+
+def test_dataframe(result):
+    frame = result.to_dataframe()
+    assert list(frame.columns) == list(COLUMNS[1:])
+    assert frame.index.name == "t"
+    assert np.array_equal(frame["tip_deflection"].to_numpy(), result.tip_deflection)
+
+
+def test_plot_returns_the_axes(result):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from spinbeam.plotting import figure
+
+    _fig, ax = figure()
+    assert result.plot("root_moment", ax=ax) is ax
+    assert ax.get_ylabel().startswith("root bending moment")
+    with pytest.raises(ValueError, match=r"signal"):
+        result.plot("nonsense", ax=ax)
+
+
+def test_save_and_load(result, tmp_path):
+    path = result.save(tmp_path / "run")
+    assert path.suffix == ".npz"
+    again = spinbeam.load_result(path)
+    assert np.array_equal(again.tip_deflection, result.tip_deflection)
+    assert again.case == result.case and again.status == "ok"
+    assert np.allclose(again.deflection([0.725]), result.deflection([0.725]))
+
+
+def test_summary_reports_peaks_and_residual_frequency(result):
+    s = result.summary()
+    assert s["peak_tip_deflection"] == pytest.approx(np.abs(result.tip_deflection).max())
+    # the residual vibration after a velocity maneuver is the clamped first mode
+    assert s["residual_frequency_rad_s"] == pytest.approx(299.087, rel=1e-3)
+    assert s["peak_tip_deflection_after"] < s["peak_tip_deflection_during"]
