@@ -26,8 +26,12 @@ import spinbeam
 from spinbeam.equations import EquationsOfMotion
 from spinbeam.integrate import integrate_radau
 
-CASES = [(p, d, v) for p in ("paper-hL0.10", "paper-hL0.05") for d in ("velocity", "torque")
-         for v in ("linear", "paper")]
+CASES = [
+    (p, d, v)
+    for p in ("paper-hL0.10", "paper-hL0.05")
+    for d in ("velocity", "torque")
+    for v in ("linear", "paper")
+]
 
 
 class _OutOfTime(Exception):
@@ -35,8 +39,11 @@ class _OutOfTime(Exception):
 
 
 def etd(preset: str, drive: str, variant: str, **simulation: float) -> tuple[float, object]:
-    config = {"preset": preset, "model": {"drive": drive, "variant": variant},
-              "simulation": simulation}
+    config = {
+        "preset": preset,
+        "model": {"drive": drive, "variant": variant},
+        "simulation": simulation,
+    }
     best, result = np.inf, None
     for _ in range(1 if simulation else 3):
         start = time.perf_counter()
@@ -45,8 +52,9 @@ def etd(preset: str, drive: str, variant: str, **simulation: float) -> tuple[flo
     return best, result
 
 
-def radau(preset: str, drive: str, variant: str, rtol: float,
-          budget: float) -> tuple[float, np.ndarray | None, int]:
+def radau(
+    preset: str, drive: str, variant: str, rtol: float, budget: float
+) -> tuple[float, np.ndarray | None, int]:
     case = spinbeam.preset(preset).with_model(drive=drive, variant=variant)
     m = spinbeam.assemble(case.beam, case.hub, case.tip, case.model)
     eom = EquationsOfMotion(m, variant, drive, case.maneuver)
@@ -62,8 +70,9 @@ def radau(preset: str, drive: str, variant: str, rtol: float,
         return eom.accelerations(tt, y, yd)
 
     try:
-        out = integrate_radau(accelerations, eom.mass, eom.stiffness, y0, yd0, t, rtol=rtol,
-                              atol=rtol * 1e-3)
+        out = integrate_radau(
+            accelerations, eom.mass, eom.stiffness, y0, yd0, t, rtol=rtol, atol=rtol * 1e-3
+        )
     except _OutOfTime:
         return time.perf_counter() - start, None, calls[0]
     tip = eom.output_row(m.tip_deflection_row) @ out.y
@@ -73,21 +82,29 @@ def radau(preset: str, drive: str, variant: str, rtol: float,
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--radau", action="store_true", help="also time SciPy Radau")
-    parser.add_argument("--budget", type=float, default=300.0,
-                        help="wall-clock seconds per Radau solve (default 300)")
+    parser.add_argument(
+        "--budget",
+        type=float,
+        default=300.0,
+        help="wall-clock seconds per Radau solve (default 300)",
+    )
     args = parser.parse_args()
-    print(f"{'case':<34} {'ETD (s)':>8} {'steps':>6} {'error':>8}"
-          + (f" {'Radau rtol':>10} {'Radau (s)':>10} {'error':>8}" if args.radau else ""))
+    print(
+        f"{'case':<34} {'ETD (s)':>8} {'steps':>6} {'error':>8}"
+        + (f" {'Radau rtol':>10} {'Radau (s)':>10} {'error':>8}" if args.radau else "")
+    )
     for preset, drive, variant in CASES:
         seconds, result = etd(preset, drive, variant)
         _, ref = etd(preset, drive, variant, rtol=1e-10)
         peak = np.abs(ref.tip_deflection).max()
         error = np.abs(result.tip_deflection - ref.tip_deflection).max() / peak
-        line = (f"{preset + ' ' + drive + ' ' + variant:<34} {seconds:>8.3f} "
-                f"{result.stats['steps']:>6} {error:>8.1e}")
+        line = (
+            f"{preset + ' ' + drive + ' ' + variant:<34} {seconds:>8.3f} "
+            f"{result.stats['steps']:>6} {error:>8.1e}"
+        )
         if args.radau:
             for rtol in (1e-3, 1e-4, 1e-5, 1e-6):
-                rs, tip, calls = radau(preset, drive, variant, rtol, args.budget)
+                rs, tip, _calls = radau(preset, drive, variant, rtol, args.budget)
                 if tip is None:
                     line += f" {rtol:>10.0e} {'>' + format(args.budget, '.0f'):>10} {'—':>8}"
                     break

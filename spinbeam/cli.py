@@ -8,12 +8,15 @@ part computed goes to ``OUT.partial.csv``, never to ``OUT``).
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import sys
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
+
+import numpy as np
 
 from spinbeam.errors import ConfigError, SmallDeflectionWarning, SpinbeamError
 
@@ -77,6 +80,24 @@ def _model_overrides(sub: argparse.ArgumentParser, *, drive: bool = True) -> Non
     )
 
 
+def _physics_options(sub: argparse.ArgumentParser) -> None:
+    from spinbeam.inputs import BENDING
+
+    sub.add_argument("--bending", choices=BENDING, help="override model.bending")
+    sub.add_argument(
+        "--shear",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="Timoshenko shear deformation (--no-shear: Euler-Bernoulli)",
+    )
+    sub.add_argument(
+        "--rotary-inertia",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="rotary inertia of the sections",
+    )
+
+
 def _overrides(args: argparse.Namespace) -> dict[str, Any]:
     model: dict[str, Any] = {}
     for attr, key in (
@@ -84,6 +105,9 @@ def _overrides(args: argparse.Namespace) -> dict[str, Any]:
         ("model", "variant"),
         ("terms", "terms"),
         ("trial_functions", "trial_functions"),
+        ("bending", "bending"),
+        ("shear", "shear"),
+        ("rotary_inertia", "rotary_inertia"),
     ):
         value = getattr(args, attr, None)
         if value is not None:
@@ -193,6 +217,133 @@ def _paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _omegas(text: str) -> list[float]:
+    """``START:STOP:COUNT`` (inclusive, evenly spaced) or a comma-separated list (rad/s)."""
+    what = (
+        f"expected START:STOP:COUNT or a comma-separated list of spin rates (rad/s), got {text!r}"
+    )
+    try:
+        if ":" in text:
+            start, stop, count = text.split(":")
+            n = int(count)
+            a, b = float(start), float(stop)
+            if n < 1 or not (math.isfinite(a) and math.isfinite(b)) or (n > 1 and b <= a):
+                raise ValueError
+            values = [a + (b - a) * k / (n - 1) for k in range(n)] if n > 1 else [a]
+        else:
+            values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(what) from None
+    if not all(math.isfinite(v) for v in values) or any(
+        b <= a for a, b in itertools.pairwise(values)
+    ):
+        raise argparse.ArgumentTypeError(what + " (finite, increasing)")
+    return values
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number of at least 1, got {text!r}")
+    return value
+
+
+def _int_list(text: str) -> list[int]:
+    from spinbeam.inputs import MAX_TERMS
+
+    try:
+        values = [int(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or not all(1 <= v <= MAX_TERMS for v in values):
+        raise argparse.ArgumentTypeError(
+            f"expected a comma-separated list of whole numbers from 1 to {MAX_TERMS}, got {text!r}"
+        )
+    return values
+
+
+def _modes(args: argparse.Namespace) -> int:
+    from spinbeam.modal import campbell
+
+    out = _check_out(args.out, (".csv",), "--out")
+    plot = _check_out(args.plot, (".png", ".pdf", ".svg"), "--plot") if args.plot else None
+    case = _load(args)
+    result = campbell(case, args.omega, hub=args.hub, count=args.modes)
+    result.to_csv(out)
+    if plot is not None:
+        from spinbeam.plotting import figure, save_figure
+
+        fig, ax = figure(6.4, 4.4)
+        result.plot(ax=ax)
+        ax.set_title(
+            f"{case.name or 'case'}: {case.model.bending}, variant "
+            f"{case.model.variant}, hub {args.hub}",
+            fontsize="small",
+        )
+        save_figure(fig, plot)
+    unstable = ~(result.eigenvalues >= 0.0)
+    if np.any(unstable):
+        first = result.omegas[np.argmax(np.any(unstable, axis=1))]
+        print(
+            f"spinbeam modes: warning: unstable (ω² < 0) from Ω = {first:g} rad/s; "
+            "those frequencies are written as nan",
+            file=sys.stderr,
+        )
+    if not args.quiet:
+        elastic = [k for k, kind in enumerate(result.kinds) if kind == "elastic"]
+        print(
+            f"{case.name or 'case'}: {case.model.bending} bending, variant "
+            f"{case.model.variant}, hub {args.hub}, {case.model.terms} "
+            f"{case.model.trial_functions} terms"
+        )
+        for i in sorted({0, len(result.omegas) - 1}):
+            freqs = ", ".join(f"{result.frequencies[i, k]:.6g}" for k in elastic)
+            print(f"  Ω = {result.omegas[i]:g} rad/s: ω = {freqs} rad/s")
+        if result.omegas[0] == 0.0 and case.model.variant != "linear":
+            phi = result.southwell()["exact"]
+            print(
+                "  Southwell coefficients φ (ω² = ω₀² + φ Ω²): "
+                + ", ".join(f"{p:.6g}" for p in phi)
+            )
+        print(f"  wrote {out}" + (f" and {plot}" if plot else ""))
+    return 0
+
+
+def _converge(args: argparse.Namespace) -> int:
+    from spinbeam.basis import family_names
+    from spinbeam.convergence import convergence_study
+
+    out = _check_out(args.out, (".csv",), "--out") if args.out else None
+    plot = _check_out(args.plot, (".png", ".pdf", ".svg"), "--plot") if args.plot else None
+    for family in args.families:
+        if family not in family_names():
+            raise ConfigError("--families", "names from " + ", ".join(family_names()), family)
+    if not math.isfinite(args.omega):
+        raise ConfigError("--omega", "a finite spin rate (rad/s)", args.omega)
+    case = _load(args)
+    study = convergence_study(
+        case,
+        args.terms_list,
+        args.families,
+        omega=args.omega,
+        count=args.modes,
+        response=not args.no_response,
+    )
+    print(study.table())
+    if out is not None:
+        study.to_csv(out)
+    if plot is not None:
+        from spinbeam.plotting import figure, save_figure
+
+        fig, ax = figure(6.4, 4.4)
+        study.plot(ax=ax)
+        save_figure(fig, plot)
+    return 0
+
+
 def _presets(args: argparse.Namespace) -> int:
     from spinbeam.presets import describe_preset, preset_names
 
@@ -219,6 +370,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim = subs.add_parser("simulate", help="simulate a maneuver and write the outputs as CSV")
     _case_source(sim)
     _model_overrides(sim)
+    _physics_options(sim)
     sim.add_argument(
         "--modes",
         type=_terms,
@@ -247,6 +399,79 @@ def build_parser() -> argparse.ArgumentParser:
     pap.add_argument("--dt", type=_positive_float, metavar="S", help="output step (s)")
     pap.add_argument("--quiet", action="store_true", help="print nothing")
     pap.set_defaults(handler=_paper)
+
+    mod = subs.add_parser("modes", help="natural frequencies against spin rate (Campbell)")
+    _case_source(mod)
+    _model_overrides(mod, drive=False)
+    _physics_options(mod)
+    mod.add_argument(
+        "--omega",
+        type=_omegas,
+        required=True,
+        metavar="START:STOP:COUNT",
+        help="spin rates (rad/s): START:STOP:COUNT or a comma list",
+    )
+    mod.add_argument(
+        "--modes",
+        type=_count,
+        default=3,
+        metavar="N",
+        help="number of elastic modes to report (default 3)",
+    )
+    mod.add_argument(
+        "--hub",
+        choices=("clamped", "free"),
+        default="clamped",
+        help="hub held at constant rate (default) or free",
+    )
+    mod.add_argument(
+        "--out",
+        required=True,
+        metavar="FILE.csv",
+        help="tidy CSV: omega, mode, frequency_rad_s, frequency_hz, kind, stable",
+    )
+    mod.add_argument("--plot", metavar="FILE.png", help="Campbell diagram")
+    mod.add_argument("--quiet", action="store_true", help="print nothing on success")
+    mod.set_defaults(handler=_modes)
+
+    con = subs.add_parser(
+        "converge",
+        help="frequencies and tip response against the number "
+        "of Ritz terms, per trial-function family",
+    )
+    _case_source(con)
+    _model_overrides(con)
+    _physics_options(con)
+    con.add_argument(
+        "--terms-list",
+        type=_int_list,
+        default=[2, 4, 6, 8, 12, 16, 20],
+        metavar="N,N,...",
+        help="numbers of terms (default 2,4,6,8,12,16,20)",
+    )
+    con.add_argument(
+        "--families",
+        type=lambda t: t.split(","),
+        default=["legendre", "modes", "monomial"],
+        metavar="F,F,...",
+        help="trial-function families (default legendre,modes,monomial)",
+    )
+    con.add_argument(
+        "--omega",
+        type=float,
+        default=0.0,
+        metavar="W",
+        help="spin rate for the frequencies (rad/s, default 0)",
+    )
+    con.add_argument(
+        "--modes", type=_count, default=3, metavar="N", help="number of frequencies (default 3)"
+    )
+    con.add_argument(
+        "--no-response", action="store_true", help="frequencies only (skip the simulations)"
+    )
+    con.add_argument("--out", metavar="FILE.csv", help="also write the table as CSV")
+    con.add_argument("--plot", metavar="FILE.png", help="plot errors against n")
+    con.set_defaults(handler=_converge)
 
     pre = subs.add_parser("presets", help="list the named cases")
     pre.set_defaults(handler=_presets)

@@ -19,9 +19,17 @@ if TYPE_CHECKING:
     import matplotlib.figure
 
     from spinbeam.maneuvers import Maneuver
+    from spinbeam.modal import CampbellResult
     from spinbeam.results import SimulationResult
 
-__all__ = ["figure", "plot_comparison", "plot_profile", "plot_signal", "save_figure"]
+__all__ = [
+    "figure",
+    "plot_campbell",
+    "plot_comparison",
+    "plot_profile",
+    "plot_signal",
+    "save_figure",
+]
 
 #: Display scale for signals whose SI values are awkward to read.
 _SCALE = {"tip_deflection": (1e3, "mm"), "tip_slope": (1e3, "mrad")}
@@ -111,4 +119,34 @@ def plot_profile(
     ax.set_xlabel("time (s)")
     ax.set_ylabel(_ylabel(quantity))
     ax.grid(True, lw=0.3)
+    return ax
+
+
+def plot_campbell(
+    result: CampbellResult,
+    ax: matplotlib.axes.Axes | None = None,
+    *,
+    hz: bool = False,
+    rigid: bool = False,
+    **kwargs: Any,
+) -> matplotlib.axes.Axes:
+    """Campbell (fan) diagram: tracked branches against spin rate, with the lines
+    ``ω = kΩ`` (k = 1, 2) for reference. Unstable stretches (ω² < 0) are left blank."""
+    ax = _axes(ax)
+    scale = 1.0 / (2.0 * np.pi) if hz else 1.0
+    number = 0
+    for k, kind in enumerate(result.kinds):
+        if kind == "rigid" and not rigid:
+            continue
+        number += kind == "elastic"
+        label = f"mode {number}" if kind == "elastic" else "rigid"
+        ax.plot(result.omegas, result.frequencies[:, k] * scale, label=label, **kwargs)
+    top = np.nanmax(result.frequencies) * scale
+    for mult in (1, 2):
+        line = mult * result.omegas * scale
+        ax.plot(result.omegas, np.where(line <= top, line, np.nan), color="0.6", lw=0.6, ls=":")
+    ax.set_xlabel("spin rate Ω (rad/s)")
+    ax.set_ylabel("natural frequency " + ("(Hz)" if hz else "(rad/s)"))
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="best", fontsize="small")
     return ax

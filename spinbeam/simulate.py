@@ -50,24 +50,30 @@ def _integrate(case: Case, eom: EquationsOfMotion, monitor: Monitor) -> Integrat
     )
 
 
-def _divergence_message(case: Case, matrices: RitzMatrices, out: IntegrationOutput,
-                        rate: float) -> str:
+def _divergence_message(
+    case: Case, matrices: RitzMatrices, out: IntegrationOutput, rate: float
+) -> str:
     from spinbeam.eigen import generalized_modes
 
     first = float(generalized_modes(matrices.stiffness, matrices.mass).omega[0])
     critical = matrices.critical_rate(case.model.variant)
     limit = case.simulation.divergence_limit
-    what = out.message or (f"|tip deflection| exceeded {limit:g} L = "
-                           f"{limit * case.beam.length:.4g} m")
+    what = out.message or (
+        f"|tip deflection| exceeded {limit:g} L = {limit * case.beam.length:.4g} m"
+    )
     text = f"diverged at t = {out.t_stop:.6g} s: {what}"
     variant = case.model.variant
     if abs(rate) > critical:
-        text += (f"; the hub rate {abs(rate):.4g} rad/s exceeds {critical:.4g} rad/s, above "
-                 f"which the '{variant}' stiffness K + θ̇² K_c is not positive definite")
+        text += (
+            f"; the hub rate {abs(rate):.4g} rad/s exceeds {critical:.4g} rad/s, above "
+            f"which the '{variant}' stiffness K + θ̇² K_c is not positive definite"
+        )
         if variant == "softening":
-            text += (f" (the first bending frequency is {first:.4g} rad/s: spin softening "
-                     "without geometric stiffening is unstable above it; use variant "
-                     "'paper' or 'full')")
+            text += (
+                f" (the first bending frequency is {first:.4g} rad/s: spin softening "
+                "without geometric stiffening is unstable above it; use variant "
+                "'paper' or 'full')"
+            )
         else:
             text += " (rotary softening of the sections and the tip body beats bending)"
     else:

@@ -116,3 +116,103 @@ def test_paper_reproduces_figures_2_to_9(cli, tmp_path):
     assert "peak |w_L| during" in r.stdout and "residual freq" in r.stdout
     summary = list(csv.DictReader((out / "summary.csv").open()))
     assert len(summary) == 12  # six simulated figures × (linear, paper)
+
+
+def test_modes_writes_a_tidy_table_and_a_campbell_plot(cli, tmp_path):
+    out, plot = tmp_path / "modes.csv", tmp_path / "campbell.png"
+    r = cli(
+        "modes",
+        "--preset",
+        "paper-hL0.10",
+        "--omega",
+        "0:300:7",
+        "--modes",
+        "2",
+        "--out",
+        str(out),
+        "--plot",
+        str(plot),
+    )
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0])[:4] == ["omega", "mode", "frequency_rad_s", "frequency_hz"]
+    assert len(rows) == 7 * 2
+    assert float(rows[0]["frequency_rad_s"]) == pytest.approx(299.087, abs=1e-3)
+    assert plot.stat().st_size > 5000
+    assert "Southwell" in r.stdout
+
+
+def test_modes_free_hub_reports_the_rigid_mode(cli, tmp_path):
+    out = tmp_path / "free.csv"
+    r = cli(
+        "modes",
+        "--preset",
+        "paper-hL0.05",
+        "--omega",
+        "0,50",
+        "--hub",
+        "free",
+        "--bending",
+        "out-of-plane",
+        "--no-shear",
+        "--out",
+        str(out),
+    )
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert rows[0]["kind"] == "rigid" and rows[0]["mode"] == "0"
+    assert float(rows[0]["frequency_rad_s"]) == 0.0
+
+
+def test_modes_warns_about_instability(cli, tmp_path):
+    r = cli(
+        "modes",
+        "--preset",
+        "spin-up",
+        "--model",
+        "softening",
+        "--omega",
+        "0:6:7",
+        "--out",
+        str(tmp_path / "m.csv"),
+    )
+    assert r.returncode == 0 and "unstable (ω² < 0) from Ω = 4 rad/s" in r.stderr
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--omega", "5:1:3"], "argument --omega: expected START:STOP:COUNT"),
+        (["--omega", "a,b"], "argument --omega: expected"),
+        (["--omega", "0:1:3", "--hub", "loose"], "argument --hub: invalid choice"),
+        (["--omega", "0:1:3", "--modes", "0"], "argument --modes: expected a whole number"),
+    ],
+)
+def test_modes_bad_arguments(cli, tmp_path, args, message):
+    out = tmp_path / "m.csv"
+    r = cli("modes", "--preset", "paper-hL0.10", *args, "--out", str(out))
+    assert r.returncode == 2 and message in r.stderr and not out.exists()
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_converge_prints_errors_against_independent_references(cli, tmp_path):
+    out = tmp_path / "conv.csv"
+    r = cli(
+        "converge",
+        "--preset",
+        "paper-hL0.10",
+        "--terms-list",
+        "2,6,10",
+        "--families",
+        "legendre,modes",
+        "--no-response",
+        "--out",
+        str(out),
+        "--plot",
+        str(tmp_path / "conv.png"),
+    )
+    assert r.returncode == 0, r.stderr
+    assert "frequency reference (exact" in r.stdout
+    assert len(out.read_text().splitlines()) == 1 + 6
+    r = cli("converge", "--preset", "paper-hL0.10", "--families", "chebyshev")
+    assert r.returncode == 2 and "--families: expected names from" in r.stderr

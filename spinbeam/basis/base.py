@@ -73,9 +73,16 @@ def register(name: str, builder: Builder) -> None:
     _REGISTRY[name] = builder
 
 
+_BUILT_IN = ("legendre", "modes", "monomial")
+
+
 def family_names() -> tuple[str, ...]:
     """Names of the registered families, built-in ones first."""
-    return tuple(_REGISTRY)
+    return tuple(
+        sorted(
+            _REGISTRY, key=lambda n: (_BUILT_IN.index(n) if n in _BUILT_IN else len(_BUILT_IN), n)
+        )
+    )
 
 
 def build(name: str, n: int, problem: Problem) -> TrialFunctions:
@@ -84,6 +91,6 @@ def build(name: str, n: int, problem: Problem) -> TrialFunctions:
         builder = _REGISTRY[name]
     except KeyError:
         raise ConfigError(
-            "model.trial_functions", "one of " + ", ".join(repr(f) for f in _REGISTRY), name
+            "model.trial_functions", "one of " + ", ".join(repr(f) for f in family_names()), name
         ) from None
     return builder(int(n), problem)

@@ -1,0 +1,216 @@
+"""Convergence in the number of Ritz terms, per trial-function family (``spinbeam converge``).
+
+For each family and each ``n`` it reports the first natural frequencies at a spin rate, and
+(if the case has a maneuver) the tip response. Errors are measured against references that
+do not come from the family under test:
+
+* frequencies: the exact solution (:mod:`spinbeam.exact`) at Ω = 0, the Chebyshev
+  collocation of the strong form (:mod:`spinbeam.collocation`) otherwise;
+* tip response: a run with eight more Legendre terms than the largest ``n`` asked for and a
+  tight tolerance, as the largest difference relative to its peak.
+
+Examples
+--------
+>>> from spinbeam.convergence import convergence_study
+>>> study = convergence_study({"preset": "paper-hL0.10"}, terms=(2, 8), families=("legendre",),
+...                           response=False)
+>>> [row["frequency_error_1"] < 1e-9 for row in study.rows]   # 2 terms: 14 % off
+[False, True]
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from spinbeam.errors import ConfigError
+from spinbeam.inputs import Case
+
+if TYPE_CHECKING:
+    import matplotlib.axes
+
+__all__ = ["ConvergenceStudy", "convergence_study"]
+
+
+@dataclass
+class ConvergenceStudy:
+    """Rows with ``family, terms, coordinates, frequency_k, frequency_error_k`` and, with a
+    response, ``peak_tip_deflection, response_error, seconds``."""
+
+    rows: list[dict[str, Any]]
+    reference_frequencies: np.ndarray
+    reference_kind: str
+    omega: float
+    count: int
+    response: bool
+    notes: list[str] = field(default_factory=list)
+
+    def table(self) -> str:
+        """An aligned text table of the rows."""
+        head = f"{'family':<10} {'n':>3} {'dof':>4}"
+        head += "".join(
+            f" {'ω' + str(k + 1) + ' (rad/s)':>16} {'error':>8}" for k in range(self.count)
+        )
+        if self.response:
+            head += f" {'peak |w_L| (mm)':>16} {'error':>8} {'time (s)':>9}"
+        lines = [head]
+        for r in self.rows:
+            line = f"{r['family']:<10} {r['terms']:>3} {r['coordinates']:>4}"
+            for k in range(self.count):
+                line += f" {r[f'frequency_{k + 1}']:>16.6f} {r[f'frequency_error_{k + 1}']:>8.1e}"
+            if self.response:
+                line += (
+                    f" {1e3 * r['peak_tip_deflection']:>16.6f} {r['response_error']:>8.1e}"
+                    f" {r['seconds']:>9.3f}"
+                )
+            lines.append(line)
+        ref = ", ".join(f"{f:.9g}" for f in self.reference_frequencies)
+        lines.append(
+            f"frequency reference ({self.reference_kind}, Ω = {self.omega:g} rad/s): {ref}"
+        )
+        lines += self.notes
+        return "\n".join(lines)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """The rows as CSV (written atomically)."""
+        from spinbeam.io import write_csv
+
+        names = [k for k in self.rows[0] if k != "family"]
+        columns: dict[str, Any] = {k: [float(r[k]) for r in self.rows] for k in names}
+        families = sorted({r["family"] for r in self.rows})
+        columns = {
+            "family_index": [float(families.index(r["family"])) for r in self.rows],
+            **columns,
+        }
+        return write_csv(path, columns)
+
+    def plot(self, ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
+        """Errors against ``n`` (log scale): first frequency and tip response per family."""
+        from spinbeam.plotting import _axes
+
+        ax = _axes(ax)
+        for k, family in enumerate(dict.fromkeys(r["family"] for r in self.rows)):
+            rows = [r for r in self.rows if r["family"] == family]
+            n = [r["terms"] for r in rows]
+            ax.semilogy(
+                n,
+                [max(r["frequency_error_1"], 1e-16) for r in rows],
+                "o-",
+                color=f"C{k}",
+                label=f"{family}: ω₁",
+            )
+            if self.response:
+                ax.semilogy(
+                    n,
+                    [max(r["response_error"], 1e-16) for r in rows],
+                    "s--",
+                    color=f"C{k}",
+                    label=f"{family}: tip response",
+                )
+        ax.set_xlabel("Ritz terms per field n")
+        ax.set_ylabel("relative error")
+        ax.grid(True, which="both", lw=0.3)
+        ax.legend(fontsize="small")
+        return ax
+
+
+def _reference_frequencies(case: Case, omega: float, count: int) -> tuple[np.ndarray, str]:
+    m = case.model
+    if omega == 0.0:
+        from spinbeam.exact import clamped_frequencies
+
+        return (
+            clamped_frequencies(
+                case.beam, case.tip, count, shear=m.shear, rotary_inertia=m.rotary_inertia
+            ),
+            "exact",
+        )
+    from spinbeam.collocation import rotating_frequencies
+
+    return (
+        rotating_frequencies(
+            case.beam,
+            case.hub,
+            case.tip,
+            omega=omega,
+            count=count,
+            bending=m.bending,
+            shear=m.shear,
+            rotary_inertia=m.rotary_inertia,
+        ),
+        "collocation",
+    )
+
+
+def convergence_study(
+    config: str | Path | Mapping[str, Any] | Case,
+    terms: Sequence[int] = (2, 4, 6, 8, 12, 16, 20),
+    families: Sequence[str] = ("legendre", "modes", "monomial"),
+    *,
+    omega: float = 0.0,
+    count: int = 3,
+    response: bool = True,
+) -> ConvergenceStudy:
+    """Frequencies and tip response against ``n`` for each family (see the module)."""
+    from spinbeam.config import load_config
+    from spinbeam.modal import natural_frequencies
+    from spinbeam.simulate import simulate
+
+    case = config if isinstance(config, Case) else load_config(config)
+    if case.model.variant == "linear" and omega != 0.0:
+        raise ConfigError(
+            "omega", "0 for the linear variant (its frequencies do not change with spin)", omega
+        )
+    terms = sorted(set(int(n) for n in terms))
+    response = response and case.maneuver is not None
+    ref, kind = _reference_frequencies(case, float(omega), count)
+    notes: list[str] = []
+    ref_tip = None
+    if response:
+        fine = case.with_model(terms=min(max(terms) + 8, 60), trial_functions="legendre")
+        ref_tip = simulate(fine.with_simulation(rtol=1e-10)).tip_deflection
+        notes.append(f"response reference: {fine.model.terms} legendre terms, rtol = 1e-10")
+    rows: list[dict[str, Any]] = []
+    for family in families:
+        for n in terms:
+            trial = case.with_model(terms=n, trial_functions=family)
+            try:
+                modal = natural_frequencies(trial, float(omega), count=count)
+            except ConfigError as exc:
+                notes.append(f"{family}, n = {n}: {exc}")
+                break
+            freqs = modal.frequencies
+            row: dict[str, Any] = {"family": family, "terms": n, "coordinates": modal.matrices.size}
+            for k in range(count):
+                row[f"frequency_{k + 1}"] = float(freqs[k]) if k < freqs.size else math.nan
+                row[f"frequency_error_{k + 1}"] = float(
+                    abs(row[f"frequency_{k + 1}"] / ref[k] - 1.0)
+                )
+            if response and ref_tip is not None:
+                start = time.perf_counter()
+                result = simulate(trial)
+                row["seconds"] = time.perf_counter() - start
+                tip = result.tip_deflection
+                peak = float(np.max(np.abs(ref_tip)))
+                row["peak_tip_deflection"] = float(np.max(np.abs(tip)))
+                row["response_error"] = (
+                    float(np.max(np.abs(tip - ref_tip))) / peak
+                    if result.ok and tip.shape == ref_tip.shape
+                    else math.nan
+                )
+            rows.append(row)
+    return ConvergenceStudy(
+        rows=rows,
+        reference_frequencies=np.asarray(ref),
+        reference_kind=kind,
+        omega=float(omega),
+        count=count,
+        response=response,
+        notes=notes,
+    )

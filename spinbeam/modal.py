@@ -1,0 +1,423 @@
+"""Free vibration about steady spin: frequencies, mode shapes, Campbell diagrams, Southwell.
+
+At a constant spin rate Ω the linearised free vibration of a variant is
+
+* **hub clamped** (held at constant rate): ``M_e ë + (K + Ω² K_c) e = 0``;
+* **hub free**: ``[[μ, cᵀ], [c, M_e]] ÿ + diag(0, K + Ω² K_c) y = 0`` with ``y = [θ, e]``,
+  which has one rigid-body mode (ω = 0, reported as ``kind = "rigid"``).
+
+``K_c`` is the variant's centrifugal matrix. ``full`` linearises to the same matrices as
+``paper`` (its extra hub terms are quadratic in the deformation), and ``linear`` gives frequencies
+independent of Ω. Dense LAPACK solvers are used throughout: deterministic, with no start vectors.
+
+Mode shapes are returned on points ``x`` as ``w(x)`` and ``ψ(x)``, scaled so that
+``max |w| = 1`` and signed so that the largest deflection is positive.
+
+Examples
+--------
+>>> import spinbeam
+>>> from spinbeam.modal import natural_frequencies
+>>> m = natural_frequencies({"preset": "paper-hL0.10"}, omega=0.0, count=3)
+>>> [round(float(f), 3) for f in m.frequencies]
+[299.087, 2823.002, 7364.963]
+>>> free = natural_frequencies({"preset": "paper-hL0.10"}, hub="free", count=1)
+>>> free.kinds, round(float(free.frequencies[1]), 1)
+(('rigid', 'elastic'), 1884.7)
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import linear_sum_assignment
+
+from spinbeam.eigen import Modes, free_hub_modes, generalized_modes
+from spinbeam.errors import ConfigError
+from spinbeam.inputs import Case
+from spinbeam.io import atomic_write
+from spinbeam.matrices import RitzMatrices, assemble
+
+if TYPE_CHECKING:
+    import matplotlib.axes
+    import pandas
+
+__all__ = ["CampbellResult", "ModalResult", "campbell", "natural_frequencies", "southwell"]
+
+FloatArray = NDArray[np.float64]
+HUBS = ("clamped", "free")
+
+
+def _case(config: str | Path | Mapping[str, Any] | Case, model: Mapping[str, Any]) -> Case:
+    from spinbeam.config import load_config
+
+    if isinstance(config, Case):
+        return config.with_model(**model) if model else config
+    return load_config(config, overrides={"model": dict(model)} if model else None)
+
+
+def _system(m: RitzMatrices, variant: str, omega: float, hub: str) -> Modes:
+    stiffness = m.stiffness + omega**2 * m.centrifugal(variant)
+    if hub == "free":
+        return free_hub_modes(stiffness, m.mass, m.coupling, m.rigid_inertia)
+    return generalized_modes(stiffness, m.mass)
+
+
+def _check(hub: str, omega: float) -> None:
+    if hub not in HUBS:
+        raise ConfigError("hub", "'clamped' or 'free'", hub)
+    if isinstance(omega, bool) or not math.isfinite(float(omega)):
+        raise ConfigError("omega", "a finite spin rate (rad/s)", omega)
+
+
+def _frequencies(eigenvalues: FloatArray) -> FloatArray:
+    with np.errstate(invalid="ignore"):
+        return np.where(eigenvalues >= 0.0, np.sqrt(np.abs(eigenvalues)), np.nan)
+
+
+@dataclass(frozen=True, eq=False)
+class ModalResult:
+    """Natural frequencies and modes at one spin rate.
+
+    Attributes
+    ----------
+    omega
+        Spin rate Ω (rad/s).
+    hub
+        ``"clamped"`` or ``"free"``.
+    eigenvalues
+        ``ω²`` (rad²/s²); negative means the mode diverges (unstable).
+    kinds
+        ``"rigid"`` or ``"elastic"`` per mode.
+    vectors
+        Mass-normalised eigenvectors (coordinates ``e``, or ``[θ, e]`` with the hub free).
+    """
+
+    omega: float
+    hub: str
+    variant: str
+    eigenvalues: FloatArray
+    kinds: tuple[str, ...]
+    vectors: FloatArray
+    matrices: RitzMatrices = field(repr=False)
+
+    @property
+    def frequencies(self) -> FloatArray:
+        """Natural frequencies (rad/s); NaN for unstable modes."""
+        return _frequencies(self.eigenvalues)
+
+    @property
+    def frequencies_hz(self) -> FloatArray:
+        return self.frequencies / (2.0 * math.pi)
+
+    @property
+    def stable(self) -> NDArray[np.bool_]:
+        return self.eigenvalues >= 0.0
+
+    @property
+    def nondimensional(self) -> FloatArray:
+        """``ω̄ = ω √(ρAL⁴/EI)``."""
+        return self.frequencies / self.matrices.beam.frequency_scale
+
+    @property
+    def spin_parameter(self) -> float:
+        """``λ = Ω √(ρAL⁴/EI)``."""
+        return self.omega / self.matrices.beam.frequency_scale
+
+    def shapes(self, x: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
+        """``(w, ψ)`` of each mode on ``x`` (default 101 points), shape ``(modes, len(x))``,
+        scaled to ``max |w| = 1`` with the largest deflection positive (rigid mode: the
+        rigid rotation itself, ``w = 0``, ``ψ = 0`` in the rotating frame)."""
+        m = self.matrices
+        xs = np.linspace(0.0, m.beam.length, 101) if x is None else np.asarray(x, float)
+        e = self.vectors[1:] if self.hub == "free" else self.vectors
+        w = m.deflection(xs, e.T)
+        psi = m.rotation(xs, e.T)
+        for k in range(w.shape[0]):
+            i = int(np.argmax(np.abs(w[k])))
+            scale = w[k, i]
+            if abs(scale) > 0.0 and self.kinds[k] == "elastic":
+                w[k] /= scale
+                psi[k] /= scale
+        return w, psi
+
+    def to_csv(self, path: str | Path) -> Path:
+        """The tidy table as CSV (written atomically)."""
+        return _write_rows(path, self.rows())
+
+    def to_dataframe(self) -> pandas.DataFrame:
+        """The tidy table as a :class:`pandas.DataFrame` (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.rows())
+
+    def rows(self) -> list[dict[str, Any]]:
+        """Tidy rows: ``omega, mode, frequency_rad_s, frequency_hz, kind, stable``."""
+        out = []
+        first_elastic = 0 if self.hub == "clamped" else 1
+        for k, (f, kind) in enumerate(zip(self.frequencies, self.kinds, strict=True)):
+            out.append(
+                {
+                    "omega": self.omega,
+                    "mode": k - first_elastic + 1 if kind == "elastic" else 0,
+                    "frequency_rad_s": f,
+                    "frequency_hz": f / (2 * math.pi),
+                    "kind": kind,
+                    "stable": bool(self.eigenvalues[k] >= 0.0),
+                }
+            )
+        return out
+
+
+def natural_frequencies(
+    config: str | Path | Mapping[str, Any] | Case,
+    omega: float = 0.0,
+    *,
+    hub: str = "clamped",
+    count: int | None = None,
+    **model: Any,
+) -> ModalResult:
+    """Natural frequencies and mode shapes at spin rate ``omega`` (rad/s).
+
+    Parameters
+    ----------
+    config
+        A case, a TOML path or a config dict (no maneuver needed).
+    omega
+        Spin rate Ω (rad/s).
+    hub
+        ``"clamped"`` (hub held at constant rate) or ``"free"``.
+    count
+        Number of modes (elastic ones; with the hub free the rigid mode comes first in
+        addition). Default: all.
+    **model
+        Overrides of ``[model]`` keys, e.g. ``bending="out-of-plane"``, ``shear=False``,
+        ``terms=16``, ``variant="softening"``.
+    """
+    _check(hub, omega)
+    case = _case(config, model)
+    m = assemble(case.beam, case.hub, case.tip, case.model)
+    modes = _system(m, case.model.variant, float(omega), hub)
+    lam, vec = modes.eigenvalues, modes.vectors
+    kinds = tuple("rigid" if r else "elastic" for r in modes.rigid)
+    if count is not None:
+        keep = count + (1 if hub == "free" else 0)
+        lam, vec, kinds = lam[:keep], vec[:, :keep], kinds[:keep]
+    return ModalResult(
+        omega=float(omega),
+        hub=hub,
+        variant=case.model.variant,
+        eigenvalues=lam.copy(),
+        kinds=kinds,
+        vectors=vec.copy(),
+        matrices=m,
+    )
+
+
+def _mac(a: FloatArray, b: FloatArray, mass: FloatArray) -> FloatArray:
+    """Mass-weighted modal assurance criterion between the columns of ``a`` and ``b``."""
+    cross = a.T @ mass @ b
+    na = np.einsum("ij,ij->j", a, mass @ a)
+    nb = np.einsum("ij,ij->j", b, mass @ b)
+    return cross**2 / np.outer(na, nb)
+
+
+@dataclass(frozen=True, eq=False)
+class CampbellResult:
+    """Frequencies against spin rate, branches tracked by the modal assurance criterion.
+
+    ``eigenvalues[i, k]`` is ω² of branch ``k`` (numbered by order at ``omegas[0]``) at
+    ``omegas[i]``; ``mac[i, k]`` how well branch ``k`` at step ``i`` matches step ``i−1``
+    (1 = identical shape). With the hub free, branch 0 is the rigid mode.
+    """
+
+    omegas: FloatArray
+    hub: str
+    variant: str
+    eigenvalues: FloatArray
+    mac: FloatArray
+    kinds: tuple[str, ...]
+    matrices: RitzMatrices = field(repr=False)
+    derivatives: FloatArray = field(repr=False)  # dω²/dΩ² at omegas[0], per branch
+
+    @property
+    def frequencies(self) -> FloatArray:
+        return _frequencies(self.eigenvalues)
+
+    @property
+    def frequencies_hz(self) -> FloatArray:
+        return self.frequencies / (2.0 * math.pi)
+
+    def southwell(self, fit_max: float | None = None) -> dict[str, FloatArray]:
+        """Southwell coefficients ``φ_k`` of ``ω_k² = ω_k0² + φ_k Ω²``.
+
+        Returns ``exact`` (the eigenvalue derivative ``φᵀK_cφ`` at Ω = 0, when the diagram
+        starts at 0) and ``fit`` (least squares over the points with ``Ω ≤ fit_max``; default
+        the smaller of the largest Ω and a fifth of the first elastic frequency).
+        """
+        elastic = [k for k, kind in enumerate(self.kinds) if kind == "elastic"]
+        if fit_max is None:
+            first = float(self.frequencies[0, elastic[0]])
+            fit_max = min(float(self.omegas.max()), 0.2 * first)
+        sel = np.abs(self.omegas) <= fit_max * (1 + 1e-12)
+        if sel.sum() >= 2:
+            x = self.omegas[sel] ** 2
+            design = np.column_stack([np.ones_like(x), x])
+            coef = np.linalg.lstsq(design, self.eigenvalues[sel][:, elastic], rcond=None)[0]
+            out = {"fit": coef[1], "omega0": np.sqrt(np.clip(coef[0], 0.0, None))}
+        else:  # one spin rate: nothing to fit
+            out = {"fit": np.full(len(elastic), np.nan), "omega0": np.full(len(elastic), np.nan)}
+        out["exact"] = (
+            self.derivatives[elastic] if self.omegas[0] == 0.0 else np.full(len(elastic), np.nan)
+        )
+        return out
+
+    def rows(self) -> list[dict[str, Any]]:
+        """Tidy rows: ``omega, mode, frequency_rad_s, frequency_hz, kind, stable``."""
+        out = []
+        first_elastic = 1 if self.hub == "free" else 0
+        for i, om in enumerate(self.omegas):
+            for k, kind in enumerate(self.kinds):
+                f = self.frequencies[i, k]
+                out.append(
+                    {
+                        "omega": float(om),
+                        "mode": k - first_elastic + 1 if kind == "elastic" else 0,
+                        "frequency_rad_s": float(f),
+                        "frequency_hz": float(f) / (2 * math.pi),
+                        "kind": kind,
+                        "stable": bool(self.eigenvalues[i, k] >= 0.0),
+                    }
+                )
+        return out
+
+    def to_csv(self, path: str | Path) -> Path:
+        """The tidy table as CSV (written atomically)."""
+        return _write_rows(path, self.rows())
+
+    def to_dataframe(self) -> pandas.DataFrame:
+        """The tidy table as a :class:`pandas.DataFrame` (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.rows())
+
+    def plot(
+        self,
+        ax: matplotlib.axes.Axes | None = None,
+        *,
+        hz: bool = False,
+        rigid: bool = False,
+        **kwargs: Any,
+    ) -> matplotlib.axes.Axes:
+        """Frequencies against spin rate (unstable stretches are left blank)."""
+        from spinbeam.plotting import plot_campbell
+
+        return plot_campbell(self, ax=ax, hz=hz, rigid=rigid, **kwargs)
+
+
+def _write_rows(path: str | Path, rows: Sequence[Mapping[str, Any]]) -> Path:
+    def write(target: Path) -> None:
+        with open(target, "w", newline="", encoding="utf-8") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            writer.writeheader()
+            for row in rows:
+                writer.writerow(
+                    {k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()}
+                )
+
+    return atomic_write(path, write)
+
+
+def campbell(
+    config: str | Path | Mapping[str, Any] | Case,
+    omegas: ArrayLike,
+    *,
+    hub: str = "clamped",
+    count: int | None = None,
+    **model: Any,
+) -> CampbellResult:
+    """Frequencies over a range of spin rates with branches tracked by MAC.
+
+    All modes of the Ritz model are tracked from one spin rate to the next (maximum
+    total mass-weighted MAC, by the Hungarian algorithm), so branches keep their identity
+    through veerings and crossings; the first ``count`` branches (ordered at
+    ``omegas[0]``) are reported.
+
+    Parameters
+    ----------
+    config, hub, **model
+        As for :func:`natural_frequencies`.
+    omegas
+        Increasing spin rates (rad/s). Steps small enough that shapes change little between
+        neighbours make the tracking reliable; ``mac`` reports how well each step matched.
+    count
+        Number of elastic branches to report (default: all).
+    """
+    rates = np.asarray(omegas, dtype=float).ravel()
+    if rates.size == 0 or not np.all(np.isfinite(rates)):
+        raise ConfigError("omega", "one or more finite spin rates (rad/s)", omegas)
+    if rates.size > 1 and np.any(np.diff(rates) <= 0.0):
+        raise ConfigError("omega", "strictly increasing spin rates", omegas)
+    _check(hub, float(rates[0]))
+    case = _case(config, model)
+    m = assemble(case.beam, case.hub, case.tip, case.model)
+    variant = case.model.variant
+    first = _system(m, variant, float(rates[0]), hub)
+    size = first.eigenvalues.size
+    lam = np.empty((rates.size, size))
+    mac = np.ones((rates.size, size))
+    lam[0] = first.eigenvalues
+    tracked = first.vectors
+    kinds = tuple("rigid" if r else "elastic" for r in first.rigid)
+    kc = m.centrifugal(variant)
+    kc_full = kc if hub == "clamped" else np.pad(kc, ((1, 0), (1, 0)))
+    derivatives = np.einsum("ij,ij->j", tracked, kc_full @ tracked)
+    for i in range(1, rates.size):
+        modes = _system(m, variant, float(rates[i]), hub)
+        score = _mac(tracked, modes.vectors, first.mass)
+        rows, cols = linear_sum_assignment(-score)
+        order = cols[np.argsort(rows)]
+        lam[i] = modes.eigenvalues[order]
+        mac[i] = score[np.arange(size), order]
+        tracked = modes.vectors[:, order]
+    keep = size if count is None else count + (1 if hub == "free" else 0)
+    return CampbellResult(
+        omegas=rates,
+        hub=hub,
+        variant=variant,
+        eigenvalues=lam[:, :keep],
+        mac=mac[:, :keep],
+        kinds=kinds[:keep],
+        matrices=m,
+        derivatives=derivatives[:keep],
+    )
+
+
+def southwell(
+    config: str | Path | Mapping[str, Any] | Case,
+    *,
+    hub: str = "clamped",
+    count: int = 3,
+    **model: Any,
+) -> FloatArray:
+    """Southwell coefficients ``φ_k = dω_k²/dΩ²`` at Ω = 0 (eigenvalue perturbation),
+    for the first ``count`` elastic modes.
+
+    Examples
+    --------
+    >>> from spinbeam.modal import southwell
+    >>> beam = {"length": 1.0, "youngs_modulus": 1.0, "density": 1.0, "area": 1.0,
+    ...         "area_moment": 1.0}
+    >>> phi = southwell({"beam": beam}, bending="out-of-plane", shear=False,
+    ...                 rotary_inertia=False, terms=16)
+    >>> [round(float(p), 4) for p in phi]   # references §3: 1.1933, 6.4782, 17.8595
+    [1.1933, 6.4782, 17.8595]
+    """
+    result = campbell(config, [0.0], hub=hub, count=count, **model)
+    return result.southwell(fit_max=0.0)["exact"]

@@ -1,0 +1,131 @@
+"""Modal analysis against spin rate: limits, identities, tracking, Southwell."""
+
+import numpy as np
+import pytest
+
+import spinbeam
+from spinbeam import ConfigError
+from spinbeam.modal import campbell, natural_frequencies, southwell
+
+UNIT = {
+    "beam": {"length": 1.0, "youngs_modulus": 1.0, "density": 1.0, "area": 1.0, "area_moment": 1.0}
+}
+EB = {"shear": False, "rotary_inertia": False, "terms": 16}
+
+
+def test_frequencies_at_rest_are_the_exact_ones_in_both_planes():
+    case = spinbeam.preset("paper-hL0.10")
+    exact = spinbeam.clamped_frequencies(case.beam, case.tip, 3)
+    for bending in ("in-plane", "out-of-plane"):
+        m = natural_frequencies(case, 0.0, count=3, bending=bending)
+        assert m.frequencies == pytest.approx(exact, rel=1e-9)
+        assert m.frequencies_hz == pytest.approx(exact / (2 * np.pi), rel=1e-9)
+
+
+def test_linear_variant_does_not_depend_on_spin():
+    case = spinbeam.preset("paper-hL0.05")
+    a = natural_frequencies(case, 0.0, count=3, variant="linear").frequencies
+    b = natural_frequencies(case, 500.0, count=3, variant="linear").frequencies
+    assert np.array_equal(a, b)
+
+
+def test_stiffening_raises_and_softening_lowers_the_frequencies():
+    case = spinbeam.preset("paper-hL0.05")
+    rest = natural_frequencies(case, 0.0, count=3).frequencies
+    paper = natural_frequencies(case, 100.0, count=3).frequencies
+    soft = natural_frequencies(case, 100.0, count=3, variant="softening").frequencies
+    assert np.all(paper > rest) and np.all(soft < rest)
+    # in-plane softening alone: ω² = ω₀² − Ω² exactly (K_c = −M)
+    assert soft**2 == pytest.approx(rest**2 - 100.0**2, rel=1e-9)
+
+
+def test_softening_goes_unstable_exactly_at_the_first_frequency():
+    case = spinbeam.preset("spin-up")
+    first = natural_frequencies(case, 0.0, count=1).frequencies[0]
+    below = natural_frequencies(case, 0.999 * first, count=1, variant="softening")
+    above = natural_frequencies(case, 1.001 * first, count=1, variant="softening")
+    assert below.stable[0] and not above.stable[0] and np.isnan(above.frequencies[0])
+    assert case.with_model(terms=12) is not None
+    m = spinbeam.assemble(case.beam, case.hub, case.tip, case.model)
+    assert m.critical_rate("softening") == pytest.approx(first, rel=1e-9)
+    assert m.critical_rate("linear") == np.inf
+
+
+def test_free_hub_has_an_exact_rigid_mode_and_tends_to_clamped_for_a_heavy_hub():
+    case = spinbeam.preset("paper-hL0.05")
+    free = natural_frequencies(case, 50.0, hub="free", count=3)
+    assert free.kinds == ("rigid", "elastic", "elastic", "elastic")
+    assert free.frequencies[0] == 0.0 and free.eigenvalues[0] == 0.0
+    heavy = spinbeam.load_config({"preset": "paper-hL0.05", "hub": {"inertia": 1e9}})
+    a = natural_frequencies(heavy, 50.0, hub="free", count=3).frequencies[1:]
+    b = natural_frequencies(heavy, 50.0, hub="clamped", count=3).frequencies
+    assert a == pytest.approx(b, rel=1e-7)
+    # a light hub stiffens the first mode (the beam behaves nearly as pinned with a tip body)
+    assert free.frequencies[1] > 5 * natural_frequencies(case, 50.0, count=1).frequencies[0]
+
+
+def test_mode_shapes_are_normalised_and_satisfy_the_root_conditions():
+    m = natural_frequencies({"preset": "paper-hL0.10"}, 0.0, count=3)
+    w, psi = m.shapes(np.linspace(0.0, 0.725, 201))
+    assert np.allclose(np.max(np.abs(w), axis=1), 1.0)
+    assert np.allclose(np.max(w, axis=1), 1.0)  # the largest deflection is positive
+    assert np.allclose(w[:, 0], 0.0, atol=1e-12) and np.allclose(psi[:, 0], 0.0, atol=1e-12)
+    # mode k has k−1 interior nodes
+    signs = np.sign(w[:, 5:])
+    changes = np.sum(signs[:, 1:] != signs[:, :-1], axis=1)
+    assert changes.tolist() == [0, 1, 2]
+
+
+def test_campbell_tracks_branches_by_shape_not_by_order():
+    # out-of-plane with a huge hub radius: modes veer closely; sorting would swap labels,
+    # MAC tracking must keep every step's match near 1
+    fan = campbell(UNIT, np.linspace(0.0, 12.0, 49), count=3, bending="out-of-plane", **EB)
+    assert fan.frequencies.shape == (49, 3)
+    assert fan.mac.min() > 0.9
+    assert np.all(np.diff(fan.frequencies, axis=0) > 0)  # flapwise stiffening: monotone
+    rows = fan.rows()
+    assert rows[0] == {
+        "omega": 0.0,
+        "mode": 1,
+        "frequency_rad_s": pytest.approx(3.51601527),
+        "frequency_hz": pytest.approx(3.51601527 / (2 * np.pi)),
+        "kind": "elastic",
+        "stable": True,
+    }
+
+
+def test_tracking_follows_a_crossing():
+    # in-plane softening of a spun-up beam: the first branch falls through zero while others
+    # rise; tracked branches keep their shape
+    fan = campbell({"preset": "spin-up"}, np.linspace(0.0, 8.0, 81), count=2, variant="softening")
+    assert np.all(np.isnan(fan.frequencies[fan.omegas > 3.81, 0]))
+    assert np.all(np.isfinite(fan.frequencies[:, 1]))
+    assert fan.mac.min() > 0.9
+
+
+def test_southwell_exact_and_fitted_agree():
+    # references §3: φ = 1.1933, 6.4782, 17.8595 (δ = 0)
+    fan = campbell(UNIT, np.linspace(0.0, 0.5, 11), count=3, bending="out-of-plane", **EB)
+    s = fan.southwell()
+    assert s["exact"] == pytest.approx([1.1933, 6.4782, 17.8595], abs=5e-5)
+    assert s["fit"] == pytest.approx(s["exact"], rel=1e-3)
+    assert southwell(UNIT, bending="out-of-plane", **EB) == pytest.approx(s["exact"])
+
+
+def test_bad_modal_arguments():
+    with pytest.raises(ConfigError, match=r"^hub: expected 'clamped' or 'free'"):
+        natural_frequencies({"preset": "paper-hL0.10"}, hub="pinned")
+    with pytest.raises(ConfigError, match=r"^omega: expected strictly increasing"):
+        campbell({"preset": "paper-hL0.10"}, [10.0, 5.0])
+    with pytest.raises(ConfigError, match=r"^model.bending: "):
+        natural_frequencies({"preset": "paper-hL0.10"}, bending="sideways")
+
+
+def test_tidy_csv_and_dataframe(tmp_path):
+    fan = campbell({"preset": "paper-hL0.10"}, [0.0, 100.0, 200.0], hub="free", count=2)
+    path = fan.to_csv(tmp_path / "modes.csv")
+    lines = path.read_text().splitlines()
+    assert lines[0] == "omega,mode,frequency_rad_s,frequency_hz,kind,stable"
+    assert len(lines) == 1 + 3 * 3 and lines[1].startswith("0.0,0,0.0,0.0,rigid,True")
+    frame = fan.to_dataframe()
+    assert set(frame["mode"]) == {0, 1, 2}

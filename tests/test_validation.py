@@ -1,0 +1,65 @@
+"""The validation gallery: every row within the tolerance its source supports.
+
+Sources (see ``../shared/references/tables.md`` and spec §8): Thomson, *Theory of Vibration
+with Applications*, App. D; Hindawi (2017), Table 1; Hamza-Cherif & Houmat, ICAS 2004,
+Table 2; Wright et al. (1982) / Hodges & Rutkowski (1981) exact rotating table; exact
+perturbation Southwell coefficients; the inextensible in-plane identity; the exact
+Timoshenko tip-body table; the spec's Table 1 frequencies; Kane, Ryan & Banerjee (1987).
+"""
+
+import re
+from pathlib import Path
+
+import pytest
+
+from spinbeam import validation
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module", params=validation.CASES, ids=lambda f: f.__name__)
+def section(request):
+    return request.param()
+
+
+def test_every_row_is_within_its_sources_tolerance(section):
+    assert section.rows
+    bad = [r for r in section.rows if not r.ok]
+    assert not bad, "\n".join(f"{r.label}: {r.ours} vs {r.reference} ({r.source})" for r in bad)
+
+
+def test_rows_cite_their_source_and_exact_tables_are_tight():
+    rows = [r for case in validation.CASES for r in case().rows]
+    assert len(rows) >= 100 and all(r.source for r in rows)
+    exact = [r for r in rows if "exact" in r.source and "perturbation" not in r.source]
+    # exact tables are met to at most 5e-8 absolute or 5e-9 relative ...
+    assert all(
+        r.tolerance <= max(5e-8, 6e-6 if "§5" in r.source else 0.0, 5e-9 * abs(r.reference))
+        for r in exact
+    )
+    # ... and the collocation cross-checks to 1e-8 relative
+    assert all(
+        r.tolerance <= 1e-8 * abs(r.reference) for r in rows if r.source.startswith("collocation")
+    )
+
+
+def _numbers(text):
+    return [float(x) for x in re.findall(r"\| (-?\d+\.?\d*(?:e[-+]?\d+)?) \|", text)]
+
+
+@pytest.mark.slow
+def test_committed_gallery_is_current(tmp_path):
+    # docs/validation.md is generated, not typed: regenerate with
+    # `python -m spinbeam.validation` and commit the result
+    committed = (ROOT / "docs" / "validation.md").read_text(encoding="utf-8")
+    fresh = validation.build_gallery(tmp_path, figures=False)
+    strip = lambda s: [x for x in s.splitlines() if x.strip() and not x.startswith("![")]  # noqa: E731
+    a, b = strip(committed), strip(fresh)
+    assert len(a) == len(b)
+    for old, new in zip(a, b, strict=True):
+        if old != new:  # allow last-digit rounding differences between machines
+            x, y = _numbers(old), _numbers(new)
+            assert len(x) == len(y) and x, (old, new)
+            assert all(
+                abs(p - q) <= 1e-8 * max(1.0, abs(q)) + 1e-12 for p, q in zip(x, y, strict=True)
+            ), (old, new)
