@@ -52,6 +52,7 @@ from spinbeam.inputs import (
     Tip,
     check_bool,
     check_choice,
+    check_finite,
     check_int,
     check_number,
 )
@@ -377,14 +378,7 @@ def _number(section: dict[str, Any], dotted: str, key: Key) -> Any:
     if key.kind == "nonneg":
         return check_number(dotted, value, strict=False, unit=key.unit)
     if key.kind == "number*":  # any finite number
-        what = "a finite number" + (f" ({key.unit})" if key.unit else "")
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, int | float)
-            or not math.isfinite(value)
-        ):
-            raise ConfigError(dotted, what, value)
-        return float(value)
+        return check_finite(dotted, value, unit=key.unit)
     if key.kind == "int":
         return (
             check_int(dotted, value, minimum=1, maximum=10**9)

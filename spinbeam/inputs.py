@@ -68,6 +68,13 @@ def check_number(
     return number
 
 
+def check_finite(key: str, value: Any, *, unit: str = "") -> float:
+    """Return ``value`` as a float if it is a finite number (of any sign), else raise."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ConfigError(key, "a finite number" + (f" ({unit})" if unit else ""), value)
+    return float(value)
+
+
 def check_choice(key: str, value: Any, choices: tuple[str, ...]) -> str:
     """Return ``value`` if it is one of ``choices``, else raise a ConfigError."""
     if not isinstance(value, str) or value not in choices:

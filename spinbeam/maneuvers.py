@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from spinbeam.errors import ConfigError
-from spinbeam.inputs import check_choice, check_number
+from spinbeam.inputs import check_choice, check_finite, check_number
 
 __all__ = [
     "ConstantRate",
@@ -98,8 +98,26 @@ class Maneuver(ABC):
         return self.profile
 
 
+class _Timed(Maneuver):
+    """A profile that is active from 0 to ``duration`` and smooth inside."""
+
+    duration: float
+
+    def _check_duration(self) -> None:
+        value = check_number("maneuver.duration", self.duration, unit="s")
+        object.__setattr__(self, "duration", value)
+
+    @property
+    def active_until(self) -> float:
+        return self.duration
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        return (self.duration,)
+
+
 @dataclass(frozen=True)
-class Quintic(Maneuver):
+class Quintic(_Timed):
     """Rest-to-rest quintic ``θ = θ_f (10τ³ − 15τ⁴ + 6τ⁵)``, ``τ = t/t_c`` (spec §5).
 
     Parameters
@@ -115,24 +133,8 @@ class Quintic(Maneuver):
     profile = "quintic"
 
     def __post_init__(self) -> None:
-        if (
-            isinstance(self.angle, bool)
-            or not isinstance(self.angle, int | float)
-            or not math.isfinite(self.angle)
-        ):
-            raise ConfigError("maneuver.angle", "a finite number (rad)", self.angle)
-        object.__setattr__(self, "angle", float(self.angle))
-        object.__setattr__(
-            self, "duration", check_number("maneuver.duration", self.duration, unit="s")
-        )
-
-    @property
-    def active_until(self) -> float:
-        return self.duration
-
-    @property
-    def breakpoints(self) -> tuple[float, ...]:
-        return (self.duration,)
+        object.__setattr__(self, "angle", check_finite("maneuver.angle", self.angle, unit="rad"))
+        self._check_duration()
 
     @property
     def peak_rate(self) -> float:
@@ -185,13 +187,7 @@ class ConstantRate(Maneuver):
     profile = "constant"
 
     def __post_init__(self) -> None:
-        if (
-            isinstance(self.rate, bool)
-            or not isinstance(self.rate, int | float)
-            or not math.isfinite(self.rate)
-        ):
-            raise ConfigError("maneuver.rate", "a finite number (rad/s)", self.rate)
-        object.__setattr__(self, "rate", float(self.rate))
+        object.__setattr__(self, "rate", check_finite("maneuver.rate", self.rate, unit="rad/s"))
 
     @property
     def initial_rate(self) -> float:
@@ -215,7 +211,7 @@ class ConstantRate(Maneuver):
 
 
 @dataclass(frozen=True)
-class SpinUp(Maneuver):
+class SpinUp(_Timed):
     """Spin-up of Kane, Ryan & Banerjee (1987):
     ``Ω(t) = (Ω_s/T_s) [t − (T_s/2π) sin(2πt/T_s)]`` for ``t < T_s``, ``Ω_s`` after.
 
@@ -232,24 +228,8 @@ class SpinUp(Maneuver):
     profile = "spin-up"
 
     def __post_init__(self) -> None:
-        if (
-            isinstance(self.rate, bool)
-            or not isinstance(self.rate, int | float)
-            or not math.isfinite(self.rate)
-        ):
-            raise ConfigError("maneuver.rate", "a finite number (rad/s)", self.rate)
-        object.__setattr__(self, "rate", float(self.rate))
-        object.__setattr__(
-            self, "duration", check_number("maneuver.duration", self.duration, unit="s")
-        )
-
-    @property
-    def active_until(self) -> float:
-        return self.duration
-
-    @property
-    def breakpoints(self) -> tuple[float, ...]:
-        return (self.duration,)
+        object.__setattr__(self, "rate", check_finite("maneuver.rate", self.rate, unit="rad/s"))
+        self._check_duration()
 
     def kinematics(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         t = np.asarray(t, dtype=float)

@@ -81,8 +81,36 @@ def _frequencies(eigenvalues: FloatArray) -> FloatArray:
         return np.where(eigenvalues >= 0.0, np.sqrt(np.abs(eigenvalues)), np.nan)
 
 
+class _Spectrum:
+    """Shared by the modal results: frequencies from ``eigenvalues`` and the tidy table."""
+
+    eigenvalues: FloatArray
+
+    @property
+    def frequencies(self) -> FloatArray:
+        """Natural frequencies (rad/s); NaN for unstable modes (ω² < 0)."""
+        return _frequencies(self.eigenvalues)
+
+    @property
+    def frequencies_hz(self) -> FloatArray:
+        return self.frequencies / (2.0 * math.pi)
+
+    def rows(self) -> list[dict[str, Any]]:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def to_csv(self, path: str | Path) -> Path:
+        """The tidy table (:meth:`rows`) as CSV, written atomically."""
+        return _write_rows(path, self.rows())
+
+    def to_dataframe(self) -> pandas.DataFrame:
+        """The tidy table as a :class:`pandas.DataFrame` (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.rows())
+
+
 @dataclass(frozen=True, eq=False)
-class ModalResult:
+class ModalResult(_Spectrum):
     """Natural frequencies and modes at one spin rate.
 
     Attributes
@@ -106,15 +134,6 @@ class ModalResult:
     kinds: tuple[str, ...]
     vectors: FloatArray
     matrices: RitzMatrices = field(repr=False)
-
-    @property
-    def frequencies(self) -> FloatArray:
-        """Natural frequencies (rad/s); NaN for unstable modes."""
-        return _frequencies(self.eigenvalues)
-
-    @property
-    def frequencies_hz(self) -> FloatArray:
-        return self.frequencies / (2.0 * math.pi)
 
     @property
     def stable(self) -> NDArray[np.bool_]:
@@ -146,16 +165,6 @@ class ModalResult:
                 w[k] /= scale
                 psi[k] /= scale
         return w, psi
-
-    def to_csv(self, path: str | Path) -> Path:
-        """The tidy table as CSV (written atomically)."""
-        return _write_rows(path, self.rows())
-
-    def to_dataframe(self) -> pandas.DataFrame:
-        """The tidy table as a :class:`pandas.DataFrame` (needs pandas)."""
-        import pandas as pd
-
-        return pd.DataFrame(self.rows())
 
     def rows(self) -> list[dict[str, Any]]:
         """Tidy rows: ``omega, mode, frequency_rad_s, frequency_hz, kind, stable``."""
@@ -229,7 +238,7 @@ def _mac(a: FloatArray, b: FloatArray, mass: FloatArray) -> FloatArray:
 
 
 @dataclass(frozen=True, eq=False)
-class CampbellResult:
+class CampbellResult(_Spectrum):
     """Frequencies against spin rate, branches tracked by the modal assurance criterion.
 
     ``eigenvalues[i, k]`` is ω² of branch ``k`` (numbered by order at ``omegas[0]``) at
@@ -245,14 +254,6 @@ class CampbellResult:
     kinds: tuple[str, ...]
     matrices: RitzMatrices = field(repr=False)
     derivatives: FloatArray = field(repr=False)  # dω²/dΩ² at omegas[0], per branch
-
-    @property
-    def frequencies(self) -> FloatArray:
-        return _frequencies(self.eigenvalues)
-
-    @property
-    def frequencies_hz(self) -> FloatArray:
-        return self.frequencies / (2.0 * math.pi)
 
     def southwell(self, fit_max: float | None = None) -> dict[str, FloatArray]:
         """Southwell coefficients ``φ_k`` of ``ω_k² = ω_k0² + φ_k Ω²``.
@@ -296,16 +297,6 @@ class CampbellResult:
                     }
                 )
         return out
-
-    def to_csv(self, path: str | Path) -> Path:
-        """The tidy table as CSV (written atomically)."""
-        return _write_rows(path, self.rows())
-
-    def to_dataframe(self) -> pandas.DataFrame:
-        """The tidy table as a :class:`pandas.DataFrame` (needs pandas)."""
-        import pandas as pd
-
-        return pd.DataFrame(self.rows())
 
     def plot(
         self,
