@@ -156,10 +156,8 @@ def reproduce(
     )
 
     # Figs. 2 and 3: the profiles
-    mu = {
-        h: rigid_inertia(preset(name).beam, preset(name).hub, preset(name).tip)
-        for h, name in ((0.0725, "paper-hL0.10"), (0.03625, "paper-hL0.05"))
-    }
+    cases = {0.0725: base, 0.03625: preset("paper-hL0.05")}
+    mu = {h: rigid_inertia(c.beam, c.hub, c.tip) for h, c in cases.items()}
     for number, quantity, title in (
         (2, "theta_dot", "Prescribed hub velocity"),
         (3, "theta_ddot", "Prescribed hub acceleration"),

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from spinbeam.errors import SpinbeamError
 from spinbeam.io import atomic_write, write_csv
 from spinbeam.spectral import dominant_frequency
 
@@ -242,7 +243,7 @@ def load_result(path: str | Path) -> SimulationResult:
         try:
             case = load_config(meta["case"])
             matrices = assemble(case.beam, case.hub, case.tip, case.model)
-        except Exception:  # the case could not be rebuilt: keep the arrays
+        except SpinbeamError:  # e.g. a callable maneuver or a moved table file
             case = matrices = None
     return SimulationResult(
         **arrays,
