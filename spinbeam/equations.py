@@ -91,6 +91,10 @@ class EquationsOfMotion:
         self.mass, self.stiffness = m0, k0
         try:
             self._cho = scipy.linalg.cho_factor(m0)
+            # (M₀⁻¹)_θθ, used by the full variant's hub equation on every call
+            unit = np.zeros(m0.shape[0])
+            unit[0] = 1.0
+            self._hub_compliance = float(scipy.linalg.cho_solve(self._cho, unit)[0])
         except np.linalg.LinAlgError:
             raise ConfigError(
                 "model.trial_functions",
@@ -163,9 +167,8 @@ class EquationsOfMotion:
         if self.variant == "full":
             s, q = self._quadratic(e, self.elastic(yd2))
             f[0] -= 2.0 * rate * q
-            minv = scipy.linalg.cho_solve(self._cho, np.eye(self.size)[:, :1])[:, 0]
             r = scipy.linalg.cho_solve(self._cho, f - self.stiffness @ y2)
-            accel = r[0] / (1.0 + s * minv[0])
+            accel = r[0] / (1.0 + s * self._hub_compliance)
             f[0] -= s * accel
         return f[:, 0] if single else f
 
