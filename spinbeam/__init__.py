@@ -32,7 +32,7 @@ from spinbeam.maneuvers import ConstantRate, FunctionManeuver, Maneuver, Quintic
 from spinbeam.matrices import RitzMatrices, assemble
 from spinbeam.presets import preset, preset_names
 from spinbeam.results import SimulationResult, load_result
-from spinbeam.simulate import run, simulate
+from spinbeam.simulate import CheckReport, check, run, simulate
 from spinbeam.studies import SweepResult, open_sweep, sweep
 from spinbeam.version import __version__
 
@@ -40,6 +40,7 @@ __all__ = [
     "AccuracyWarning",
     "Beam",
     "Case",
+    "CheckReport",
     "ConfigError",
     "ConstantRate",
     "FunctionManeuver",
@@ -62,6 +63,7 @@ __all__ = [
     "__version__",
     "assemble",
     "case_to_dict",
+    "check",
     "clamped_frequencies",
     "clamped_modes",
     "load_config",

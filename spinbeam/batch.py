@@ -88,7 +88,7 @@ class CaseOutcome:
 def summarize(result: SimulationResult) -> dict[str, float]:
     """:meth:`SimulationResult.summary` plus the peak root moment and hub torque and the
     largest tip deflection over the length."""
-    values = dict(result.summary())
+    values = {k: v for k, v in result.summary().items() if k != "status"}  # status: its own
     peaks = result.peaks()
     for name, key in (("root_moment", "peak_root_moment"), ("hub_torque", "peak_hub_torque")):
         values[key] = peaks.get(name, math.nan)

@@ -40,7 +40,7 @@ from spinbeam.paper import reproduce
 from spinbeam.plotting import figure, save_figure
 from spinbeam.presets import describe_preset, preset_names
 from spinbeam.registry import FAMILIES, VARIANTS
-from spinbeam.simulate import simulate
+from spinbeam.simulate import check, simulate
 from spinbeam.stiffening import DEFAULT_OMEGA1_TC, DEFAULT_RATE_RATIOS, stiffening_map
 from spinbeam.studies import sweep
 from spinbeam.studies.study import MAX_CASES
@@ -293,6 +293,7 @@ def _simulate(args: argparse.Namespace) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SpinbeamWarning)
         result = simulate(case, warn=False)
+        report = check(result) if args.check and result.ok else None
     for message in [*(str(w.message) for w in caught), *result.warnings]:
         print(f"spinbeam: warning: {message}", file=sys.stderr)
     partial = out.with_name(out.stem + ".partial" + out.suffix)
@@ -341,6 +342,8 @@ def _simulate(args: argparse.Namespace) -> int:
             f"  {result.stats['steps']} steps in {result.stats['seconds']:.3f} s; wrote {out}"
             + (f" and {plot}" if plot else "")
         )
+    if report is not None:
+        print(report)
     return 0
 
 
@@ -547,6 +550,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="output: CSV of the signals, or .npz (the whole result, for load_result)",
     )
     sim.add_argument("--plot", metavar="FILE.png", help="also plot the tip deflection")
+    sim.add_argument(
+        "--check",
+        action="store_true",
+        help="also rerun with 1.5x the terms and half the tolerance, and print the estimated "
+        "errors of the peaks and the residual (and the energy balance, where it holds)",
+    )
     sim.add_argument("--quiet", action="store_true", help="print nothing on success")
     sim.set_defaults(handler=_simulate)
 

@@ -129,6 +129,32 @@ class Beam(Section):
 
     def __post_init__(self) -> None:
         validate_fields(self, "beam")
+        # derived quantities must stay representable, and E/G physical
+        for value, what, keys, unit in (
+            (self.density * self.area, "mass per length ρA", ("density", "area"), "kg/m"),
+            (self.youngs_modulus * self.area_moment, "bending stiffness EI",
+             ("youngs_modulus", "area_moment"), "N m²"),
+            (self.youngs_modulus * self.area, "axial stiffness EA", ("youngs_modulus", "area"),
+             "N"),
+            (self.density * self.area * self.length, "mass ρAL", ("density", "area", "length"),
+             "kg"),
+        ):  # fmt: skip
+            if not 1e-30 <= value <= 1e30:
+                named = " × ".join(f"beam.{k}" for k in keys)
+                raise ConfigError(
+                    f"beam.{keys[0]}",
+                    f"values whose {what} ({named}) lies from 1e-30 to 1e30 {unit}",
+                    value,
+                )
+        if self.shear_modulus is not None:
+            ratio = self.youngs_modulus / self.shear_modulus
+            if not 1e-6 <= ratio <= 1e4:
+                raise ConfigError(
+                    "beam.shear_modulus",
+                    "a shear modulus with E/G from 1e-6 to 1e4 (isotropic materials: about 2.6; "
+                    f"composites up to a few hundred); E/G = {ratio:.3g}",
+                    self.shear_modulus,
+                )
 
     @classmethod
     def from_config(cls, values: dict[str, Any], context: dict[str, Any]) -> Beam:
@@ -395,7 +421,11 @@ class SimulationOptions(Section):
         "Radau on the full system (slow; for checks).",
     )
     rtol: float = param(
-        1e-6, maximum=0.1, help="Step-control tolerance relative to the largest response so far."
+        1e-6,
+        minimum=1e-13,
+        strict=False,
+        maximum=0.1,
+        help="Step-control tolerance relative to the largest response so far (1e-13 to 0.1).",
     )
     small_deflection_limit: float = param(
         0.1, help="Warn when max |w(L)| exceeds this fraction of L."
@@ -476,6 +506,17 @@ class Case:
                 "a value (Pa) when model.shear = true (or set model.shear = false for "
                 "Euler-Bernoulli)",
             )
+        beam_mass = self.beam.mass
+        for value, key, what in (
+            (self.tip.mass / beam_mass, "tip.mass", "tip mass over the beam's mass"),
+            (
+                self.tip.rotary_inertia / (beam_mass * self.beam.length**2),
+                "tip.rotary_inertia",
+                "tip rotary inertia over ρAL³",
+            ),
+        ):
+            if value > 1e8:
+                raise ConfigError(key, f"a {what} of at most 1e8", value)
         if self.maneuver is not None and not self.maneuver.supports(self.model.drive):
             raise ConfigError(
                 "maneuver",

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -87,7 +88,9 @@ class SimulationResult:
     linear_modes: Any = field(default=None, repr=False)
     #: summary values and signal peaks from a finer sampling than the outputs (see
     #: :meth:`refined_at`); ``None``: the outputs resolve the response
-    refined: dict[str, float] | None = field(default=None, repr=False)
+    refined: dict[str, Any] | None = field(default=None, repr=False)
+    #: :func:`spinbeam.check`'s report, when the run was asked to check itself
+    check_report: Any = field(default=None, repr=False)
 
     def __getattr__(self, name: str) -> FloatArray:
         signals = self.__dict__.get("signals")
@@ -152,7 +155,7 @@ class SimulationResult:
     def refined_at(self, index: NDArray[np.intp], note: str) -> SimulationResult:
         """This result (computed at more times than the outputs) at the outputs ``index``,
         keeping the summary and peaks of all its times."""
-        refined = dict(self.summary())
+        refined = {k: v for k, v in self.summary().items() if k != "status"}
         refined.update({f"peak:{k}": v for k, v in self.peaks().items()})
         return replace(
             self.subset(index),
@@ -160,13 +163,17 @@ class SimulationResult:
             refined=refined,
         )
 
-    def summary(self) -> dict[str, float]:
-        """Peak ``|w_L|`` (overall, during and after the maneuver), the peak hub rate, and the
+    def summary(self) -> dict[str, Any]:
+        """Peak ``|w_L|`` (overall, during and after the maneuver), the peak hub rate, the
         frequency (rad/s and Hz) of the mode that rings most at the tip after the maneuver
-        (:meth:`residual`). Peaks are refined between samples (:func:`spinbeam.summary.peak`).
+        (:meth:`residual`), and the run's ``status`` (a summary of a diverged run is of the
+        part computed). Peaks are refined between samples (:func:`spinbeam.summary.peak`), or
+        taken from a finer sampling when the outputs do not resolve the response.
         """
         if self.refined is not None:
-            return {k: v for k, v in self.refined.items() if not k.startswith("peak:")}
+            out = {k: v for k, v in self.refined.items() if not k.startswith("peak:")}
+            out["status"] = self.status
+            return out
         end = self.maneuver_end
         w = self.tip_deflection
         t = self.t
@@ -180,6 +187,7 @@ class SimulationResult:
             "peak_theta_dot": float(np.max(np.abs(self.theta_dot))) if w.size else math.nan,
             "residual_frequency_rad_s": freq,
             "residual_frequency_hz": freq / (2.0 * math.pi),
+            "status": self.status,
         }
 
     def residual(self, count: int = 3) -> list[ResidualMode]:
@@ -292,7 +300,15 @@ def load_result(path: str | Path) -> SimulationResult:
             rates = np.asarray(data["coordinate_rates"])
     except FileNotFoundError:
         raise ConfigError("path", "an existing result file (.npz)", str(path)) from None
-    except (OSError, ValueError, KeyError, TypeError, json.JSONDecodeError) as exc:
+    except (
+        OSError,
+        ValueError,
+        KeyError,
+        TypeError,
+        EOFError,
+        zipfile.BadZipFile,
+        json.JSONDecodeError,
+    ) as exc:
         raise ConfigError(
             "path", "a result file written by SimulationResult.save", f"{path}: {exc}"
         ) from None

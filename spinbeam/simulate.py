@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +27,7 @@ from spinbeam.errors import (
     SimulationWarning,
     SmallDeflectionWarning,
 )
-from spinbeam.inputs import Case
+from spinbeam.inputs import MAX_TERMS, Case
 from spinbeam.matrices import assemble
 from spinbeam.registry import VARIANTS
 from spinbeam.results import SimulationResult
@@ -42,7 +43,7 @@ from spinbeam.solvers import (
     max_step,
 )
 
-__all__ = ["run", "simulate"]
+__all__ = ["CheckReport", "check", "run", "simulate"]
 
 
 def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
@@ -275,6 +276,8 @@ def finish(
     notes: list[str] = []
     if status == "diverged":
         fastest = float(np.max(np.abs(rate))) if t.size else 0.0
+        if case.model.drive == "velocity":  # the prescribed rate, even past the last output
+            fastest = max(fastest, abs(float(getattr(case.maneuver, "peak_rate", 0.0) or 0.0)))
         message = _divergence_message(case, eom, out, fastest)
     elif status == "ok" and t.size > 1:
         status, message, note = _instability(case, eom, t, rate)
@@ -468,7 +471,119 @@ def simulate(case: Case, *, strict: bool = False, warn: bool = True) -> Simulati
     return result
 
 
-def run(config: str | Path | dict[str, Any] | Case, *, strict: bool = False) -> SimulationResult:
+@dataclass(frozen=True)
+class CheckReport:
+    """How far a result can be trusted (see :func:`check`).
+
+    Attributes
+    ----------
+    changes
+        Summary quantity → relative change when the case is rerun finer (NaN where the
+        quantity is not defined, e.g. no "after" window).
+    terms, refined_terms, rtol, refined_rtol
+        The discretisation and tolerance of the result and of the rerun.
+    energy_error
+        For a conservative variant, the largest ``|h(t) − h(0) − W(t)|`` over the largest
+        ``|W|`` (the Jacobi integral against the hub work); ``None`` otherwise.
+    note
+        Why a rerun could not be made, if it could not.
+    """
+
+    changes: dict[str, float]
+    terms: int
+    refined_terms: int
+    rtol: float
+    refined_rtol: float
+    energy_error: float | None
+    note: str = ""
+
+    @property
+    def worst(self) -> float:
+        """The largest relative change (NaN-free; 0 if none)."""
+        values = [v for v in self.changes.values() if math.isfinite(v)]
+        return max(values, default=0.0)
+
+    def __str__(self) -> str:
+        lines = [
+            f"check: rerun with {self.refined_terms} terms (from {self.terms}) and rtol = "
+            f"{self.refined_rtol:g} (from {self.rtol:g})"
+        ]
+        if self.note:
+            lines.append(f"  {self.note}")
+        for key, value in self.changes.items():
+            shown = "—" if not math.isfinite(value) else f"{value:.1e}"
+            lines.append(f"  {key:<28} estimated relative error {shown}")
+        if self.energy_error is not None:
+            lines.append(
+                f"  energy balance (Jacobi integral against hub work): {self.energy_error:.1e}"
+            )
+        return "\n".join(lines)
+
+
+def check(result: SimulationResult) -> CheckReport:
+    """Estimate the numerical error of ``result``: rerun its case with 1.5 times the Ritz
+    terms (at most the package's limit) and half the tolerance, and compare the summaries;
+    for a conservative variant, also check that the Jacobi integral changes by the hub work.
+
+    Examples
+    --------
+    >>> import spinbeam
+    >>> r = spinbeam.run({"preset": "paper-hL0.10", "simulation": {"dt": 1e-3}})
+    >>> report = spinbeam.check(r)
+    >>> report.refined_terms, report.worst < 1e-4
+    (18, True)
+    """
+    case = result.case
+    if case is None:
+        raise ConfigError("result", "a result that keeps its case (this one has none)")
+    terms = case.model.terms
+    finer_terms = min(MAX_TERMS, max(terms + 1, math.ceil(1.5 * terms)))
+    rtol = case.simulation.rtol
+    finer = dataclasses.replace(
+        case.with_model(terms=finer_terms),
+        simulation=dataclasses.replace(case.simulation, rtol=max(rtol / 2.0, 1e-13)),
+    )
+    base = {k: v for k, v in result.summary().items() if k != "status"}
+    note = ""
+    changes = dict.fromkeys(base, math.nan)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            again = simulate(finer, warn=False)
+        other = again.summary()
+        for key, value in base.items():
+            ref = other.get(key, math.nan)
+            if math.isfinite(value) and math.isfinite(ref) and ref != 0.0:
+                changes[key] = abs(value - ref) / abs(ref)
+            elif value == ref == 0.0:
+                changes[key] = 0.0
+        if again.status != result.status:
+            note = f"the rerun ended '{again.status}' where the result ended '{result.status}'"
+    except ConfigError as exc:
+        note = f"no rerun: {exc}"
+    energy = None
+    if VARIANTS.get(case.model.variant).conservative and "energy" in result.signals:
+        h, work = result.signals["energy"], result.signals.get("work")
+        if work is not None and work.size:
+            scale = max(float(np.max(np.abs(work))), float(np.max(np.abs(h))), 1e-300)
+            energy = float(np.max(np.abs(h - h[0] - work))) / scale
+    return CheckReport(
+        changes=changes,
+        terms=terms,
+        refined_terms=finer_terms,
+        rtol=rtol,
+        refined_rtol=finer.simulation.rtol,
+        energy_error=energy,
+        note=note,
+    )
+
+
+_check = check
+
+
+def run(
+    config: str | Path | dict[str, Any] | Case, *, strict: bool = False, check: bool = False
+) -> SimulationResult:
     """Run a simulation.
 
     Parameters
@@ -489,6 +604,8 @@ def run(config: str | Path | dict[str, Any] | Case, *, strict: bool = False) -> 
         :class:`~spinbeam.errors.SimulationWarning` is issued). Warnings about the result
         are issued as :class:`~spinbeam.errors.SimulationWarning` (or its subclass
         :class:`~spinbeam.errors.SmallDeflectionWarning`) and kept in ``result.warnings``.
+        With ``check=True``, ``result.check_report`` holds :func:`check`'s estimate of its
+        numerical error (a second, finer run).
 
     Examples
     --------
@@ -497,7 +614,11 @@ def run(config: str | Path | dict[str, Any] | Case, *, strict: bool = False) -> 
     >>> result.status, round(float(abs(result.tip_deflection).max()) * 1e3, 2)
     ('ok', 10.08)
     """
-    if not isinstance(strict, bool):
-        raise ConfigError("strict", "True or False", strict)
+    for name, flag in (("strict", strict), ("check", check)):
+        if not isinstance(flag, bool):
+            raise ConfigError(name, "True or False", flag)
     case = config if isinstance(config, Case) else load_config(config)
-    return simulate(case, strict=strict)
+    result = simulate(case, strict=strict)
+    if check:
+        result = dataclasses.replace(result, check_report=_check(result))
+    return result

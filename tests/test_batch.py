@@ -46,6 +46,7 @@ def test_every_batched_case_equals_its_single_run(monkeypatch, compiled):
             ref = getattr(single, name)
             assert np.abs(outcome.histories[name] - ref).max() <= 1e-6 * np.abs(ref).max(), name
         summary = single.summary()
+        assert summary.pop("status") == outcome.status
         for key, value in summary.items():
             assert outcome.values[key] == pytest.approx(value, rel=1e-6, abs=1e-12), key
 

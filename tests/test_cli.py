@@ -18,7 +18,7 @@ def test_simulate_writes_the_named_columns(cli, tmp_path):
         "--terms", "6", "--t-end", "0.2", "--dt", "1e-3", "--out", out, "--plot", plot,
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
-    rows = list(csv.reader(out.open()))
+    rows = list(csv.reader(out.read_text().splitlines()))
     assert tuple(rows[0]) == COLUMNS and len(rows) == 202
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "peak |tip deflection|" in r.stdout

@@ -99,3 +99,36 @@ def test_numpy_warnings_do_not_leak(recwarn):
     with pytest.warns(spinbeam.SimulationWarning):
         spinbeam.run(SLENDER_FULL)
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
+
+
+def test_check_estimates_the_error_it_reports():
+    # torque drive, 4 terms: the rerun with 6 is far closer to the converged answer (24 terms)
+    # than the 4-term result, so the estimate is the true error to within a factor of 2
+    coarse = {"preset": "paper-hL0.10", "model": {"drive": "torque", "terms": 4}}
+    r = spinbeam.run(coarse, check=True)
+    report = r.check_report
+    truth = spinbeam.run({**coarse, "model": {"drive": "torque", "terms": 24}}).summary()
+    actual = abs(
+        r.summary()["peak_tip_deflection_during"] / truth["peak_tip_deflection_during"] - 1
+    )
+    estimate = report.changes["peak_tip_deflection_during"]
+    assert report.refined_terms == 6 and 0.5 * actual < estimate < 2.0 * actual
+    assert report.energy_error is None  # 'paper' does not conserve the Jacobi integral
+    full = spinbeam.check(spinbeam.run({"preset": "paper-hL0.10", "model": {"variant": "full"}}))
+    assert full.energy_error is not None and full.energy_error < 1e-4
+    assert "estimated relative error" in str(full) and full.worst < 1e-3
+
+
+def test_simulate_check_prints_the_estimate(cli, tmp_path):
+    r = cli(
+        "simulate",
+        "--preset",
+        "paper-hL0.10",
+        "--dt",
+        "1e-3",
+        "--check",
+        "--out",
+        tmp_path / "o.csv",
+    )
+    assert r.returncode == 0 and "check: rerun with 18 terms" in r.stdout
+    assert "peak_tip_deflection_during" in r.stdout
