@@ -254,8 +254,8 @@ def _run_batch(
     for item in prepared:
         index, case, eom = item
         sim = case.simulation
-        compiled = False
-        if use_compiled and sim.method == "etd":
+        compiled = not getattr(eom, "stackable", True)  # integrated on its own
+        if use_compiled and sim.method == "etd" and not compiled:
             problem = eom.modal_problem(sim.t_end)[0]
             compiled = kernel.supports(problem)
         if sim.method == "radau" or compiled:

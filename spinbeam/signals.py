@@ -245,6 +245,22 @@ for _signal in (
         linear=True,
     ),
     Signal(
+        "tip_axial_displacement",
+        "m",
+        "tip axial displacement u(L)",
+        "u(L) along the undeformed beam in the hub frame; negative when the tip is drawn in "
+        "(geometrically exact variant only)",
+        compute=lambda ctx: None,
+        display=(1e3, "mm"),
+    ),
+    Signal(
+        "root_axial_force",
+        "N",
+        "root axial force EAu′(0)",
+        "the exact normal force at the clamped root (geometrically exact variant only)",
+        compute=lambda ctx: None,
+    ),
+    Signal(
         "energy",
         "J",
         "Jacobi integral h",

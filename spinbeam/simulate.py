@@ -320,6 +320,9 @@ def integrate_case(case: Case, eom: Any, t_out: np.ndarray | None = None) -> dic
         t_out = case.simulation.output_times()
     if case.simulation.method == "radau":
         return _integrate_radau(eom, t_out, case)
+    own = getattr(eom, "integrate", None)
+    if own is not None:  # the geometrically exact beam brings its implicit stepper
+        return dict(own(t_out))
     return _integrate_etd(eom, t_out, case)
 
 

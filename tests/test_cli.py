@@ -7,7 +7,10 @@ import csv
 import pytest
 from conftest import run_cli
 
-from spinbeam.results import COLUMNS
+from spinbeam.results import COLUMNS as ALL_COLUMNS
+
+# the small-deflection variants have no axial signals (those are the exact variant's)
+COLUMNS = tuple(c for c in ALL_COLUMNS if c not in ("tip_axial_displacement", "root_axial_force"))
 
 
 def test_simulate_writes_the_named_columns(cli, tmp_path):

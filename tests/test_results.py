@@ -6,7 +6,10 @@ import numpy as np
 import pytest
 
 import spinbeam
-from spinbeam.results import COLUMNS
+from spinbeam.results import COLUMNS as ALL_COLUMNS
+
+# the small-deflection variants have no axial signals (those are the exact variant's)
+COLUMNS = tuple(c for c in ALL_COLUMNS if c not in ("tip_axial_displacement", "root_axial_force"))
 
 
 @pytest.fixture(scope="module")

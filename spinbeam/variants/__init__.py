@@ -5,6 +5,7 @@
 ``softening``   spin softening only (``K_c = −M``): unstable above the first bending frequency
 ``paper``       softening + geometric stiffening: the paper's "nonlinear" model (eqs. 29/30)
 ``full``        ``paper`` + the deformation-dependent hub inertia; conserves energy exactly
+``exact``       geometrically exact (Simo–Reissner) beam: large deflection, no assumed tension
 ==============  ===============================================================================
 
 A variant is a :class:`Variant` instance registered in :data:`spinbeam.registry.VARIANTS`.
@@ -17,6 +18,7 @@ that registers an instance (``docs/architecture.md`` shows how).
 from __future__ import annotations
 
 from spinbeam.variants.base import Variant
+from spinbeam.variants.exact import Exact
 from spinbeam.variants.small import Full, Linear, Paper, Softening
 
-__all__ = ["Full", "Linear", "Paper", "Softening", "Variant"]
+__all__ = ["Exact", "Full", "Linear", "Paper", "Softening", "Variant"]

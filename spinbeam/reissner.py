@@ -1,0 +1,678 @@
+"""The geometrically exact (Simo–Reissner) planar beam on the rotating hub.
+
+Kinematics, in the hub frame that turns with the hub angle θ: the material point at distance
+``s`` from the root (at ``x = R``) moves to ``r(s, t) = (R + s + u, w)``; its section turns by
+``φ(s, t)`` relative to the hub. The strains are
+
+    ε = (1 + u′) cos φ + w′ sin φ − 1,   γ = w′ cos φ − (1 + u′) sin φ,   κ = φ′,
+
+the strain energy ``V = ½∫(EA ε² + κGA γ² + EI κ²) ds`` and the kinetic energy is that of the
+exact inertial velocity of every point: ``½∫ρA |ṙ + θ̇ ẑ × r|² ds + ½∫ρI (θ̇ + φ̇)² ds`` plus
+the tip body at ``r(L)`` turning with ``θ + φ(L)`` and the hub ``½ I_h θ̇²``. No centrifugal
+tension is assumed: stiffening follows from the kinematics.
+
+Ritz fields ``w = Wᵀp``, ``φ = Ψᵀq`` (the trial functions of the small-deflection model) and
+``u = Ψᵀa`` (the rotation functions, which vanish at the root) give ``e = [p; q; a]`` and the
+Lagrangian
+
+    L = ½ m(e) θ̇² + θ̇ b(e)·ė + ½ ėᵀ M_e ė − V(e),
+    m(e) = μ + 2 g₀·e + eᵀ M_t e,   b(e) = c + S e,
+
+with ``μ`` the rigid inertia of the straight beam, ``c`` its hub coupling, ``M_t`` the
+translational mass (of ``w`` and ``u``), ``g₀`` the axial first moment and ``S`` the skew
+matrix of ``∫ρA (u ẇ − w u̇)``. Lagrange's equations are exactly
+
+    hub:      m(e) θ̈ + b(e)·ë + 2 θ̇ g(e)·ė = M,                 g(e) = g₀ + M_t e
+    elastic:  M_e ë + b(e) θ̈ + 2 θ̇ S ė − θ̇² g(e) + f(e) = 0,     f = ∂V/∂e
+
+(Coriolis ``2θ̇Sė``, centrifugal ``θ̇² g``, Euler ``b θ̈``). They are integrated as the other
+variants are: the linear part (``M₀``, ``K₀`` of the straight, non-rotating beam, axial modes
+included) exactly, the rest as the remainder. The energy ``E = ½ m θ̇² + θ̇ b·ė + ½ ėᵀM_eė + V``
+changes only by the hub work: ``dE/dt = M θ̇``.
+
+At the clamped root ``φ = 0``, so the exact stress resultants there are linear in ``e``: the
+root moment ``EIφ′(0)``, the shear ``κGA w′(0)`` and the axial force ``EA u′(0)``.
+
+Examples
+--------
+>>> from spinbeam.presets import preset
+>>> from spinbeam.reissner import assemble_exact
+>>> case = preset("paper-hL0.10")
+>>> m = assemble_exact(case.beam, case.hub, case.tip, case.model)
+>>> m.size  # p, q and a: 12 terms each
+36
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from spinbeam.eigen import Modes
+from spinbeam.equations import RitzEquations
+from spinbeam.errors import ConfigError
+from spinbeam.matrices import RitzMatrices, _gauss, assemble, field_maps
+from spinbeam.solvers.driver import integrate
+from spinbeam.solvers.gauss import GaussStepper
+from spinbeam.solvers.linear import Oscillators
+from spinbeam.solvers.problem import ModalProblem
+
+if TYPE_CHECKING:
+    from spinbeam.inputs import Beam, Case, Hub, ModelOptions, Tip
+    from spinbeam.signals import Context
+
+__all__ = [
+    "ExactEquations",
+    "ExactMatrices",
+    "ExactRemainder",
+    "assemble_exact",
+    "internal_force_nonlinear",
+    "internal_tangent",
+    "internal_tangents",
+    "strain_energy",
+]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+
+@dataclass(frozen=True, eq=False)
+class ExactMatrices(RitzMatrices):
+    """The Ritz data of the geometrically exact beam (``e = [p; q; a]``, ``3n`` values).
+
+    The inherited fields hold the linear model of the straight beam (``mass``, ``stiffness``
+    with the axial block, ``coupling``), ``geometric`` and ``softening`` are zero (nothing is
+    assumed about the tension) and ``transform`` maps ``e`` to the bending coordinates
+    ``[p; q]`` (so :meth:`deflection` and :meth:`rotation` work unchanged). The extra fields
+    are the pieces of the exact Lagrangian (module docstring) and the quadrature data of the
+    strain energy.
+    """
+
+    translational: FloatArray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    first_moment: FloatArray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    skew: FloatArray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    quadrature: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        """``p1..pn`` (deflection), ``q1..qn`` (rotation), ``a1..an`` (axial)."""
+        n = self.functions.n
+        return tuple(f"{c}{k + 1}" for c in "pqa" for k in range(n))
+
+    def axial(self, x: Any, e: Any) -> FloatArray:
+        """``u(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``."""
+        n = self.functions.n
+        maps = self.maps(x)
+        return np.asarray(e, dtype=float)[..., 2 * n :] @ maps.psi[n:]
+
+
+def require_exact_options(case_model: ModelOptions) -> None:
+    if not case_model.shear:
+        raise ConfigError(
+            "model.shear",
+            "true for variant 'exact' (the Simo–Reissner beam is shear-deformable; a large "
+            "κGA approaches the shear-rigid limit)",
+            case_model.shear,
+        )
+    if not case_model.rotary_inertia:
+        raise ConfigError(
+            "model.rotary_inertia",
+            "true for variant 'exact' (its section rotations need the rotary inertia ρI)",
+            case_model.rotary_inertia,
+        )
+    if case_model.bending != "in-plane":
+        raise ConfigError(
+            "model.bending",
+            "'in-plane' for variant 'exact' (the geometrically exact variant is planar: "
+            "bending in the plane of rotation)",
+            case_model.bending,
+        )
+
+
+def assemble_exact(beam: Beam, hub: Hub, tip: Tip, model: ModelOptions) -> ExactMatrices:
+    """The :class:`ExactMatrices` of the inputs (the bending blocks are those of
+    :func:`spinbeam.matrices.assemble`; the axial ones are added)."""
+    require_exact_options(model)
+    base = assemble(beam, hub, tip, model)
+    functions = base.functions
+    n = functions.n
+    length, radius = beam.length, hub.radius
+    points = max(model.n_quadrature, 3 * n + 24)  # the strain energy is not a polynomial
+    xg, wg = _gauss(points)
+    x = 0.5 * length * (xg + 1.0)
+    wq = 0.5 * length * wg
+    q = field_maps(functions, length, x)
+    end = field_maps(functions, length, [length])
+    root = field_maps(functions, length, [0.0])
+    w_q, dw_q = q.w[:n], q.dw[:n]
+    psi_q, dpsi_q = q.psi[n:], q.dpsi[n:]
+    wl, ul = end.w[:n, 0], end.psi[n:, 0]
+    rho_a, ea = beam.mass_per_length, beam.axial_stiffness
+
+    mass_u = (psi_q * (wq * rho_a)) @ psi_q.T + tip.mass * np.outer(ul, ul)
+    stiff_u = (dpsi_q * (wq * ea)) @ dpsi_q.T
+    mass_w = (w_q * (wq * rho_a)) @ w_q.T + tip.mass * np.outer(wl, wl)
+    cross = (w_q * (wq * rho_a)) @ psi_q.T + tip.mass * np.outer(wl, ul)  # ∫ρA W Uᵀ
+
+    size = 3 * n
+    p, qq, a = slice(0, n), slice(n, 2 * n), slice(2 * n, 3 * n)
+    mass = np.zeros((size, size))
+    mass[: 2 * n, : 2 * n] = base.mass
+    mass[a, a] = 0.5 * (mass_u + mass_u.T)
+    stiffness = np.zeros((size, size))
+    stiffness[: 2 * n, : 2 * n] = base.stiffness
+    stiffness[a, a] = 0.5 * (stiff_u + stiff_u.T)
+    coupling = np.concatenate([base.coupling, np.zeros(n)])
+    translational = np.zeros((size, size))
+    translational[p, p] = 0.5 * (mass_w + mass_w.T)
+    translational[a, a] = mass[a, a]
+    first_moment = np.zeros(size)
+    first_moment[a] = psi_q @ (wq * rho_a * (radius + x)) + tip.mass * (radius + length) * ul
+    skew = np.zeros((size, size))
+    skew[p, a] = cross
+    skew[a, p] = -cross.T
+
+    rows = {name: np.concatenate([row, np.zeros(n)]) for name, row in base.rows.items()}
+    axial_row = np.zeros(size)
+    axial_row[a] = ul
+    rows["tip_axial_displacement"] = axial_row
+    force_row = np.zeros(size)
+    force_row[a] = ea * root.dpsi[n:, 0]
+    rows["root_axial_force"] = force_row
+    transform = np.zeros((2 * n, size))
+    transform[:, : 2 * n] = np.eye(2 * n)
+    zero = np.zeros((size, size))
+    quadrature = {
+        "weights": wq,
+        "dw": dw_q,
+        "psi": psi_q,
+        "dpsi": dpsi_q,
+        "ea": ea,
+        "kga": beam.shear_stiffness,
+        "ei": beam.bending_stiffness,
+        "slices": (p, qq, a),
+    }
+    return ExactMatrices(
+        beam=beam,
+        hub=hub,
+        tip=tip,
+        model=model,
+        functions=functions,
+        mass=mass,
+        stiffness=stiffness,
+        geometric=zero,
+        softening=zero,
+        coupling=coupling,
+        rigid_inertia=base.rigid_inertia,
+        rows=rows,
+        transform=transform,
+        translational=translational,
+        first_moment=first_moment,
+        skew=skew,
+        quadrature=quadrature,
+    )
+
+
+def _strains(m: ExactMatrices, e: FloatArray) -> dict[str, FloatArray]:
+    """Strains and their pieces at the quadrature points for coordinates ``e`` (N, P)."""
+    qd = m.quadrature
+    p, q, a = qd["slices"]
+    du = qd["dpsi"].T @ e[a]
+    dw = qd["dw"].T @ e[p]
+    phi = qd["psi"].T @ e[q]
+    kappa = qd["dpsi"].T @ e[q]
+    s, c = np.sin(phi), np.cos(phi)
+    cm1 = -2.0 * np.sin(0.5 * phi) ** 2  # cos φ − 1 without cancellation
+    # the strains minus their linear parts, written so that no large terms cancel
+    eps_nl = du * cm1 + cm1 + dw * s
+    gam_nl = dw * cm1 - du * s - (s - phi)
+    return {
+        "du": du,
+        "dw": dw,
+        "phi": phi,
+        "kappa": kappa,
+        "sin": s,
+        "cos": c,
+        "cm1": cm1,
+        "eps": du + eps_nl,
+        "gamma": dw - phi + gam_nl,
+        "eps_nl": eps_nl,
+        "gamma_nl": gam_nl,
+    }
+
+
+def internal_force_nonlinear(m: ExactMatrices, e: FloatArray) -> FloatArray:
+    """``f(e) − K e``: the elastic force beyond its linear part, columns ``e`` (N, P).
+
+    With ``N = EAε``, ``Q = κGAγ``: ``f_a = ∫(N cos φ − Q sin φ) U′``,
+    ``f_p = ∫(N sin φ + Q cos φ) W′``, ``f_q = ∫EIφ′Ψ′ + (Nγ − Q(1 + ε)) Ψ``.
+    """
+    qd = m.quadrature
+    p, q, a = qd["slices"]
+    wq, ea, kga = qd["weights"], qd["ea"], qd["kga"]
+    st = _strains(m, e)
+    s, cm1 = st["sin"], st["cm1"]
+    n_ax = ea * st["eps"]
+    q_sh = kga * st["gamma"]
+    # beyond the linear resultants EA u′ and κGA (w′ − φ)
+    axial = ea * st["eps_nl"] * st["cos"] + ea * st["du"] * cm1 - q_sh * s
+    transverse = n_ax * s + kga * st["gamma_nl"] * st["cos"] + kga * (st["dw"] - st["phi"]) * cm1
+    # Nγ − Q(1 + ε) + κGA(w′ − φ) = Nγ − Qε − κGA γ_nl
+    moment = n_ax * st["gamma"] - q_sh * st["eps"] - kga * st["gamma_nl"]
+    out = np.zeros_like(e)
+    out[a] = qd["dpsi"] @ (wq[:, None] * axial)
+    out[p] = qd["dw"] @ (wq[:, None] * transverse)
+    out[q] = qd["psi"] @ (wq[:, None] * moment)
+    return out
+
+
+def strain_energy(m: ExactMatrices, e: FloatArray) -> FloatArray:
+    """``V(e)`` (J) for columns ``e`` (N, P)."""
+    qd = m.quadrature
+    st = _strains(m, e)
+    density = qd["ea"] * st["eps"] ** 2 + qd["kga"] * st["gamma"] ** 2 + qd["ei"] * st["kappa"] ** 2
+    return np.asarray(0.5 * (qd["weights"] @ density))
+
+
+#: the nonzero entries (i ≤ j) of ∂²V/∂z² at a point, z = (u′, w′, φ, φ′)
+_PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2), (3, 3))
+
+
+def internal_tangents(m: ExactMatrices, e: FloatArray) -> FloatArray:
+    """``∂f/∂e`` at the states ``e`` (N, S): the tangent stiffnesses, shape (S, N, N).
+
+    At each quadrature point the local variables are ``z = (u′, w′, φ, φ′)`` and
+    ``∂²V/∂z² = JᵀDJ + N ∂²ε/∂z² + Q ∂²γ/∂z²`` with ``J = ∂(ε, γ, κ)/∂z`` and
+    ``D = diag(EA, κGA, EI)``; only the φ row and column of the second derivatives of the
+    strains are nonzero.
+    """
+    qd = m.quadrature
+    p, q, a = qd["slices"]
+    st = _strains(m, e)
+    s, c = st["sin"], st["cos"]
+    eps, gam = st["eps"], st["gamma"]
+    ea, kga, ei = qd["ea"], qd["kga"], qd["ei"]
+    n_ax, q_sh = ea * eps, kga * gam
+    one_eps = 1.0 + eps
+    w = qd["weights"][:, None]
+    h = {
+        (0, 0): ea * c * c + kga * s * s,
+        (0, 1): (ea - kga) * s * c,
+        (0, 2): ea * c * gam + kga * s * one_eps - n_ax * s - q_sh * c,
+        (1, 1): ea * s * s + kga * c * c,
+        (1, 2): ea * s * gam - kga * c * one_eps + n_ax * c - q_sh * s,
+        (2, 2): ea * gam * gam + kga * one_eps * one_eps - n_ax * one_eps - q_sh * gam,
+    }
+    maps = (qd["dpsi"], qd["dw"], qd["psi"], qd["dpsi"])
+    blocks = (a, p, q, q)
+    count = e.shape[1]
+    out = np.zeros((count, e.shape[0], e.shape[0]))
+    for i, j in _PAIRS:
+        if (i, j) == (3, 3):
+            block = np.broadcast_to(
+                (maps[3] * (ei * qd["weights"])) @ maps[3].T, out[:, q, q].shape
+            )
+            out[:, q, q] += block
+            continue
+        value = (h[(i, j)] * w).T  # (S, Q)
+        block = np.matmul(maps[i][None, :, :] * value[:, None, :], maps[j].T)
+        out[:, blocks[i], blocks[j]] += block
+        if i != j:
+            out[:, blocks[j], blocks[i]] += np.transpose(block, (0, 2, 1))
+    return out
+
+
+def internal_tangent(m: ExactMatrices, e: FloatArray) -> FloatArray:
+    """``∂f/∂e`` (N, N) at one state ``e`` (N,) (see :func:`internal_tangents`)."""
+    return internal_tangents(m, e[:, None])[0]
+
+
+def _dot(x: FloatArray, y: FloatArray) -> FloatArray:
+    return np.asarray(np.einsum("ij,ij->j", x, y))
+
+
+class ExactEquations(RitzEquations):
+    """The equations of one case with the geometrically exact beam (module docstring).
+
+    The linear part is that of :class:`~spinbeam.equations.RitzEquations` for the straight,
+    non-rotating beam (axial block included); :meth:`force` adds everything else, exactly.
+    """
+
+    #: cases of this model are integrated one at a time (their remainder is not batched)
+    stackable = False
+
+    def __init__(self, matrices: ExactMatrices, variant: Any, case: Case) -> None:
+        super().__init__(matrices, variant, case)
+        self.centrifugal = None
+        self.hub_inertia = False
+        self.exact: ExactMatrices = matrices
+
+    def _kinematics(self, t: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The maneuver at ``t``, remembered for the last few time arrays (Newton's
+        iterations ask again and again at the same stage times)."""
+        if isinstance(t, np.ndarray) and t.size <= 16:
+            key = t.tobytes()
+            cache = self.__dict__.setdefault("_stage_kinematics", {})
+            value = cache.get(key)
+            if value is None:
+                if len(cache) > 64:
+                    cache.clear()
+                value = self.maneuver.kinematics(t)
+                cache[key] = value
+            return value
+        return super()._kinematics(t)
+
+    def remainder_vanishes_after(self) -> float:
+        """Never: the elastic forces are nonlinear even at rest."""
+        return float(np.inf)
+
+    # ------------------------------------------------------------------ physics
+    def _known(self, t_arr: FloatArray, cols: int) -> FloatArray:
+        """The known forcing (the linear part's): ``−c θ̈`` or ``M e_θ``."""
+        if self.free_hub:
+            out = np.zeros((self.size, cols))
+            out[0] = self.maneuver.torque(t_arr, self.mu)
+            return out
+        _, accel = self._rate_accel(t_arr)
+        return -np.outer(self.matrices.coupling, accel)
+
+    def _solve_hub(
+        self, f: FloatArray, y: FloatArray, yd: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``ÿ`` of ``(M₀ + ΔM(e)) ÿ = f − K₀y − C₀ẏ`` (torque drive), with ``ΔM`` of rank two:
+        ``ΔM = e₀dᵀ + ŝe₀ᵀ``, ``d = [δ; s]``, ``δ = m(e) − μ``, ``s = Se``."""
+        m = self.exact
+        e = self.elastic(y)
+        s = m.skew @ e
+        delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        rhs = f - self.stiffness @ y
+        if self.damping is not None:
+            rhs = rhs - self.damping @ yd
+        inv = self._inverse
+        z = inv @ rhs
+        h0 = inv[:, 0]
+        hs = inv[:, 1:] @ s
+        d_z = delta * z[0] + _dot(s, z[1:])
+        d_h0 = delta * h0[0] + s.T @ h0[1:]
+        d_hs = delta * hs[0] + _dot(s, hs[1:])
+        # (I + Qᵀ M₀⁻¹ P) [α; β] = Qᵀ z with Q = [d, e₀], P = [e₀, ŝ]
+        a11, a12 = 1.0 + d_h0, d_hs
+        a21, a22 = np.full_like(delta, h0[0]), 1.0 + hs[0]
+        b1, b2 = d_z, z[0]
+        det = a11 * a22 - a12 * a21
+        alpha = (b1 * a22 - a12 * b2) / det
+        beta = (a11 * b2 - a21 * b1) / det
+        ydd = z - np.outer(h0, alpha) - hs * beta
+        return ydd, delta, s
+
+    def force(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """All the forcing ``f`` with ``M₀ÿ + C₀ẏ + K₀y = f`` (states as columns or one)."""
+        single = y.ndim == 1
+        y2 = y if y.ndim == 2 else y[:, None]
+        yd2 = yd if yd.ndim == 2 else yd[:, None]
+        cols = y2.shape[1]
+        t_arr = np.broadcast_to(np.asarray(t, dtype=float), (cols,))
+        m = self.exact
+        e, ed = self.elastic(y2), self.elastic(yd2)
+        g = m.first_moment[:, None] + m.translational @ e
+        elastic = -internal_force_nonlinear(m, e)
+        if self.free_hub:
+            rate = yd2[0]
+            torque = np.asarray(self.maneuver.torque(t_arr, self.mu), dtype=float)
+            elastic += -2.0 * rate * (m.skew @ ed) + rate**2 * g
+            f = np.vstack([(torque - 2.0 * rate * _dot(g, ed))[None, :], elastic])
+            ydd, delta, s = self._solve_hub(f, y2, yd2)
+            f[0] -= delta * ydd[0] + _dot(s, ydd[1:])
+            f[1:] -= s * ydd[0]
+        else:
+            rate, accel = self._rate_accel(t_arr)
+            f = elastic - np.outer(m.coupling, accel)
+            f += -(m.skew @ e) * accel - 2.0 * rate * (m.skew @ ed) + rate**2 * g
+        return f[:, 0] if single else f
+
+    def remainder(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``force − known forcing`` for states as columns (what the integrator adds)."""
+        t_arr = np.broadcast_to(np.asarray(t, dtype=float), (y.shape[1],))
+        return self.force(t_arr, y, yd) - self._known(t_arr, y.shape[1])
+
+    def hub_torque(self, ctx: Context) -> FloatArray:
+        """Prescribed (torque drive), or ``m(e)θ̈ + b(e)·ë + 2θ̇ g(e)·ė`` (velocity drive)."""
+        if self.free_hub:
+            return np.asarray(self.maneuver.torque(ctx.t, self.mu), dtype=float)
+        m = self.exact
+        e, ed = ctx.e, ctx.e_dot
+        mass = self.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        b = m.coupling[:, None] + m.skew @ e
+        g = m.first_moment[:, None] + m.translational @ e
+        return np.asarray(
+            mass * ctx.theta_ddot + _dot(b, ctx.e_ddot) + 2.0 * ctx.theta_dot * _dot(g, ed)
+        )
+
+    def energy(self, ctx: Context) -> FloatArray:
+        """``E = ½ m(e) θ̇² + θ̇ b(e)·ė + ½ ėᵀM_eė + V(e)`` (J); ``dE/dt = M θ̇``."""
+        m = self.exact
+        e, ed, rate = ctx.e, ctx.e_dot, ctx.theta_dot
+        mass = self.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        b = m.coupling[:, None] + m.skew @ e
+        return np.asarray(
+            0.5 * mass * rate**2
+            + rate * _dot(b, ed)
+            + 0.5 * _dot(ed, m.mass @ ed)
+            + strain_energy(m, e)
+        )
+
+    def diagnose(self, y: FloatArray) -> dict[str, float]:
+        out: dict[str, float] = {}
+        if y.shape[1] == 0:
+            return out
+        tip = self.matrices.rows["tip_deflection"] @ self.elastic(y)
+        out["max_tip_over_length"] = float(np.max(np.abs(tip))) / self.case.beam.length
+        return out
+
+    def signal(self, name: str, ctx: Context) -> FloatArray | None:
+        """The axial signals, which only this model has."""
+        if name in ("tip_axial_displacement", "root_axial_force"):
+            return np.asarray(self.matrices.rows[name] @ ctx.e)
+        return None
+
+    # ------------------------------------------------------------------ implicit steps
+    def residual(self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray) -> FloatArray:
+        """``M(y) ÿ + K₀y − F(t, y, ẏ)`` for states as columns: zero on a solution (what the
+        implicit stepper solves; ``F`` holds the velocity terms and the nonlinear forces)."""
+        if not self.free_hub:
+            return self.mass @ ydd + self.stiffness @ y - self.force(t, y, yd)
+        m = self.exact
+        e, ed = self.elastic(y), self.elastic(yd)
+        g = m.first_moment[:, None] + m.translational @ e
+        s = m.skew @ e
+        rate = yd[0]
+        torque = np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
+        out = self.mass @ ydd + self.stiffness @ y
+        out[0] += (2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)) * ydd[0]
+        out[0] += _dot(s, ydd[1:]) - torque + 2.0 * rate * _dot(g, ed)
+        out[1:] += s * ydd[0] + internal_force_nonlinear(m, e)
+        out[1:] += 2.0 * rate * (m.skew @ ed) - rate**2 * g
+        return out
+
+    def tangents(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(M_J, K_T, C_T)``, each (S, d, d): the derivatives of :meth:`residual` with
+        respect to ``ÿ``, ``y`` and ``ẏ`` at the states given as S columns (Newton's matrix
+        in :class:`~spinbeam.solvers.gauss.GaussStepper`)."""
+        m = self.exact
+        o = self.offset
+        e, ed = y[o:], yd[o:]
+        count, d = y.shape[1], self.size
+        k_t = np.zeros((count, d, d))
+        c_t = np.zeros((count, d, d))
+        k_t[:, o:, o:] = internal_tangents(m, e)
+        if self.free_hub:
+            rate = yd[0]
+            k_t[:, o:, o:] -= rate[:, None, None] ** 2 * m.translational
+            c_t[:, o:, o:] = 2.0 * rate[:, None, None] * m.skew
+            g = m.first_moment[:, None] + m.translational @ e  # (N, S)
+            c_t[:, 0, 0] = 2.0 * _dot(g, ed)
+            c_t[:, 0, 1:] = (2.0 * rate * g).T
+            c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
+            s = m.skew @ e
+            delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+            # the mass matrix's own dependence on e
+            k_t[:, 0, 1:] += (
+                2.0 * g * ydd[0] - m.skew @ ydd[1:] + 2.0 * rate * (m.translational @ ed)
+            ).T
+            k_t[:, 1:, 1:] += ydd[0][:, None, None] * m.skew
+            mass = np.repeat(self.mass[None], count, axis=0)
+            mass[:, 0, 0] += delta
+            mass[:, 0, 1:] += s.T
+            mass[:, 1:, 0] += s.T
+            return mass, k_t, c_t
+        _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
+        rate = np.broadcast_to(rate, (count,))[:, None, None]
+        accel = np.broadcast_to(accel, (count,))[:, None, None]
+        k_t += accel * m.skew - rate**2 * m.translational
+        c_t += 2.0 * rate * m.skew
+        return np.broadcast_to(self.mass, (count, d, d)), k_t, c_t
+
+    def tangent(
+        self, t: float, y: FloatArray, yd: FloatArray, ydd: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """:meth:`tangents` at one state."""
+        out = self.tangents(np.array([t]), y[:, None], yd[:, None], ydd[:, None])
+        return out[0][0], out[1][0], out[2][0]
+
+    def integrate(self, t_out: FloatArray) -> dict[str, Any]:
+        """Integrate at the outputs ``t_out`` with the implicit Gauss stepper (physical states,
+        the same dictionary as the other integrators)."""
+        sim = self.case.simulation
+        y0, yd0 = self.initial_state()
+        d = y0.size
+        tip = self.output_row(self.matrices.rows["tip_deflection"])
+        rows = [tip]
+        floors = [self._quasi_static_tip()]
+        if self.free_hub:
+            hub = np.zeros(d)
+            hub[0] = 1.0
+            rows.append(hub)
+            floors.append(max(abs(float(getattr(self.maneuver, "angle", 0.0) or 0.0)), 1e-3))
+        modes = self.modes()
+        elastic = modes.omega[~modes.rigid & (modes.omega > 0)]
+        period = 2.0 * np.pi / float(elastic[0]) if elastic.size else float(t_out[-1])
+        end = self.maneuver.active_until
+        scale = min(period, float(end)) if end is not None and end > 0 else period
+        stepper = GaussStepper(
+            self,
+            np.array(rows),
+            np.array(floors),
+            rtol=sim.rtol,
+            first=scale * 1e-3,
+            longest=period / 8.0,
+        )
+        store = np.empty((2 * d, t_out.size))
+
+        def sink(cases: np.ndarray, index: np.ndarray, states: np.ndarray) -> None:
+            store[:, index] = states
+
+        row = np.concatenate([tip, np.zeros(d)])
+
+        def monitor(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
+            return row @ states
+
+        stops = [tuple(self.maneuver.breakpoints)]
+        with np.errstate(all="ignore"):
+            sol = integrate(
+                stepper,
+                t_out,
+                np.concatenate([y0, yd0])[:, None],
+                sink=sink,
+                stops=stops,
+                monitor=monitor,
+                limit=np.array([sim.divergence_limit * self.case.beam.length]),
+                max_steps=sim.max_steps,
+            )
+        reached = int(sol.reached[0])
+        return {
+            "t": t_out[:reached].copy(),
+            "y": store[:d, :reached],
+            "yd": store[d:, :reached],
+            "status": sol.status[0],
+            "message": sol.message[0],
+            "t_stop": float(sol.t_stop[0]),
+            "stats": {
+                "method": "gauss (implicit)",
+                "steps": int(sol.steps[0]),
+                "rejected": stepper.rejected,
+                "newton_iterations": stepper.iterations,
+                "newton_failures": stepper.newton_failures,
+                "force_evaluations": stepper.evaluations,
+                "modes": int(modes.omega.size),
+                "highest_frequency": float(np.max(modes.omega)),
+                "seconds": sol.seconds,
+            },
+        }
+
+    def _quasi_static_tip(self) -> float:
+        """The tip deflection of the straight beam under the maneuver's largest hub
+        acceleration, held (a size for the error norm before the response has built up)."""
+        m = self.matrices
+        peak = float(getattr(self.maneuver, "peak_acceleration", 0.0) or 0.0)
+        if peak <= 0.0:
+            t = np.linspace(0.0, float(self.maneuver.active_until or 1.0), 201)
+            peak = float(np.max(np.abs(self.maneuver.kinematics(t)[2])))
+        if self.free_hub:
+            peak = max(peak, abs(float(self.maneuver.torque_at(0.0, self.mu))) / self.mu)
+        static = np.linalg.solve(m.stiffness, m.coupling) * peak
+        value = abs(float(m.rows["tip_deflection"] @ static))
+        return max(value, 1e-9 * self.case.beam.length)
+
+    # ------------------------------------------------------------------ modal form
+    def _modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
+        problem, modes, osc = super()._modal_problem(t_end)
+        remainder = ExactRemainder([self], [modes.vectors], [osc])
+        problem.remainder = remainder
+        problem.zero_after = np.array([np.inf])
+        problem.data = {"exact_remainder": remainder}
+        return problem, modes, osc
+
+
+@dataclass(eq=False)
+class ExactRemainder:
+    """The remainder of :class:`ExactEquations` in modal coordinates, for a batch of cases
+    (each case is evaluated with its own equations: the columns of a case at a time)."""
+
+    equations: list[ExactEquations]
+    vectors: list[FloatArray]
+    oscillators: list[Oscillators]
+
+    @property
+    def active(self) -> bool:
+        return True
+
+    @classmethod
+    def stack(cls, parts: list[ExactRemainder]) -> ExactRemainder:
+        return cls(
+            [e for p in parts for e in p.equations],
+            [v for p in parts for v in p.vectors],
+            [o for p in parts for o in p.oscillators],
+        )
+
+    def evaluate(self, t: FloatArray, u: FloatArray, cases: IntArray) -> FloatArray:
+        """The remainder (2N, P) at times ``t`` and states ``u`` (2N, P) of ``cases``."""
+        out = np.zeros_like(u)
+        n = u.shape[0] // 2
+        for c in np.unique(cases) if len(self.equations) > 1 else [0]:
+            cols = slice(None) if len(self.equations) == 1 else cases == c
+            eom, phi, osc = self.equations[c], self.vectors[c], self.oscillators[c]
+            uc = u[:, cols]
+            if osc.transform is not None:
+                uc = osc.transform @ uc
+            r = eom.remainder(t[cols], phi @ uc[:n], phi @ uc[n:])
+            part = np.concatenate([np.zeros((n, r.shape[1])), phi.T @ r])
+            if osc.inverse is not None:
+                part = osc.inverse @ part
+            out[:, cols] = part
+        return out

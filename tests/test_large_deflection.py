@@ -1,0 +1,229 @@
+"""The geometrically exact variant (``variant = "exact"``): derivatives, limits, energy.
+
+Sources: the Simo–Reissner beam (Simo, "A finite strain beam formulation. The three-dimensional
+dynamic problem. Part I", Comput. Methods Appl. Mech. Eng. 49, 1985,
+doi:10.1016/0045-7825(85)90050-7; Reissner, "On one-dimensional finite-strain beam theory:
+the plane problem", ZAMP 23, 1972, doi:10.1007/BF01602645); the axial frequency of a bar with
+a tip mass (β tan β = ρAL/m_t, ω = β √(E/ρ)/L, e.g. Meirovitch, Fundamentals of Vibrations,
+2001).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.optimize
+
+import spinbeam
+from spinbeam.config import load_config
+from spinbeam.errors import ConfigError
+from spinbeam.matrices import assemble
+from spinbeam.presets import preset
+from spinbeam.reissner import (
+    assemble_exact,
+    internal_force_nonlinear,
+    internal_tangents,
+    strain_energy,
+)
+from spinbeam.simulate import equations_of
+
+SLENDER = {"preset": "paper-hL0.10", "beam": {"height": 0.00725}}
+
+
+def _small(terms: int = 5):
+    case = preset("paper-hL0.10")
+    return dataclasses.replace(case, model=dataclasses.replace(case.model, terms=terms))
+
+
+def _fd(f, x, eps):
+    eye = np.eye(x.size)
+    return np.column_stack(
+        [(f(x + eps * eye[i]) - f(x - eps * eye[i])) / (2 * eps) for i in range(x.size)]
+    )
+
+
+def test_the_elastic_force_is_the_gradient_of_the_strain_energy_and_the_tangent_its_derivative():
+    case = _small()
+    m = assemble_exact(case.beam, case.hub, case.tip, case.model)
+    e = np.random.default_rng(1).normal(size=m.size) * 0.3  # rotations of order 0.3 rad
+
+    def force(x):
+        return m.stiffness @ x + internal_force_nonlinear(m, x[:, None])[:, 0]
+
+    def energy(x):
+        return np.atleast_1d(strain_energy(m, x[:, None]))
+
+    gradient = _fd(energy, e, 1e-7)[0]
+    assert np.max(np.abs(gradient - force(e))) <= 1e-8 * np.max(np.abs(force(e)))
+    tangent = internal_tangents(m, e[:, None])[0]
+    assert np.max(np.abs(_fd(force, e, 1e-7) - tangent)) <= 1e-8 * np.max(np.abs(tangent))
+
+
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+def test_newtons_matrix_is_the_derivative_of_the_residual(drive):
+    case = load_config({**SLENDER, "model": {"variant": "exact", "drive": drive, "terms": 5}})
+    eom = equations_of(case)
+    rng = np.random.default_rng(0)
+    d = eom.size
+    y, v, a = rng.normal(size=d) * 0.05, rng.normal(size=d) * 0.5, rng.normal(size=d)
+    t = 0.05
+
+    def residual(y_, v_, a_):
+        return eom.residual(np.array([t]), y_[:, None], v_[:, None], a_[:, None])[:, 0]
+
+    m_j, k_t, c_t = eom.tangent(t, y, v, a)
+    # central differences are exact for the linear dependence on ÿ and the quadratic one on
+    # ẏ, so those steps can be large (and rounding small)
+    for numeric, analytic in (
+        (_fd(lambda x: residual(x, v, a), y, 1e-6), k_t),
+        (_fd(lambda x: residual(y, x, a), v, 1e-2), c_t),
+        (_fd(lambda x: residual(y, v, x), a, 1.0), m_j),
+    ):
+        assert np.max(np.abs(numeric - analytic)) <= 1e-6 * np.max(np.abs(analytic))
+    # the residual vanishes at the accelerations of the equations of motion
+    assert np.max(np.abs(residual(y, v, eom.accelerations(t, y, v)))) <= 1e-10 * np.max(
+        np.abs(eom.stiffness @ y)
+    )
+
+
+def test_linearised_about_the_straight_beam_it_has_the_bending_frequencies_plus_the_axial_ones():
+    case = preset("paper-hL0.10")
+    exact = assemble_exact(case.beam, case.hub, case.tip, case.model)
+    small = assemble(case.beam, case.hub, case.tip, case.model)
+    lam_exact = scipy.linalg.eigh(exact.stiffness, exact.mass, eigvals_only=True)
+    lam_small = scipy.linalg.eigh(small.stiffness, small.mass, eigvals_only=True)
+    n = case.model.terms
+    axial = exact.stiffness[2 * n :, 2 * n :], exact.mass[2 * n :, 2 * n :]
+    lam_axial = scipy.linalg.eigh(*axial, eigvals_only=True)
+    assert np.allclose(
+        np.sort(lam_exact), np.sort(np.concatenate([lam_small, lam_axial])), rtol=1e-9
+    )
+    # the first axial mode: a clamped bar with the tip body, β tan β = ρAL/m_t
+    b = case.beam
+    ratio = b.mass_per_length * b.length / case.tip.mass
+    beta = scipy.optimize.brentq(lambda x: x * math.tan(x) - ratio, 1e-9, math.pi / 2 - 1e-9)
+    omega = beta * math.sqrt(b.youngs_modulus / b.density) / b.length
+    assert math.sqrt(lam_axial[0]) == pytest.approx(omega, rel=1e-8)
+
+
+def _run(config, **sim):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return spinbeam.run({**config, "simulation": {**config.get("simulation", {}), **sim}})
+
+
+@pytest.mark.slow
+def test_at_small_amplitude_exact_approaches_full_at_the_rate_of_the_neglected_terms():
+    """The small-deflection model drops terms of second order in the deformation (and the
+    axial stretch, of order (θ̇/ω_axial)²): scaled-down maneuvers must close the gap like
+    amplitude², and a stiffer axial direction must close the stretch part of it."""
+    gaps = []
+    amplitudes = [1.0, 0.3, 0.1]
+    for amp in amplitudes:
+        runs = {}
+        for variant in ("full", "exact"):
+            runs[variant] = _run(
+                {
+                    "preset": "paper-hL0.10",
+                    "model": {"variant": variant},
+                    "maneuver": {"angle": 0.5 * math.pi * amp},
+                },
+                rtol=1e-10,
+                t_end=0.15,
+            ).tip_deflection
+        peak = np.max(np.abs(runs["full"]))
+        gaps.append(np.max(np.abs(runs["exact"] - runs["full"])) / peak)
+    slope = np.polyfit(np.log(amplitudes), np.log(gaps), 1)[0]
+    assert 1.6 < slope < 2.4, (gaps, slope)
+
+
+@pytest.mark.slow
+def test_the_axial_stretch_part_of_the_gap_falls_like_one_over_ea():
+    """At a fixed maneuver the gap between the peaks of ``exact`` and ``full`` is a geometric
+    part (second order in the deflection, independent of EA) plus the axial stretch, ∝ 1/EA:
+    with EA (alone) ten times larger each time, the gap's successive changes shrink tenfold."""
+    from spinbeam.registry import VARIANTS
+    from spinbeam.simulate import run_case
+
+    case = load_config({"preset": "paper-hL0.10", "simulation": {"rtol": 1e-10, "t_end": 0.15}})
+    full = _run_case(
+        dataclasses.replace(case, model=dataclasses.replace(case.model, variant="full"))
+    )
+    peak_full = np.max(np.abs(full.tip_deflection))
+    exact_case = dataclasses.replace(case, model=dataclasses.replace(case.model, variant="exact"))
+    base = assemble_exact(case.beam, case.hub, case.tip, case.model)
+    n = case.model.terms
+    gaps = []
+    for k in (1.0, 10.0, 100.0):
+        stiffness = base.stiffness.copy()
+        stiffness[2 * n :, 2 * n :] *= k
+        m = dataclasses.replace(
+            base,
+            stiffness=stiffness,
+            quadrature={**base.quadrature, "ea": k * base.quadrature["ea"]},
+        )
+        eom = VARIANTS.get("exact").equations(exact_case, m)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            r = run_case(exact_case, eom)
+        gaps.append(np.max(np.abs(r.tip_deflection)) / peak_full - 1.0)
+    first, second = abs(gaps[1] - gaps[0]), abs(gaps[2] - gaps[1])
+    assert 0.05 < second / first < 0.2, gaps
+
+
+def _run_case(case):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return spinbeam.run(case)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+def test_energy_changes_only_by_the_hub_work_at_large_amplitude(drive):
+    """``exact`` is conservative: E(t) − E(0) = ∫ M θ̇ dt, here with |w(L)| ≈ 0.8 L."""
+    r = _run({**SLENDER, "model": {"variant": "exact", "drive": drive, "terms": 8}}, rtol=1e-7)
+    assert r.ok
+    assert np.max(np.abs(r.tip_deflection)) > 0.5 * r.case.beam.length * 0.8
+    balance = r.energy - r.energy[0] - r.work
+    scale = np.max(np.abs(r.energy - r.energy[0]))
+    assert np.max(np.abs(balance)) <= 2e-4 * scale
+
+
+@pytest.mark.slow
+def test_the_energy_check_fails_for_the_paper_variant_on_the_same_run():
+    """The law above is not a tautology of the bookkeeping: the paper's variant (not a
+    Lagrangian model) breaks it on the same maneuver."""
+    r = _run({**SLENDER, "model": {"variant": "paper"}})
+    balance = r.energy - r.energy[0] - r.work
+    scale = np.max(np.abs(r.energy - r.energy[0]))
+    assert np.max(np.abs(balance)) > 1e-2 * scale
+
+
+def test_exact_needs_a_shear_deformable_planar_beam():
+    for model, key in (
+        ({"shear": False}, "model.shear"),
+        ({"bending": "out-of-plane"}, "model.bending"),
+        ({"rotary_inertia": False}, "model.rotary_inertia"),
+    ):
+        with pytest.raises(ConfigError) as info:
+            spinbeam.run({"preset": "paper-hL0.10", "model": {"variant": "exact", **model}})
+        assert info.value.key == key
+
+
+def test_outputs_include_the_axial_tip_displacement_and_the_root_axial_force():
+    r = _run({**SLENDER, "model": {"variant": "exact", "terms": 6}}, t_end=0.12, rtol=1e-4)
+    assert r.ok
+    u = r.tip_axial_displacement
+    # drawn in by the large bending (u ≈ −½∫w′² < 0), of the size of w²/L
+    w = np.max(np.abs(r.tip_deflection))
+    assert (
+        np.min(u) < 0 and 0.1 * w**2 / r.case.beam.length < -np.min(u) < w**2 / r.case.beam.length
+    )
+    assert "root_axial_force" in r.signals
+    small = _run({"preset": "paper-hL0.10"}, t_end=0.01)
+    assert "tip_axial_displacement" not in small.signals
