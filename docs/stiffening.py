@@ -43,6 +43,8 @@ BEAMS = [
 ]
 #: ω₁t_c columns of the threshold tables
 COLUMNS = (3.0, 10.0, 30.0, 100.0)
+#: |w(L)|/L beyond which the paper's model is off by more than 1 % (docs/large-deflection.md)
+LIMIT = 0.15
 LEVELS = (0.01, 0.05)
 DRIVES = ("velocity", "torque")
 WINDOWS = ("during", "after")
@@ -182,9 +184,9 @@ def _beam_section(name: str, description: str) -> tuple[list[str], dict]:
     lines += [
         "",
         f"Points of the {status[0].size} per drive where the `paper` variant diverged: "
-        f"{per_drive}. Points beyond small-deflection theory (|w(L)| > 0.1 L, hatched): "
-        f"{int(np.sum(large[0] > 0.1))} under the velocity drive, "
-        f"{int(np.sum(large[1] > 0.1))} under the torque drive.",
+        f"{per_drive}. Points beyond small-deflection theory (|w(L)| > {LIMIT:g} L, "
+        f"hatched): {int(np.sum(large[0] > LIMIT))} under the velocity drive, "
+        f"{int(np.sum(large[1] > LIMIT))} under the torque drive.",
         "",
     ]
     return lines, facts
@@ -242,7 +244,7 @@ def page() -> str:
         "M = μθ̈_ref, as in the paper), and the map shows the relative difference of the peak "
         "|w(L)|, (linear − paper)/paper, *during* the maneuver (t ≤ t_c) and *after* it "
         "(t_c < t ≤ t_c + 10 periods). Contours mark 1 %, 5 % and 10 %; hatching marks where "
-        "|w(L)| exceeds 0.1 L (beyond small-deflection theory: neither model is to be "
+        f"|w(L)| exceeds {LIMIT:g} L (beyond small-deflection theory: neither model is to be "
         "trusted there); × marks a point where a variant diverged.",
         "",
         "The differences are differences between two models, so the integration must be "
@@ -327,7 +329,7 @@ def _answer(facts: dict, phis: dict) -> list[str]:
         "large quantities. The paper's 'reversal in amplitude when the torque is removed' is "
         "this effect ([paper-results.md](paper-results.md)).",
         "- **Short, fast maneuvers** (ω₁t_c below about 10 with rate ratios above 0.1) leave "
-        "small-deflection theory (|w(L)| > 0.1 L, hatched) before stiffening changes the "
+        f"small-deflection theory (|w(L)| > {LIMIT:g} L, hatched) before stiffening changes the "
         "peak: there the question must be put to a geometrically exact model.",
         "- **In these dimensionless terms the three beams agree** to two digits under the "
         "velocity drive, slender or not; under the torque drive their hub-to-beam inertia "
@@ -342,6 +344,9 @@ def main() -> None:
     sys.path.insert(0, str(HERE.parent))
     if not args.page:
         compute()
+    else:  # the figures too, from the stored maps
+        for name, _config, _ in BEAMS:
+            load(name).plot(DATA / f"{name}.png")
     PAGE.write_text(page() + "\n", encoding="utf-8")
     print(f"wrote {PAGE}")
 

@@ -507,6 +507,121 @@ def spin_up() -> Section:
     return Section("Spin-up benchmark (Kane, Ryan & Banerjee 1987)", text, rows, plot, notes)
 
 
+def _peer() -> Any:
+    """The peer-reference script (its case list and :func:`converged`), loaded by path."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "reference" / "exudyn" / "make_exudyn_reference.py"
+    spec = importlib.util.spec_from_file_location("make_exudyn_reference", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def large_deflection() -> Section:
+    """``exact`` against Exudyn's geometrically exact beam (stored peer results)."""
+    peer = _peer()
+    gerstmayr = SOURCES["gerstmayr2024"].short()
+    rows: list[Comparison] = []
+    table = [("case", "window", "Exudyn (converged)", "how", "spinbeam exact", "difference")]
+    runs = {}
+    inconclusive = []
+    for name in peer.CASES:
+        case = peer.spinbeam_case(name)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            runs[name] = simulate(case)
+        summary = runs[name].summary()
+        for window in ("during", "after"):
+            reference, uncertainty, how = peer.converged(name, window)
+            ours = float(summary[f"peak_tip_deflection_{window}"])
+            known = 0.0 if np.isnan(uncertainty) else float(uncertainty)
+            table.append(
+                (
+                    name,
+                    window,
+                    f"{reference:.5f} m",
+                    how,
+                    f"{ours:.5f} m",
+                    f"{100 * (ours - reference) / reference:+.2f} %",
+                )
+            )
+            if (not np.isnan(uncertainty) and uncertainty > 0.005 * reference) or (
+                name == "paper-hL0.005-torque" and window == "after"
+            ):
+                inconclusive.append(f"{name} ({window})")
+                continue
+            rows.append(
+                Comparison(
+                    f"{name}: peak |w(L)| {window} (m)",
+                    reference,
+                    ours,
+                    0.005 * reference + known,
+                    f"{gerstmayr}, Exudyn 1.13.6",
+                )
+            )
+
+    def plot(out: Path) -> Path:
+        import csv
+
+        fig, first = figure(10.0, 3.8)
+        fig.delaxes(first)
+        axes = fig.subplots(1, 2)
+        for ax, name in zip(axes, ("paper-hL0.01-velocity", "paper-hL0.01-torque"), strict=True):
+            with (Path(peer.HERE) / f"{name}.csv").open(newline="") as f:
+                data = list(csv.DictReader(f))
+            t = np.array([float(r["t"]) for r in data])
+            w = np.array([float(r["tip_deflection"]) for r in data])
+            r = runs[name]
+            ax.plot(r.t, r.tip_deflection, color="C0", lw=1.4, label="spinbeam exact")
+            ax.plot(t[::5], w[::5], "o", ms=2.5, color="C1", label="Exudyn (finest run)")
+            if name.endswith("velocity"):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    small = simulate(replace(r.case, model=replace(r.case.model, variant="paper")))
+                ax.plot(
+                    small.t,
+                    small.tip_deflection,
+                    color="C2",
+                    lw=1.0,
+                    ls="--",
+                    label="spinbeam paper (small deflection)",
+                )
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("tip deflection w(L) (m)")
+            ax.set_title(name.replace("-", " "), fontsize="small")
+            ax.legend(fontsize="x-small")
+        return save_figure(fig, out / "large_deflection.png")
+
+    text = (
+        "The geometrically exact variant (`exact`, planar Simo–Reissner beam) against an "
+        f"independent geometrically exact code: {gerstmayr}'s Exudyn "
+        "(`ObjectBeamGeometricallyExact2D`, 2-node elements, generalized-α), on the paper's "
+        "beam, hub and tip body at the captions' slenderness h/L = 0.01 and 0.005 under both "
+        "drives, and on Kane et al.'s spin-up (with shear and rotary inertia). The peer's "
+        "results are stored in `reference/exudyn/` with the script that made them "
+        "(`make_exudyn_reference.py`: 16 and 32 elements, several time steps); its converged "
+        "answer is extrapolated in the element size. Tolerance: 0.5 % of the peak plus the "
+        "peer's own uncertainty.\n\n"
+        + "\n".join(
+            "| " + " | ".join(r) + " |" if i else "| " + " | ".join(r) + " |\n|" + "---|" * len(r)
+            for i, r in enumerate(table)
+        )
+    )
+    notes = (
+        "Not compared (the peer's own answer is not converged): "
+        + ", ".join(inconclusive)
+        + ". After the torque pulse the slender beam's free hub and large vibration exchange "
+        "energy; the peer's peaks there move by several % between time steps (and its 32-element "
+        "runs at h/L = 0.005 stop in Newton failures); the spin-up's residual is 0.6 % of its "
+        "peak and the peer's meshes disagree on it by 3 %. spinbeam's own values are converged "
+        "in terms and tolerance to better than 0.1 % in every case "
+        "(`tests/test_validation_peer.py` runs the comparison)."
+    )
+    return Section("Large deflection: the exact variant against Exudyn", text, rows, plot, notes)
+
+
 CASES: list[Callable[[], Section]] = [
     cantilever,
     tip_mass,
@@ -519,6 +634,8 @@ CASES: list[Callable[[], Section]] = [
     hub_free_limits,
     spin_up,
 ]
+#: sections that take long (tested in their own slow test, not in tests/test_validation.py)
+SLOW_CASES: list[Callable[[], Section]] = [large_deflection]
 
 
 # ---------------------------------------------------------------------------- output
@@ -527,7 +644,15 @@ def _fmt(x: float) -> str:
 
 
 def _sources() -> list[str]:
-    keys = ("thomson", "hindawi2017", "hamza2004", "wright1982", "hodges1981", "kane1987")
+    keys = (
+        "thomson",
+        "hindawi2017",
+        "hamza2004",
+        "wright1982",
+        "hodges1981",
+        "kane1987",
+        "gerstmayr2024",
+    )
     return (
         ["## Sources", ""]
         + [f"- {SOURCES[k].cite()}" for k in keys]
@@ -561,7 +686,7 @@ def build_gallery(out: Path, figures: bool = True) -> str:
         "",
     ]
     figdir = out / "validation"
-    for number, make in enumerate(CASES, start=1):
+    for number, make in enumerate([*CASES, *SLOW_CASES], start=1):
         section = make()
         lines += [f"## {number}. {section.title}", "", section.text, ""]
         if section.rows:

@@ -428,7 +428,10 @@ class SimulationOptions(Section):
         help="Step-control tolerance relative to the largest response so far (1e-13 to 0.1).",
     )
     small_deflection_limit: float = param(
-        0.1, help="Warn when max |w(L)| exceeds this fraction of L."
+        0.15,
+        help="Warn when max |w(L)| of a small-deflection variant exceeds this fraction of L "
+        "(0.15: where the paper model is off by 1 % against the exact beam, "
+        "docs/large-deflection.md).",
     )
     divergence_limit: float = param(
         100.0, help="Stop and report divergence when |w(L)| exceeds this multiple of L."

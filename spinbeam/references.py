@@ -131,6 +131,20 @@ SOURCES: dict[str, Source] = {
         2010,
         "10.1017/S0962492910000048",
     ),
+    "gerstmayr2024": Source(
+        "J. Gerstmayr",
+        "Exudyn – a C++-based Python package for flexible multibody systems",
+        "Multibody System Dynamics 60, 533–570",
+        2024,
+        "10.1007/s11044-023-09937-1",
+    ),
+    "hairer1996": Source(
+        "E. Hairer, G. Wanner",
+        "Solving Ordinary Differential Equations II: Stiff and Differential-Algebraic Problems",
+        "Springer Series in Computational Mathematics 14 (2nd ed.)",
+        1996,
+        "10.1007/978-3-642-05221-7",
+    ),
     "reissner1972": Source(
         "E. Reissner",
         "On one-dimensional finite-strain beam theory: the plane problem",

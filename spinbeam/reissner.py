@@ -57,7 +57,7 @@ from spinbeam.equations import RitzEquations
 from spinbeam.errors import ConfigError
 from spinbeam.matrices import RitzMatrices, _gauss, assemble, field_maps
 from spinbeam.solvers.driver import integrate
-from spinbeam.solvers.gauss import GaussStepper
+from spinbeam.solvers.implicit import CollocationStepper
 from spinbeam.solvers.linear import Oscillators
 from spinbeam.solvers.problem import ModalProblem
 
@@ -344,6 +344,8 @@ class ExactEquations(RitzEquations):
 
     #: cases of this model are integrated one at a time (their remainder is not batched)
     stackable = False
+    #: no small-deflection warning: large deflection is what this model is for
+    large_deflection = True
 
     def __init__(self, matrices: ExactMatrices, variant: Any, case: Case) -> None:
         super().__init__(matrices, variant, case)
@@ -503,7 +505,7 @@ class ExactEquations(RitzEquations):
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``(M_J, K_T, C_T)``, each (S, d, d): the derivatives of :meth:`residual` with
         respect to ``ÿ``, ``y`` and ``ẏ`` at the states given as S columns (Newton's matrix
-        in :class:`~spinbeam.solvers.gauss.GaussStepper`)."""
+        in :class:`~spinbeam.solvers.implicit.CollocationStepper`)."""
         m = self.exact
         o = self.offset
         e, ed = y[o:], yd[o:]
@@ -546,8 +548,8 @@ class ExactEquations(RitzEquations):
         return out[0][0], out[1][0], out[2][0]
 
     def integrate(self, t_out: FloatArray) -> dict[str, Any]:
-        """Integrate at the outputs ``t_out`` with the implicit Gauss stepper (physical states,
-        the same dictionary as the other integrators)."""
+        """Integrate at the outputs ``t_out`` with the implicit collocation stepper (physical
+        states, the same dictionary as the other integrators)."""
         sim = self.case.simulation
         y0, yd0 = self.initial_state()
         d = y0.size
@@ -564,7 +566,7 @@ class ExactEquations(RitzEquations):
         period = 2.0 * np.pi / float(elastic[0]) if elastic.size else float(t_out[-1])
         end = self.maneuver.active_until
         scale = min(period, float(end)) if end is not None and end > 0 else period
-        stepper = GaussStepper(
+        stepper = CollocationStepper(
             self,
             np.array(rows),
             np.array(floors),
@@ -603,7 +605,7 @@ class ExactEquations(RitzEquations):
             "message": sol.message[0],
             "t_stop": float(sol.t_stop[0]),
             "stats": {
-                "method": "gauss (implicit)",
+                "method": "radau iia (implicit)",
                 "steps": int(sol.steps[0]),
                 "rejected": stepper.rejected,
                 "newton_iterations": stepper.iterations,

@@ -287,12 +287,14 @@ def finish(
     limit = case.simulation.small_deflection_limit
     w_tip = values["tip_deflection"] if "tip_deflection" in values else ctx.get("tip_deflection")
     peak = float(np.max(np.abs(w_tip))) if w_tip is not None and w_tip.size else 0.0
-    if peak > limit * length and status == "ok":
+    large = getattr(eom, "large_deflection", False)  # the exact beam has no such limit
+    if peak > limit * length and status == "ok" and not large:
         notes.append(
             Note(
                 f"max |tip deflection| = {peak:.4g} m = {peak / length:.3g} L exceeds "
-                f"simulation.small_deflection_limit = {limit:g} L: the result is outside "
-                "the range of small-deflection theory",
+                f"simulation.small_deflection_limit = {limit:g} L: beyond it the small-deflection "
+                "model is off by more than about 1 % (docs/large-deflection.md); "
+                "use variant 'exact'",
                 SmallDeflectionWarning,
             )
         )

@@ -34,7 +34,7 @@ import numpy as np
 
 from spinbeam.config import case_to_dict, load_config
 from spinbeam.errors import ConfigError
-from spinbeam.inputs import Case
+from spinbeam.inputs import Case, SimulationOptions
 from spinbeam.io import atomic_folder
 from spinbeam.modal import natural_frequencies
 from spinbeam.plotting import figure, save_figure
@@ -58,6 +58,9 @@ DEFAULT_RATE_RATIOS = tuple(float(v) for v in np.geomspace(0.01, 1.5, 30))
 DEFAULT_OMEGA1_TC = tuple(float(v) for v in np.geomspace(1.0, 100.0, 30))
 DRIVES = ("velocity", "torque")
 VARIANTS = ("linear", "paper")
+#: Beyond this |w(L)|/L the small-deflection variants are off by more than 1 % (the default
+#: ``simulation.small_deflection_limit``, measured in docs/large-deflection.md): hatched.
+SMALL_DEFLECTION = float(SimulationOptions().small_deflection_limit)
 #: The paper's maneuver: θ_f = π/2 in t_c = 0.1 s (peak rate 1.875 θ_f / t_c).
 PAPER_ANGLE, PAPER_DURATION = math.pi / 2, 0.1
 SAMPLES_PER_PERIOD = 64
@@ -169,11 +172,18 @@ class StiffeningMap:
                 large = np.asarray(
                     self.dataset["max_tip_over_length"].sel(drive=drive).values, dtype=float
                 )
-                if np.any(large > 0.1):
+                if np.any(large > SMALL_DEFLECTION):
                     ax.contourf(
-                        w1tc, ratios, large, levels=[0.1, np.inf], colors="none", hatches=["///"]
+                        w1tc,
+                        ratios,
+                        large,
+                        levels=[SMALL_DEFLECTION, np.inf],
+                        colors="none",
+                        hatches=["///"],
                     )
-                    ax.contour(w1tc, ratios, large, levels=[0.1], colors="0.5", linewidths=0.6)
+                    ax.contour(
+                        w1tc, ratios, large, levels=[SMALL_DEFLECTION], colors="0.5", linewidths=0.6
+                    )
                 status = np.asarray(self.dataset["status"].sel(drive=drive).values)
                 bad = np.array([[str(v) != "ok" for v in row] for row in status])
                 if np.any(bad):
@@ -203,7 +213,8 @@ class StiffeningMap:
         name = self.case.name or "case"
         fig.suptitle(
             f"Where geometric stiffening matters: {name}, ω₁ = {self.omega1:.4g} rad/s "
-            "(hatched: |w(L)| > 0.1 L, beyond small-deflection theory; ×: diverged)",
+            f"(hatched: |w(L)| > {SMALL_DEFLECTION:g} L, beyond small-deflection theory; "
+            "×: diverged)",
             fontsize="medium",
         )
         if path is not None:

@@ -63,7 +63,8 @@ def test_a_diverged_point_is_marked_as_the_single_run_reports_it(small_map):
     # a 10 ms slew on the light hub: the hub overshoots the reference rate fourfold and the
     # non-conservative paper variant diverges afterwards; the linear one deflects 0.73 L
     point = small_map.dataset.sel(drive="torque", rate_ratio=0.5, omega1_tc=3.0)
-    single = _independent(small_map, "torque", "paper", 0.5, 3.0)
+    with pytest.warns(spinbeam.SimulationWarning, match="diverged"):
+        single = _independent(small_map, "torque", "paper", 0.5, 3.0)
     assert str(point["status"].values) == "paper: diverged" == f"paper: {single.status}"
     assert np.isnan(float(point["peak_during_paper"]))
     assert float(point["max_tip_over_length"]) > 0.5

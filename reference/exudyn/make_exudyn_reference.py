@@ -202,12 +202,47 @@ def peaks(case, h: dict[str, np.ndarray]) -> tuple[float, float]:
     return float(w[during].max()), float(w[~during].max())
 
 
+def converged(name: str, window: str) -> tuple[float, float, str]:
+    """The peer's best answer for a case's peak |w(L)| (``window`` "during" or "after") from
+    summary.csv: its uncertainty and how it was obtained.
+
+    Per mesh the finest time step is taken (the difference to the next coarser step is the
+    time-step uncertainty). With two meshes the answer is extrapolated in the element size
+    (Richardson, second order: the elements are linear), the extrapolation's size being the
+    mesh uncertainty. With one mesh the mesh uncertainty is unknown (``nan``).
+    """
+    column = {"during": 3, "after": 4}[window]
+    with (HERE / "summary.csv").open(newline="") as f:
+        rows = [r for r in list(csv.reader(f))[1:] if r[0] == name and r[column] != "nan"]
+    meshes: dict[int, list[tuple[float, float]]] = {}
+    for r in rows:
+        meshes.setdefault(int(r[1]), []).append((float(r[2]), float(r[column])))
+    best = {}
+    spread = 0.0
+    for ne, runs in meshes.items():
+        runs.sort()
+        best[ne] = runs[0][1]
+        if len(runs) > 1:
+            spread = max(spread, abs(runs[0][1] - runs[1][1])) if ne == max(meshes) else spread
+    fine = max(best)
+    if len(best) == 1:
+        return best[fine], math.nan, f"{fine} elements (one mesh), Δt spread {spread:.2g} m"
+    coarse = max(ne for ne in best if ne != fine)
+    ratio = fine / coarse
+    extra = (best[fine] - best[coarse]) / (ratio**2 - 1.0)
+    how = f"Richardson from {coarse} and {fine} elements, Δt spread {spread:.2g} m"
+    return best[fine] + extra, abs(extra) + spread, how
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", nargs="*", default=list(CASES))
     parser.add_argument("--elements", nargs="*", type=int, default=[16, 32])
     parser.add_argument("--steps", nargs="*", type=float, default=None)
     parser.add_argument("--time", action="store_true", help="print timings only")
+    parser.add_argument(
+        "--no-history", action="store_true", help="add to summary.csv only (keep the CSVs)"
+    )
     args = parser.parse_args(argv)
     rows = []
     for name in args.cases:
@@ -235,7 +270,7 @@ def main(argv: list[str] | None = None) -> int:
                     flush=True,
                 )
                 finest = h
-        if args.time or finest is None:
+        if args.time or finest is None or args.no_history:
             continue
         with (HERE / f"{name}.csv").open("w", newline="") as f:
             writer = csv.writer(f)
@@ -244,10 +279,19 @@ def main(argv: list[str] | None = None) -> int:
             for row in zip(*(finest[k] for k in keys), strict=True):
                 writer.writerow([f"{v:.10g}" for v in row])
     if not args.time:
-        with (HERE / "summary.csv").open("w", newline="") as f:
+        # merge with the runs already on record (same case, elements and step: replaced)
+        path = HERE / "summary.csv"
+        known: dict[tuple[str, int, float], list] = {}
+        if path.exists():
+            with path.open(newline="") as f:
+                for row in list(csv.reader(f))[1:]:
+                    known[(row[0], int(row[1]), float(row[2]))] = row
+        for row in rows:
+            known[(row[0], int(row[1]), float(row[2]))] = row
+        with path.open("w", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(["case", "elements", "dt", "peak_during", "peak_after", "seconds"])
-            writer.writerows(rows)
+            writer.writerows(known[k] for k in sorted(known))
     return 0
 
 

@@ -8,6 +8,7 @@
 :mod:`.etd`         the step: ETDRK4 with exact polynomial forcing, error estimate, dense output
 :mod:`.controller`  the step-size controller
 :mod:`.radau`       SciPy Radau as a stepper (for cross-checks)
+:mod:`.implicit`    implicit Radau IIA collocation for ``M ÿ = f`` (the geometrically exact beam)
 :mod:`.driver`      the driver shared by both: stop times, output, divergence monitor, status
 ==================  ============================================================================
 """

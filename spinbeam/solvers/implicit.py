@@ -1,23 +1,27 @@
-"""Two-stage Gauss–Legendre collocation for ``M ÿ = f(t, y, ẏ)``: the implicit stepper of the
-geometrically exact variant.
+"""Implicit collocation (Radau IIA) for ``M ÿ = f(t, y, ẏ)``: the stepper of the geometrically
+exact variant.
 
 Why not the exponential integrator: its linear part is fixed, and the exact beam's stiff
 directions (axial stretch and shear, 10⁴ to 10⁶ rad/s) turn with the sections. At large
 rotation the remainder then carries stiffness of the size of ``EA`` and ``κGA`` and an explicit
 treatment of it needs steps shorter than the stiff periods. An implicit method does not care:
-the two-stage Gauss method (order 4, A-stable, symplectic, no numerical damping) takes steps set
-by the accuracy of the slow response only.
+the three-stage Radau IIA method (order 5, L-stable: the unresolved stiff oscillations are
+damped, not carried) takes steps set by the accuracy of the slow response. (Gauss–Legendre,
+symplectic but not damping, was tried: its undamped stiff oscillations stall Newton's
+iteration.) The price of L-stability is numerical damping of modes the steps do not resolve
+(``ωh ≳ 1``); :mod:`spinbeam.reissner` caps the step at an eighth of the first elastic period.
 
-One step from ``(y₀, v₀)`` solves for the stage accelerations ``A₁, A₂``:
+One step from ``(y₀, v₀)`` solves for the stage accelerations ``Aᵢ``:
 
     Yᵢ = y₀ + cᵢ h v₀ + h² Σⱼ āᵢⱼ Aⱼ,   Vᵢ = v₀ + h Σⱼ aᵢⱼ Aⱼ,
     Rᵢ = M₀ Aᵢ + K₀ Yᵢ − f(t₀ + cᵢh, Yᵢ, Vᵢ) = 0,
 
-(``a`` the Gauss matrix, ``ā = a²``, ``cᵢ = ½ ∓ √3/6``), by simplified Newton with the
-iteration matrix ``δᵢⱼ M_J + h² āᵢⱼ K_T + h aᵢⱼ C_T`` from the system's tangent at the step's
-start. Then ``y₁ = y₀ + h v₀ + h² Σ b̄ᵢ Aᵢ``, ``v₁ = v₀ + h Σ bᵢ Aᵢ``.
+(``a`` the Butcher matrix, ``ā = a²``), by Newton's method with the iteration matrix
+``δᵢⱼ M_J + h² āᵢⱼ K_T + h aᵢⱼ C_T`` built from each stage's own tangent (rebuilt whenever an
+iteration contracts by less than a factor of ten). Then ``y₁ = y₀ + h v₀ + h² Σ b̄ᵢ Aᵢ``,
+``v₁ = v₀ + h Σ bᵢ Aᵢ``.
 
-The error estimate compares ``y₁`` with an embedded third-order formula that also uses the
+The error estimate compares ``y₁`` with an embedded formula of lower order that also uses the
 acceleration at the step's start, ``ŷ₁ = y₀ + h v₀ + h² (γ̂₀ a₀ + Σ β̂ᵢ Aᵢ)``, measured on the
 outputs that matter (the tip deflection, and the hub angle when the hub is free) relative to
 ``rtol`` times their size. Dense output is the quintic Hermite interpolant in
@@ -37,7 +41,7 @@ from numpy.typing import NDArray
 
 from spinbeam.solvers.etd import Attempt
 
-__all__ = ["GaussStepper", "SecondOrderSystem"]
+__all__ = ["TABLEAUS", "CollocationStepper", "SecondOrderSystem", "Tableau"]
 
 FloatArray = NDArray[np.float64]
 
@@ -90,17 +94,11 @@ def _radau5() -> Tableau:
     )
 
 
-def _gauss4() -> Tableau:
-    r3 = math.sqrt(3.0)
-    a = np.array([[0.25, 0.25 - r3 / 6.0], [0.25 + r3 / 6.0, 0.25]])
-    return Tableau("gauss (4)", a, np.array([0.5, 0.5]), np.array([0.5 - r3 / 6, 0.5 + r3 / 6]), 4)
-
-
-TABLEAUS = {"radau3": _radau3(), "radau5": _radau5(), "gauss4": _gauss4()}
+TABLEAUS = {"radau3": _radau3(), "radau5": _radau5()}
 
 
 class SecondOrderSystem(Protocol):
-    """What :class:`GaussStepper` integrates: ``M₀ ÿ + K₀ y = f(t, y, ẏ)``."""
+    """What :class:`CollocationStepper` integrates: ``M₀ ÿ + K₀ y = f(t, y, ẏ)``."""
 
     mass: FloatArray
     stiffness: FloatArray
@@ -114,8 +112,8 @@ class SecondOrderSystem(Protocol):
     ) -> tuple[FloatArray, FloatArray, FloatArray]: ...
 
 
-class GaussStepper:
-    """Self-controlled two-stage Gauss stepper for one case (module docstring).
+class CollocationStepper:
+    """Self-controlled implicit collocation stepper for one case (module docstring).
 
     Parameters
     ----------

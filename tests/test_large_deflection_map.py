@@ -1,0 +1,41 @@
+"""docs/large-deflection.md: the map of paper vs exact, its page, and the warning threshold."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+
+import pytest
+from conftest import ROOT
+
+from spinbeam.inputs import SimulationOptions
+
+_spec = importlib.util.spec_from_file_location(
+    "large_deflection", ROOT / "docs" / "large_deflection.py"
+)
+assert _spec is not None and _spec.loader is not None
+ld = importlib.util.module_from_spec(_spec)
+sys.modules["large_deflection"] = ld
+_spec.loader.exec_module(ld)
+
+
+def test_the_page_is_written_from_the_stored_map():
+    rows = ld.load()
+    assert len(rows) == len(ld.SLENDERNESS) * len(ld.RATES)
+    assert (ROOT / "docs" / "large-deflection.md").read_text(encoding="utf-8") == ld.page(rows)
+
+
+def test_the_default_warning_limit_is_the_measured_threshold_rounded_down():
+    _, threshold = ld.fit(ld.load())
+    limit = SimulationOptions().small_deflection_limit
+    assert limit <= threshold < limit + 0.01
+    assert math.floor(threshold * 100) / 100 == pytest.approx(limit)
+
+
+@pytest.mark.slow
+def test_a_stored_point_is_what_spinbeam_computes_today():
+    stored = next(r for r in ld.load() if r["h_over_L"] == 0.1 and r["rate_over_omega1"] == 0.2)
+    fresh = ld.point(0.1, 0.2)
+    for key in ("paper_during", "paper_after", "exact_during", "exact_after"):
+        assert fresh[key] == pytest.approx(stored[key], rel=1e-6)
