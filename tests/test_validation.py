@@ -67,10 +67,25 @@ def test_committed_gallery_is_current(tmp_path):
     strip = lambda s: [x for x in s.splitlines() if x.strip() and not x.startswith("![")]  # noqa: E731
     a, b = strip(committed), strip(fresh)
     assert len(a) == len(b)
+    loose = False
     for old, new in zip(a, b, strict=True):
+        # the large-deflection section's implicit Newton iteration makes step decisions that
+        # rounding can tip: its numbers are compared to 1e-5 (its peaks are converged to 1e-4)
+        loose = loose or (old.startswith("## ") and "Large deflection" in old)
         if old != new:  # allow last-digit rounding differences between machines
+            if loose:
+                x, y = _all_numbers(old), _all_numbers(new)
+                assert len(x) == len(y), (old, new)
+                assert all(
+                    abs(p - q) <= 1e-5 * max(1e-3, abs(q)) for p, q in zip(x, y, strict=True)
+                ), (old, new)
+                continue
             x, y = _numbers(old), _numbers(new)
             assert len(x) == len(y) and x, (old, new)
             assert all(
                 abs(p - q) <= 1e-8 * max(1.0, abs(q)) + 1e-12 for p, q in zip(x, y, strict=True)
             ), (old, new)
+
+
+def _all_numbers(text):
+    return [float(x) for x in re.findall(r"-?\d+\.?\d*(?:e[-+]?\d+)?", text)]

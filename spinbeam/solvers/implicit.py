@@ -95,6 +95,8 @@ def _radau5() -> Tableau:
 
 
 TABLEAUS = {"radau3": _radau3(), "radau5": _radau5()}
+#: rebuild Newton's matrix when an iteration contracts by less than this factor
+REFRESH = 0.3
 
 
 class SecondOrderSystem(Protocol):
@@ -237,7 +239,7 @@ class CollocationStepper:
             rate = change / last
             if rate > 2.0 and last < math.inf:
                 return None  # diverging
-            if rate > 0.1:
+            if rate > REFRESH:
                 try:
                     lu = self._jacobian(h, times, ys, vs, stages)
                 except (ValueError, np.linalg.LinAlgError):
@@ -272,7 +274,7 @@ class CollocationStepper:
                 self.rejected += 1
                 self.newton_failures += 1
                 self.h = 0.25 * step
-                self._newton_cap = 0.5 * step  # Newton's reach: grow back slowly
+                self._newton_cap = 0.8 * step  # Newton's reach: grow back slowly
                 continue
             stages, _times = solved
             y1 = y0 + step * v0 + (step * step) * (stages @ self._bbar)
@@ -292,7 +294,7 @@ class CollocationStepper:
             self.rejected += 1
             self.h = step * min(0.9, max(0.2, factor))
         t1 = t0 + step
-        self._newton_cap *= 1.25
+        self._newton_cap *= 1.02
         a1 = np.asarray(self.system.accelerations(t1, y1, v1))
         self.evaluations += 1
         self._accel = (t1, a1)
