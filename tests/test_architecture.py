@@ -169,3 +169,19 @@ def test_architecture_page_lists_every_module_in_import_order():
             if target in position and position[target] > position[name]:
                 upward.append(f"{name} imports {target}, listed below it")
     assert not upward, "\n".join(upward)
+
+
+def test_every_subpackage_is_in_the_distribution():
+    """A non-editable install ships exactly what setuptools finds with pyproject's rule; a
+    subpackage missing from it works in the checkout and fails on a user's machine."""
+    import tomllib
+
+    from setuptools import find_packages
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    rule = config["tool"]["setuptools"]["packages"]["find"]
+    shipped = set(find_packages(str(ROOT), include=rule["include"]))
+    on_disk = {
+        ".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "spinbeam").rglob("__init__.py")
+    }
+    assert on_disk <= shipped, sorted(on_disk - shipped)
