@@ -56,6 +56,7 @@ from spinbeam.eigen import Modes
 from spinbeam.equations import RitzEquations
 from spinbeam.errors import ConfigError
 from spinbeam.matrices import RitzMatrices, _gauss, assemble, field_maps
+from spinbeam.solvers import kernel
 from spinbeam.solvers.driver import integrate
 from spinbeam.solvers.implicit import CollocationStepper
 from spinbeam.solvers.linear import Oscillators
@@ -331,6 +332,16 @@ def internal_tangent(m: ExactMatrices, e: FloatArray) -> FloatArray:
     return internal_tangents(m, e[:, None])[0]
 
 
+def _compiled_kernels() -> Any:
+    """The numba kernels of :mod:`spinbeam._exact_compiled`, or ``None`` without numba (or
+    with ``SPINBEAM_COMPILED=0``)."""
+    if not kernel.available():
+        return None
+    from spinbeam import _exact_compiled  # optional
+
+    return _exact_compiled
+
+
 def _dot(x: FloatArray, y: FloatArray) -> FloatArray:
     return np.asarray(np.einsum("ij,ij->j", x, y))
 
@@ -352,6 +363,16 @@ class ExactEquations(RitzEquations):
         self.centrifugal = None
         self.hub_inertia = False
         self.exact: ExactMatrices = matrices
+        self._kernels: Any = _compiled_kernels() if not self.free_hub else None
+        if self._kernels is not None:
+            qd = matrices.quadrature
+            n = matrices.functions.n
+            bend = (qd["dpsi"] * (qd["ei"] * qd["weights"])) @ qd["dpsi"].T
+            self._kernel_data = tuple(
+                np.ascontiguousarray(a)
+                for a in (qd["dw"], qd["psi"], qd["dpsi"], qd["weights"], bend)
+            )
+            self._n = n
 
     def _kinematics(self, t: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The maneuver at ``t``, remembered for the last few time arrays (Newton's
@@ -486,6 +507,8 @@ class ExactEquations(RitzEquations):
         """``M(y) ÿ + K₀y − F(t, y, ẏ)`` for states as columns: zero on a solution (what the
         implicit stepper solves; ``F`` holds the velocity terms and the nonlinear forces)."""
         if not self.free_hub:
+            if self._kernels is not None:
+                return self._compiled_residual(t, y, yd, ydd)
             return self.mass @ ydd + self.stiffness @ y - self.force(t, y, yd)
         m = self.exact
         e, ed = self.elastic(y), self.elastic(yd)
@@ -500,6 +523,56 @@ class ExactEquations(RitzEquations):
         out[1:] += 2.0 * rate * (m.skew @ ed) - rate**2 * g
         return out
 
+    def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ÿ`` from the equations of motion (with the compiled residual when it is there:
+        ``ÿ = −M⁻¹ r(t, y, ẏ, 0)`` under the velocity drive, whose mass is constant)."""
+        if self._kernels is None:
+            return super().accelerations(t, y, yd)
+        single = y.ndim == 1
+        y2 = y[:, None] if single else y
+        yd2 = yd[:, None] if single else yd
+        t_arr = np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
+        r = self._compiled_residual(np.ascontiguousarray(t_arr), y2, yd2, np.zeros_like(y2))
+        out = -(self._inverse @ r)
+        return out[:, 0] if single else out
+
+    def _compiled_residual(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
+    ) -> FloatArray:
+        """:meth:`residual` of the velocity drive by the numba kernel (same formulas)."""
+        m = self.exact
+        count = y.shape[1]
+        _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
+        dw, psi, dpsi, wq, _bend = self._kernel_data
+        out = np.empty((self.size, count))
+        self._kernels.velocity_residual(
+            self.mass, self.stiffness, m.skew, m.translational, m.first_moment, m.coupling,
+            dw, psi, dpsi, wq, float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
+            np.ascontiguousarray(y), np.ascontiguousarray(yd), np.ascontiguousarray(ydd),
+            np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float),
+            np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float), out,
+        )  # fmt: skip
+        return out
+
+    def _compiled_tangents(
+        self, t: FloatArray, y: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """:meth:`tangents` of the velocity drive by the numba kernel (same formulas)."""
+        m = self.exact
+        count, d = y.shape[1], self.size
+        _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
+        rate = np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float)
+        accel = np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float)
+        dw, psi, dpsi, wq, bend = self._kernel_data
+        k_t = np.empty((count, d, d))
+        self._kernels.velocity_tangents(
+            bend, m.skew, m.translational, dw, psi, dpsi, wq,
+            float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
+            np.ascontiguousarray(y), rate, accel, k_t,
+        )  # fmt: skip
+        c_t = 2.0 * rate[:, None, None] * m.skew
+        return np.broadcast_to(self.mass, (count, d, d)), k_t, c_t
+
     def tangents(
         self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -510,6 +583,8 @@ class ExactEquations(RitzEquations):
         o = self.offset
         e, ed = y[o:], yd[o:]
         count, d = y.shape[1], self.size
+        if self._kernels is not None:
+            return self._compiled_tangents(t, y)
         k_t = np.zeros((count, d, d))
         c_t = np.zeros((count, d, d))
         k_t[:, o:, o:] = internal_tangents(m, e)

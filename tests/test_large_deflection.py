@@ -232,3 +232,29 @@ def test_outputs_include_the_axial_tip_displacement_and_the_root_axial_force():
     assert "root_axial_force" in r.signals
     small = _run({"preset": "paper-hL0.10"}, t_end=0.01)
     assert "tip_axial_displacement" not in small.signals
+
+
+def test_the_compiled_kernels_compute_what_the_numpy_reference_computes():
+    """The numba residual, tangents and accelerations of the velocity drive equal the NumPy
+    ones to rounding (they are the same formulas, loop by loop)."""
+    case = load_config({**SLENDER, "model": {"variant": "exact", "terms": 6}})
+    eom = equations_of(case)
+    if eom._kernels is None:
+        pytest.skip("numba is not installed (or SPINBEAM_COMPILED=0)")
+    rng = np.random.default_rng(3)
+    d = eom.size
+    y, v, a = rng.normal(size=(d, 3)) * 0.3, rng.normal(size=(d, 3)), rng.normal(size=(d, 3))
+    t = np.array([0.02, 0.05, 0.08])
+    compiled = (eom.residual(t, y, v, a), eom.tangents(t, y, v, a), eom.accelerations(t, y, v))
+    kernels, eom._kernels = eom._kernels, None
+    try:
+        reference = (eom.residual(t, y, v, a), eom.tangents(t, y, v, a), eom.accelerations(t, y, v))
+    finally:
+        eom._kernels = kernels
+    for ours, ref in (
+        (compiled[0], reference[0]),
+        (compiled[1][1], reference[1][1]),
+        (compiled[1][2], reference[1][2]),
+        (compiled[2], reference[2]),
+    ):
+        assert np.max(np.abs(ours - ref)) <= 1e-12 * np.max(np.abs(ref))

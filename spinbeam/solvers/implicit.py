@@ -36,8 +36,9 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgetrf as _getrf
+from scipy.linalg.lapack import dgetrs as _getrs
 
 from spinbeam.solvers.etd import Attempt
 
@@ -175,16 +176,18 @@ class CollocationStepper:
         """LU factors of the Newton matrix, with the tangent of each stage in its rows."""
         d, tab = self.d, self.tableau
         ns = tab.c.size
-        jac = np.empty((ns * d, ns * d))
         m_j, k_t, c_t = self.system.tangents(times, ys, vs, stages)
         self.jacobians += 1
-        for i in range(ns):
-            for j in range(ns):
-                block = (h * h * self._abar[i, j]) * k_t[i] + (h * tab.a[i, j]) * c_t[i]
-                if i == j:
-                    block = block + m_j[i]
-                jac[i * d : (i + 1) * d, j * d : (j + 1) * d] = block
-        return scipy.linalg.lu_factor(jac, check_finite=False)
+        # block (i, j) = δᵢⱼ M_J(i) + h² āᵢⱼ K_T(i) + h aᵢⱼ C_T(i): stage i's tangent in row i
+        blocks = (h * h) * self._abar[:, :, None, None] * k_t[:, None]
+        blocks = blocks + h * tab.a[:, :, None, None] * c_t[:, None]
+        index = np.arange(ns)
+        blocks[index, index] += m_j
+        jac = blocks.transpose(0, 2, 1, 3).reshape(ns * d, ns * d)
+        lu, piv, info = _getrf(jac, overwrite_a=True)  # LAPACK directly: no wrapper checks
+        if info != 0:
+            raise np.linalg.LinAlgError("singular Newton matrix")
+        return lu, piv
 
     def _solve(
         self, t0: float, h: float, y0: FloatArray, v0: FloatArray, a0: FloatArray
@@ -220,7 +223,7 @@ class CollocationStepper:
                 resid = residual(times, ys, vs, stages)
             else:
                 resid = sys.mass @ stages + sys.stiffness @ ys - sys.force(times, ys, vs)
-            delta = scipy.linalg.lu_solve(lu, -resid.T.reshape(-1), check_finite=False)
+            delta = _getrs(lu[0], lu[1], -resid.T.reshape(-1))[0]
             delta = delta.reshape(ns, d).T
             if not np.all(np.isfinite(delta)):
                 return None
