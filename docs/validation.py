@@ -519,6 +519,10 @@ def _peer() -> Any:
     return module
 
 
+#: windows whose peak depends on rounding-level details of the iteration (sensitive response)
+SENSITIVE = {("paper-hL0.005-torque", "after")}
+
+
 def large_deflection() -> Section:
     """``exact`` against Exudyn's geometrically exact beam (stored peer results)."""
     peer = _peer()
@@ -537,19 +541,18 @@ def large_deflection() -> Section:
             reference, uncertainty, how = peer.converged(name, window)
             ours = float(summary[f"peak_tip_deflection_{window}"])
             known = 0.0 if np.isnan(uncertainty) else float(uncertainty)
+            sensitive = (name, window) in SENSITIVE
             table.append(
                 (
                     name,
                     window,
                     f"{reference:.5f} m",
                     how,
-                    f"{ours:.5f} m",
-                    f"{100 * (ours - reference) / reference:+.2f} %",
+                    "not reproducible (below)" if sensitive else f"{ours:.5f} m",
+                    "—" if sensitive else f"{100 * (ours - reference) / reference:+.2f} %",
                 )
             )
-            if (not np.isnan(uncertainty) and uncertainty > 0.005 * reference) or (
-                name == "paper-hL0.005-torque" and window == "after"
-            ):
+            if (not np.isnan(uncertainty) and uncertainty > 0.005 * reference) or sensitive:
                 inconclusive.append(f"{name} ({window})")
                 continue
             rows.append(
@@ -615,8 +618,11 @@ def large_deflection() -> Section:
         + ". After the torque pulse the slender beam's free hub and large vibration exchange "
         "energy; the peer's peaks there move by several % between time steps (and its 32-element "
         "runs at h/L = 0.005 stop in Newton failures); the spin-up's residual is 0.6 % of its "
-        "peak and the peer's meshes disagree on it by 3 %. spinbeam's own values are converged "
-        "in terms and tolerance to better than 0.1 % in every case "
+        "peak and the peer's meshes disagree on it by 3 %. The h/L = 0.005 torque case after "
+        "the pulse is sensitive in spinbeam too: its peak moves between 0.65 and 0.68 m when "
+        "rounding-level changes of the implicit iteration (NumPy or compiled arithmetic) change "
+        "the step sequence, so no code pins it down at the default tolerance and it is not shown. "
+        "spinbeam's other values are converged in terms and tolerance to better than 0.1 % "
         "(`tests/test_validation_peer.py` runs the comparison)."
     )
     return Section("Large deflection: the exact variant against Exudyn", text, rows, plot, notes)

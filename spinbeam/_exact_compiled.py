@@ -1,9 +1,11 @@
-"""Numba kernels of the geometrically exact beam's residual and tangents (velocity drive).
+"""Numba kernels of the geometrically exact beam's residual and tangents.
 
 Imported only by :mod:`spinbeam.reissner`, and only when numba is installed and the compiled
 path is enabled (:func:`spinbeam.solvers.kernel.available`). They compute exactly what
 :meth:`spinbeam.reissner.ExactEquations.residual` and ``tangents`` compute with NumPy (the
-same formulas, loop by loop); ``tests/test_large_deflection.py`` pins the two together. Their
+same formulas, loop by loop; under the torque drive they give the elastic rows, with θ̇ and θ̈
+taken from the state, and the hub row is added in NumPy); ``tests/test_large_deflection.py``
+pins the two together for both drives. Their
 point is the per-call cost: the NumPy versions make some 30 small array calls each, and the
 implicit stepper calls them 5 to 9 times per step.
 """

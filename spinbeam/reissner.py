@@ -363,7 +363,7 @@ class ExactEquations(RitzEquations):
         self.centrifugal = None
         self.hub_inertia = False
         self.exact: ExactMatrices = matrices
-        self._kernels: Any = _compiled_kernels() if not self.free_hub else None
+        self._kernels: Any = _compiled_kernels()
         if self._kernels is not None:
             qd = matrices.quadrature
             n = matrices.functions.n
@@ -373,6 +373,9 @@ class ExactEquations(RitzEquations):
                 for a in (qd["dw"], qd["psi"], qd["dpsi"], qd["weights"], bend)
             )
             self._n = n
+            o = self.offset
+            self._elastic_mass = np.ascontiguousarray(self.mass[o:, o:])
+            self._elastic_stiffness = np.ascontiguousarray(self.stiffness[o:, o:])
 
     def _kinematics(self, t: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The maneuver at ``t``, remembered for the last few time arrays (Newton's
@@ -506,9 +509,9 @@ class ExactEquations(RitzEquations):
     def residual(self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray) -> FloatArray:
         """``M(y) ÿ + K₀y − F(t, y, ẏ)`` for states as columns: zero on a solution (what the
         implicit stepper solves; ``F`` holds the velocity terms and the nonlinear forces)."""
+        if self._kernels is not None:
+            return self._compiled_residual(t, y, yd, ydd)
         if not self.free_hub:
-            if self._kernels is not None:
-                return self._compiled_residual(t, y, yd, ydd)
             return self.mass @ ydd + self.stiffness @ y - self.force(t, y, yd)
         m = self.exact
         e, ed = self.elastic(y), self.elastic(yd)
@@ -526,7 +529,7 @@ class ExactEquations(RitzEquations):
     def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         """``ÿ`` from the equations of motion (with the compiled residual when it is there:
         ``ÿ = −M⁻¹ r(t, y, ẏ, 0)`` under the velocity drive, whose mass is constant)."""
-        if self._kernels is None:
+        if self._kernels is None or self.free_hub:
             return super().accelerations(t, y, yd)
         single = y.ndim == 1
         y2 = y[:, None] if single else y
@@ -539,39 +542,84 @@ class ExactEquations(RitzEquations):
     def _compiled_residual(
         self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
     ) -> FloatArray:
-        """:meth:`residual` of the velocity drive by the numba kernel (same formulas)."""
+        """:meth:`residual` by the numba kernel (the same formulas). Under the torque drive the
+        elastic rows are the velocity drive's with θ̇ and θ̈ taken from the state, and the hub
+        row is added here."""
         m = self.exact
         count = y.shape[1]
-        _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
         dw, psi, dpsi, wq, _bend = self._kernel_data
-        out = np.empty((self.size, count))
+        o = self.offset
+        if self.free_hub:
+            rate = np.ascontiguousarray(yd[0])
+            accel = np.ascontiguousarray(ydd[0])
+            mass, stiff = self._elastic_mass, self._elastic_stiffness
+        else:
+            _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
+            rate = np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float)
+            accel = np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float)
+            mass, stiff = self.mass, self.stiffness
+        e = np.ascontiguousarray(y[o:])
+        ed = np.ascontiguousarray(yd[o:])
+        ee = np.ascontiguousarray(ydd[o:])
+        elastic = np.empty((self.size - o, count))
         self._kernels.velocity_residual(
-            self.mass, self.stiffness, m.skew, m.translational, m.first_moment, m.coupling,
+            mass, stiff, m.skew, m.translational, m.first_moment, m.coupling,
             dw, psi, dpsi, wq, float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
-            np.ascontiguousarray(y), np.ascontiguousarray(yd), np.ascontiguousarray(ydd),
-            np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float),
-            np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float), out,
+            e, ed, ee, rate, accel, elastic,
         )  # fmt: skip
-        return out
+        if not self.free_hub:
+            return elastic
+        g = m.first_moment[:, None] + m.translational @ e
+        s = m.skew @ e
+        delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        torque = np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
+        hub = self.mu * accel + m.coupling @ ee + delta * accel + _dot(s, ee)
+        hub = hub - torque + 2.0 * rate * _dot(g, ed)
+        return np.vstack([hub[None, :], elastic])
 
     def _compiled_tangents(
-        self, t: FloatArray, y: FloatArray
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """:meth:`tangents` of the velocity drive by the numba kernel (same formulas)."""
+        """:meth:`tangents` by the numba kernel (the same formulas); under the torque drive
+        the hub row and column are added here."""
         m = self.exact
         count, d = y.shape[1], self.size
-        _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
-        rate = np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float)
-        accel = np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float)
+        o = self.offset
+        if self.free_hub:
+            rate = np.ascontiguousarray(yd[0])
+            accel = np.ascontiguousarray(ydd[0])
+        else:
+            _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
+            rate = np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float)
+            accel = np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float)
         dw, psi, dpsi, wq, bend = self._kernel_data
-        k_t = np.empty((count, d, d))
+        e = np.ascontiguousarray(y[o:])
+        elastic = np.empty((count, d - o, d - o))
         self._kernels.velocity_tangents(
             bend, m.skew, m.translational, dw, psi, dpsi, wq,
             float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
-            np.ascontiguousarray(y), rate, accel, k_t,
+            e, rate, accel, elastic,
         )  # fmt: skip
-        c_t = 2.0 * rate[:, None, None] * m.skew
-        return np.broadcast_to(self.mass, (count, d, d)), k_t, c_t
+        if not self.free_hub:
+            c_t = 2.0 * rate[:, None, None] * m.skew
+            return np.broadcast_to(self.mass, (count, d, d)), elastic, c_t
+        ed, ee = yd[o:], ydd[o:]
+        k_t = np.zeros((count, d, d))
+        k_t[:, 1:, 1:] = elastic
+        g = m.first_moment[:, None] + m.translational @ e
+        k_t[:, 0, 1:] = (2.0 * g * accel - m.skew @ ee + 2.0 * rate * (m.translational @ ed)).T
+        c_t = np.zeros((count, d, d))
+        c_t[:, 1:, 1:] = 2.0 * rate[:, None, None] * m.skew
+        c_t[:, 0, 0] = 2.0 * _dot(g, ed)
+        c_t[:, 0, 1:] = (2.0 * rate * g).T
+        c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
+        s = m.skew @ e
+        delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        mass = np.repeat(self.mass[None], count, axis=0)
+        mass[:, 0, 0] += delta
+        mass[:, 0, 1:] += s.T
+        mass[:, 1:, 0] += s.T
+        return mass, k_t, c_t
 
     def tangents(
         self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
@@ -584,7 +632,7 @@ class ExactEquations(RitzEquations):
         e, ed = y[o:], yd[o:]
         count, d = y.shape[1], self.size
         if self._kernels is not None:
-            return self._compiled_tangents(t, y)
+            return self._compiled_tangents(t, y, yd, ydd)
         k_t = np.zeros((count, d, d))
         c_t = np.zeros((count, d, d))
         k_t[:, o:, o:] = internal_tangents(m, e)

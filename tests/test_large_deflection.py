@@ -234,10 +234,11 @@ def test_outputs_include_the_axial_tip_displacement_and_the_root_axial_force():
     assert "tip_axial_displacement" not in small.signals
 
 
-def test_the_compiled_kernels_compute_what_the_numpy_reference_computes():
-    """The numba residual, tangents and accelerations of the velocity drive equal the NumPy
-    ones to rounding (they are the same formulas, loop by loop)."""
-    case = load_config({**SLENDER, "model": {"variant": "exact", "terms": 6}})
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+def test_the_compiled_kernels_compute_what_the_numpy_reference_computes(drive):
+    """The numba residual, tangents and accelerations equal the NumPy ones to rounding (they
+    are the same formulas, loop by loop)."""
+    case = load_config({**SLENDER, "model": {"variant": "exact", "terms": 6, "drive": drive}})
     eom = equations_of(case)
     if eom._kernels is None:
         pytest.skip("numba is not installed (or SPINBEAM_COMPILED=0)")
@@ -253,6 +254,7 @@ def test_the_compiled_kernels_compute_what_the_numpy_reference_computes():
         eom._kernels = kernels
     for ours, ref in (
         (compiled[0], reference[0]),
+        (compiled[1][0], reference[1][0]),
         (compiled[1][1], reference[1][1]),
         (compiled[1][2], reference[1][2]),
         (compiled[2], reference[2]),
