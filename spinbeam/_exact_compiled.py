@@ -20,6 +20,21 @@ import numpy as np
 __all__ = ["velocity_residual", "velocity_tangents"]
 
 
+@numba.njit(cache=True, inline="always")
+def _point(dw_map, psi_map, dpsi_map, n, ys, q, s):
+    """u′, w′, φ at quadrature point ``q`` of column ``s``, with sin φ, cos φ and cos φ − 1
+    (written without cancellation)."""
+    du = 0.0
+    dw = 0.0
+    phi = 0.0
+    for k in range(n):
+        du += dpsi_map[k, q] * ys[2 * n + k, s]
+        dw += dw_map[k, q] * ys[k, s]
+        phi += psi_map[k, q] * ys[n + k, s]
+    half = math.sin(0.5 * phi)
+    return du, dw, phi, math.sin(phi), math.cos(phi), -2.0 * half * half
+
+
 @numba.njit(cache=True)
 def velocity_residual(
     mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga, n,
@@ -47,17 +62,7 @@ def velocity_residual(
                 - rate[s] * rate[s] * (g0[i] + mte)
             )
         for q in range(points):
-            du = 0.0
-            dw = 0.0
-            phi = 0.0
-            for k in range(n):
-                du += dpsi_map[k, q] * ys[2 * n + k, s]
-                dw += dw_map[k, q] * ys[k, s]
-                phi += psi_map[k, q] * ys[n + k, s]
-            sn = math.sin(phi)
-            cs = math.cos(phi)
-            half = math.sin(0.5 * phi)
-            cm1 = -2.0 * half * half
+            du, dw, phi, sn, cs, cm1 = _point(dw_map, psi_map, dpsi_map, n, ys, q, s)
             eps_nl = du * cm1 + cm1 + dw * sn
             gam_nl = dw * cm1 - du * sn - (sn - phi)
             eps = du + eps_nl
@@ -96,17 +101,7 @@ def velocity_tangents(
             for j in range(n):
                 k_t[n + i, n + j] += bend[i, j]
         for q in range(points):
-            du = 0.0
-            dw = 0.0
-            phi = 0.0
-            for k in range(n):
-                du += dpsi_map[k, q] * ys[2 * n + k, s]
-                dw += dw_map[k, q] * ys[k, s]
-                phi += psi_map[k, q] * ys[n + k, s]
-            sn = math.sin(phi)
-            cs = math.cos(phi)
-            half = math.sin(0.5 * phi)
-            cm1 = -2.0 * half * half
+            du, dw, phi, sn, cs, cm1 = _point(dw_map, psi_map, dpsi_map, n, ys, q, s)
             eps = du + du * cm1 + cm1 + dw * sn
             gam = dw - phi + dw * cm1 - du * sn - (sn - phi)
             n_ax = ea * eps

@@ -25,9 +25,10 @@ matrix of ``∫ρA (u ẇ − w u̇)``. Lagrange's equations are exactly
     hub:      m(e) θ̈ + b(e)·ë + 2 θ̇ g(e)·ė = M,                 g(e) = g₀ + M_t e
     elastic:  M_e ë + b(e) θ̈ + 2 θ̇ S ė − θ̇² g(e) + f(e) = 0,     f = ∂V/∂e
 
-(Coriolis ``2θ̇Sė``, centrifugal ``θ̇² g``, Euler ``b θ̈``). They are integrated as the other
-variants are: the linear part (``M₀``, ``K₀`` of the straight, non-rotating beam, axial modes
-included) exactly, the rest as the remainder. The energy ``E = ½ m θ̇² + θ̇ b·ė + ½ ėᵀM_eė + V``
+(Coriolis ``2θ̇Sė``, centrifugal ``θ̇² g``, Euler ``b θ̈``). They are integrated by an implicit
+collocation method (:mod:`spinbeam.solvers.implicit`) from their residual and its tangents:
+the stiff axial and shear directions turn with the sections, which defeats the exponential
+integrator's fixed linear part. The energy ``E = ½ m θ̇² + θ̇ b·ė + ½ ėᵀM_eė + V``
 changes only by the hub work: ``dE/dt = M θ̇``.
 
 At the clamped root ``φ = 0``, so the exact stress resultants there are linear in ``e``: the
@@ -57,7 +58,7 @@ from spinbeam.equations import RitzEquations
 from spinbeam.errors import ConfigError
 from spinbeam.matrices import RitzMatrices, _gauss, assemble, field_maps
 from spinbeam.solvers import kernel
-from spinbeam.solvers.driver import integrate
+from spinbeam.solvers.driver import integrate_states
 from spinbeam.solvers.implicit import CollocationStepper
 from spinbeam.solvers.linear import Oscillators
 from spinbeam.solvers.problem import ModalProblem
@@ -69,7 +70,6 @@ if TYPE_CHECKING:
 __all__ = [
     "ExactEquations",
     "ExactMatrices",
-    "ExactRemainder",
     "assemble_exact",
     "internal_force_nonlinear",
     "internal_tangent",
@@ -78,7 +78,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.intp]
 
 
 @dataclass(frozen=True, eq=False)
@@ -349,11 +348,13 @@ def _dot(x: FloatArray, y: FloatArray) -> FloatArray:
 class ExactEquations(RitzEquations):
     """The equations of one case with the geometrically exact beam (module docstring).
 
-    The linear part is that of :class:`~spinbeam.equations.RitzEquations` for the straight,
-    non-rotating beam (axial block included); :meth:`force` adds everything else, exactly.
+    It reuses :class:`~spinbeam.equations.RitzEquations`' linear model of the straight,
+    non-rotating beam (axial block included: ``mass``, ``stiffness``, the modes) and writes
+    everything else exactly: :meth:`force` in the linear model's form, :meth:`residual` and
+    :meth:`tangents` for the implicit stepper (:meth:`integrate`).
     """
 
-    #: cases of this model are integrated one at a time (their remainder is not batched)
+    #: cases of this model are integrated one at a time, each by its own implicit stepper
     stackable = False
     #: no small-deflection warning: large deflection is what this model is for
     large_deflection = True
@@ -363,19 +364,18 @@ class ExactEquations(RitzEquations):
         self.centrifugal = None
         self.hub_inertia = False
         self.exact: ExactMatrices = matrices
+        o = self.offset
+        self._elastic_mass = np.ascontiguousarray(self.mass[o:, o:])
+        self._elastic_stiffness = np.ascontiguousarray(self.stiffness[o:, o:])
         self._kernels: Any = _compiled_kernels()
         if self._kernels is not None:
             qd = matrices.quadrature
-            n = matrices.functions.n
             bend = (qd["dpsi"] * (qd["ei"] * qd["weights"])) @ qd["dpsi"].T
             self._kernel_data = tuple(
                 np.ascontiguousarray(a)
                 for a in (qd["dw"], qd["psi"], qd["dpsi"], qd["weights"], bend)
             )
-            self._n = n
-            o = self.offset
-            self._elastic_mass = np.ascontiguousarray(self.mass[o:, o:])
-            self._elastic_stiffness = np.ascontiguousarray(self.stiffness[o:, o:])
+            self._n = matrices.functions.n
 
     def _kinematics(self, t: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The maneuver at ``t``, remembered for the last few time arrays (Newton's
@@ -397,15 +397,6 @@ class ExactEquations(RitzEquations):
         return float(np.inf)
 
     # ------------------------------------------------------------------ physics
-    def _known(self, t_arr: FloatArray, cols: int) -> FloatArray:
-        """The known forcing (the linear part's): ``−c θ̈`` or ``M e_θ``."""
-        if self.free_hub:
-            out = np.zeros((self.size, cols))
-            out[0] = self.maneuver.torque(t_arr, self.mu)
-            return out
-        _, accel = self._rate_accel(t_arr)
-        return -np.outer(self.matrices.coupling, accel)
-
     def _solve_hub(
         self, f: FloatArray, y: FloatArray, yd: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -460,11 +451,6 @@ class ExactEquations(RitzEquations):
             f += -(m.skew @ e) * accel - 2.0 * rate * (m.skew @ ed) + rate**2 * g
         return f[:, 0] if single else f
 
-    def remainder(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
-        """``force − known forcing`` for states as columns (what the integrator adds)."""
-        t_arr = np.broadcast_to(np.asarray(t, dtype=float), (y.shape[1],))
-        return self.force(t_arr, y, yd) - self._known(t_arr, y.shape[1])
-
     def hub_torque(self, ctx: Context) -> FloatArray:
         """Prescribed (torque drive), or ``m(e)θ̈ + b(e)·ë + 2θ̇ g(e)·ė`` (velocity drive)."""
         if self.free_hub:
@@ -506,120 +492,83 @@ class ExactEquations(RitzEquations):
         return None
 
     # ------------------------------------------------------------------ implicit steps
+    def _hub_rates(
+        self, t: FloatArray, yd: FloatArray, ydd: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """θ̇ and θ̈ per column: from the state (torque drive) or the maneuver (velocity)."""
+        if self.free_hub:
+            return np.ascontiguousarray(yd[0]), np.ascontiguousarray(ydd[0])
+        count = yd.shape[1]
+        _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
+        return (
+            np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float),
+            np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float),
+        )
+
+    def _elastic_residual(
+        self, e: FloatArray, ed: FloatArray, ee: FloatArray, rate: FloatArray, accel: FloatArray
+    ) -> FloatArray:
+        """The elastic rows of :meth:`residual`,
+        ``M_e ë + (c + S e) θ̈ + K e + f_nl(e) + 2θ̇ S ė − θ̇² g(e)`` (numba kernel if there)."""
+        m = self.exact
+        if self._kernels is not None:
+            dw, psi, dpsi, wq, _bend = self._kernel_data
+            out = np.empty_like(e)
+            self._kernels.velocity_residual(
+                self._elastic_mass, self._elastic_stiffness, m.skew, m.translational,
+                m.first_moment, m.coupling, dw, psi, dpsi, wq,
+                float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
+                e, ed, ee, rate, accel, out,
+            )  # fmt: skip
+            return out
+        g = m.first_moment[:, None] + m.translational @ e
+        return (
+            self._elastic_mass @ ee
+            + np.outer(m.coupling, accel)
+            + (m.skew @ e) * accel
+            + self._elastic_stiffness @ e
+            + internal_force_nonlinear(m, e)
+            + 2.0 * rate * (m.skew @ ed)
+            - rate**2 * g
+        )
+
+    def _elastic_tangents(self, e: FloatArray, rate: FloatArray, accel: FloatArray) -> FloatArray:
+        """``∂f/∂e − θ̇² M_t + θ̈ S`` per column, (S, N, N) (numba kernel if there)."""
+        m = self.exact
+        if self._kernels is not None:
+            dw, psi, dpsi, wq, bend = self._kernel_data
+            out = np.empty((e.shape[1], e.shape[0], e.shape[0]))
+            self._kernels.velocity_tangents(
+                bend, m.skew, m.translational, dw, psi, dpsi, wq,
+                float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
+                e, rate, accel, out,
+            )  # fmt: skip
+            return out
+        return (
+            internal_tangents(m, e)
+            + accel[:, None, None] * m.skew
+            - rate[:, None, None] ** 2 * m.translational
+        )
+
     def residual(self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray) -> FloatArray:
         """``M(y) ÿ + K₀y − F(t, y, ẏ)`` for states as columns: zero on a solution (what the
-        implicit stepper solves; ``F`` holds the velocity terms and the nonlinear forces)."""
-        if self._kernels is not None:
-            return self._compiled_residual(t, y, yd, ydd)
-        if not self.free_hub:
-            return self.mass @ ydd + self.stiffness @ y - self.force(t, y, yd)
-        m = self.exact
-        e, ed = self.elastic(y), self.elastic(yd)
-        g = m.first_moment[:, None] + m.translational @ e
-        s = m.skew @ e
-        rate = yd[0]
-        torque = np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
-        out = self.mass @ ydd + self.stiffness @ y
-        out[0] += (2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)) * ydd[0]
-        out[0] += _dot(s, ydd[1:]) - torque + 2.0 * rate * _dot(g, ed)
-        out[1:] += s * ydd[0] + internal_force_nonlinear(m, e)
-        out[1:] += 2.0 * rate * (m.skew @ ed) - rate**2 * g
-        return out
+        implicit stepper solves; ``F`` holds the velocity terms and the nonlinear forces).
 
-    def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
-        """``ÿ`` from the equations of motion (with the compiled residual when it is there:
-        ``ÿ = −M⁻¹ r(t, y, ẏ, 0)`` under the velocity drive, whose mass is constant)."""
-        if self._kernels is None or self.free_hub:
-            return super().accelerations(t, y, yd)
-        single = y.ndim == 1
-        y2 = y[:, None] if single else y
-        yd2 = yd[:, None] if single else yd
-        t_arr = np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
-        r = self._compiled_residual(np.ascontiguousarray(t_arr), y2, yd2, np.zeros_like(y2))
-        out = -(self._inverse @ r)
-        return out[:, 0] if single else out
-
-    def _compiled_residual(
-        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
-    ) -> FloatArray:
-        """:meth:`residual` by the numba kernel (the same formulas). Under the torque drive the
-        elastic rows are the velocity drive's with θ̇ and θ̈ taken from the state, and the hub
-        row is added here."""
-        m = self.exact
-        count = y.shape[1]
-        dw, psi, dpsi, wq, _bend = self._kernel_data
+        The elastic rows are the same for both drives (θ̇, θ̈ from the maneuver or the state);
+        the torque drive adds the hub row ``m(e) θ̈ + b(e)·ë + 2θ̇ g(e)·ė − M``."""
         o = self.offset
-        if self.free_hub:
-            rate = np.ascontiguousarray(yd[0])
-            accel = np.ascontiguousarray(ydd[0])
-            mass, stiff = self._elastic_mass, self._elastic_stiffness
-        else:
-            _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
-            rate = np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float)
-            accel = np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float)
-            mass, stiff = self.mass, self.stiffness
-        e = np.ascontiguousarray(y[o:])
-        ed = np.ascontiguousarray(yd[o:])
-        ee = np.ascontiguousarray(ydd[o:])
-        elastic = np.empty((self.size - o, count))
-        self._kernels.velocity_residual(
-            mass, stiff, m.skew, m.translational, m.first_moment, m.coupling,
-            dw, psi, dpsi, wq, float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
-            e, ed, ee, rate, accel, elastic,
-        )  # fmt: skip
+        rate, accel = self._hub_rates(t, yd, ydd)
+        e, ed, ee = (np.ascontiguousarray(a[o:]) for a in (y, yd, ydd))
+        elastic = self._elastic_residual(e, ed, ee, rate, accel)
         if not self.free_hub:
             return elastic
+        m = self.exact
         g = m.first_moment[:, None] + m.translational @ e
-        s = m.skew @ e
         delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
         torque = np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
-        hub = self.mu * accel + m.coupling @ ee + delta * accel + _dot(s, ee)
+        hub = (self.mu + delta) * accel + m.coupling @ ee + _dot(m.skew @ e, ee)
         hub = hub - torque + 2.0 * rate * _dot(g, ed)
         return np.vstack([hub[None, :], elastic])
-
-    def _compiled_tangents(
-        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """:meth:`tangents` by the numba kernel (the same formulas); under the torque drive
-        the hub row and column are added here."""
-        m = self.exact
-        count, d = y.shape[1], self.size
-        o = self.offset
-        if self.free_hub:
-            rate = np.ascontiguousarray(yd[0])
-            accel = np.ascontiguousarray(ydd[0])
-        else:
-            _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
-            rate = np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float)
-            accel = np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float)
-        dw, psi, dpsi, wq, bend = self._kernel_data
-        e = np.ascontiguousarray(y[o:])
-        elastic = np.empty((count, d - o, d - o))
-        self._kernels.velocity_tangents(
-            bend, m.skew, m.translational, dw, psi, dpsi, wq,
-            float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
-            e, rate, accel, elastic,
-        )  # fmt: skip
-        if not self.free_hub:
-            c_t = 2.0 * rate[:, None, None] * m.skew
-            return np.broadcast_to(self.mass, (count, d, d)), elastic, c_t
-        ed, ee = yd[o:], ydd[o:]
-        k_t = np.zeros((count, d, d))
-        k_t[:, 1:, 1:] = elastic
-        g = m.first_moment[:, None] + m.translational @ e
-        k_t[:, 0, 1:] = (2.0 * g * accel - m.skew @ ee + 2.0 * rate * (m.translational @ ed)).T
-        c_t = np.zeros((count, d, d))
-        c_t[:, 1:, 1:] = 2.0 * rate[:, None, None] * m.skew
-        c_t[:, 0, 0] = 2.0 * _dot(g, ed)
-        c_t[:, 0, 1:] = (2.0 * rate * g).T
-        c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
-        s = m.skew @ e
-        delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
-        mass = np.repeat(self.mass[None], count, axis=0)
-        mass[:, 0, 0] += delta
-        mass[:, 0, 1:] += s.T
-        mass[:, 1:, 0] += s.T
-        return mass, k_t, c_t
 
     def tangents(
         self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray
@@ -629,39 +578,30 @@ class ExactEquations(RitzEquations):
         in :class:`~spinbeam.solvers.implicit.CollocationStepper`)."""
         m = self.exact
         o = self.offset
-        e, ed = y[o:], yd[o:]
         count, d = y.shape[1], self.size
-        if self._kernels is not None:
-            return self._compiled_tangents(t, y, yd, ydd)
+        rate, accel = self._hub_rates(t, yd, ydd)
+        e = np.ascontiguousarray(y[o:])
+        elastic = self._elastic_tangents(e, rate, accel)
+        if not self.free_hub:
+            c_t = 2.0 * rate[:, None, None] * m.skew
+            return np.broadcast_to(self.mass, (count, d, d)), elastic, c_t
+        ed, ee = yd[o:], ydd[o:]
+        g = m.first_moment[:, None] + m.translational @ e  # (N, S)
         k_t = np.zeros((count, d, d))
+        k_t[:, 1:, 1:] = elastic
+        # the hub row's dependence on e, the mass matrix's own included
+        k_t[:, 0, 1:] = (2.0 * g * accel - m.skew @ ee + 2.0 * rate * (m.translational @ ed)).T
         c_t = np.zeros((count, d, d))
-        k_t[:, o:, o:] = internal_tangents(m, e)
-        if self.free_hub:
-            rate = yd[0]
-            k_t[:, o:, o:] -= rate[:, None, None] ** 2 * m.translational
-            c_t[:, o:, o:] = 2.0 * rate[:, None, None] * m.skew
-            g = m.first_moment[:, None] + m.translational @ e  # (N, S)
-            c_t[:, 0, 0] = 2.0 * _dot(g, ed)
-            c_t[:, 0, 1:] = (2.0 * rate * g).T
-            c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
-            s = m.skew @ e
-            delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
-            # the mass matrix's own dependence on e
-            k_t[:, 0, 1:] += (
-                2.0 * g * ydd[0] - m.skew @ ydd[1:] + 2.0 * rate * (m.translational @ ed)
-            ).T
-            k_t[:, 1:, 1:] += ydd[0][:, None, None] * m.skew
-            mass = np.repeat(self.mass[None], count, axis=0)
-            mass[:, 0, 0] += delta
-            mass[:, 0, 1:] += s.T
-            mass[:, 1:, 0] += s.T
-            return mass, k_t, c_t
-        _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
-        rate = np.broadcast_to(rate, (count,))[:, None, None]
-        accel = np.broadcast_to(accel, (count,))[:, None, None]
-        k_t += accel * m.skew - rate**2 * m.translational
-        c_t += 2.0 * rate * m.skew
-        return np.broadcast_to(self.mass, (count, d, d)), k_t, c_t
+        c_t[:, 1:, 1:] = 2.0 * rate[:, None, None] * m.skew
+        c_t[:, 0, 0] = 2.0 * _dot(g, ed)
+        c_t[:, 0, 1:] = (2.0 * rate * g).T
+        c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
+        s = m.skew @ e
+        mass = np.repeat(self.mass[None], count, axis=0)
+        mass[:, 0, 0] += 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        mass[:, 0, 1:] += s.T
+        mass[:, 1:, 0] += s.T
+        return mass, k_t, c_t
 
     def tangent(
         self, t: float, y: FloatArray, yd: FloatArray, ydd: FloatArray
@@ -669,6 +609,18 @@ class ExactEquations(RitzEquations):
         """:meth:`tangents` at one state."""
         out = self.tangents(np.array([t]), y[:, None], yd[:, None], ydd[:, None])
         return out[0][0], out[1][0], out[2][0]
+
+    def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ÿ`` from the equations of motion; under the velocity drive, whose mass is
+        constant, ``ÿ = −M⁻¹ r(t, y, ẏ, 0)`` from :meth:`residual`."""
+        if self.free_hub:
+            return super().accelerations(t, y, yd)
+        single = y.ndim == 1
+        y2 = y[:, None] if single else y
+        yd2 = yd[:, None] if single else yd
+        t_arr = np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
+        out = -(self._inverse @ self.residual(t_arr, y2, yd2, np.zeros_like(y2)))
+        return out[:, 0] if single else out
 
     def integrate(self, t_out: FloatArray) -> dict[str, Any]:
         """Integrate at the outputs ``t_out`` with the implicit collocation stepper (physical
@@ -697,48 +649,28 @@ class ExactEquations(RitzEquations):
             first=scale * 1e-3,
             longest=period / 8.0,
         )
-        store = np.empty((2 * d, t_out.size))
-
-        def sink(cases: np.ndarray, index: np.ndarray, states: np.ndarray) -> None:
-            store[:, index] = states
-
-        row = np.concatenate([tip, np.zeros(d)])
-
-        def monitor(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
-            return row @ states
-
-        stops = [tuple(self.maneuver.breakpoints)]
         with np.errstate(all="ignore"):
-            sol = integrate(
+            out = integrate_states(
                 stepper,
                 t_out,
-                np.concatenate([y0, yd0])[:, None],
-                sink=sink,
-                stops=stops,
-                monitor=monitor,
-                limit=np.array([sim.divergence_limit * self.case.beam.length]),
+                y0,
+                yd0,
+                monitor_row=tip,
+                limit=sim.divergence_limit * self.case.beam.length,
+                stops=tuple(self.maneuver.breakpoints),
                 max_steps=sim.max_steps,
             )
-        reached = int(sol.reached[0])
-        return {
-            "t": t_out[:reached].copy(),
-            "y": store[:d, :reached],
-            "yd": store[d:, :reached],
-            "status": sol.status[0],
-            "message": sol.message[0],
-            "t_stop": float(sol.t_stop[0]),
-            "stats": {
-                "method": "radau iia (implicit)",
-                "steps": int(sol.steps[0]),
-                "rejected": stepper.rejected,
-                "newton_iterations": stepper.iterations,
-                "newton_failures": stepper.newton_failures,
-                "force_evaluations": stepper.evaluations,
-                "modes": int(modes.omega.size),
-                "highest_frequency": float(np.max(modes.omega)),
-                "seconds": sol.seconds,
-            },
+        out["stats"] = {
+            "method": "radau iia (implicit)",
+            **out["stats"],
+            "rejected": stepper.rejected,
+            "newton_iterations": stepper.iterations,
+            "newton_failures": stepper.newton_failures,
+            "force_evaluations": stepper.evaluations,
+            "modes": int(modes.omega.size),
+            "highest_frequency": float(np.max(modes.omega)),
         }
+        return out
 
     def _quasi_static_tip(self) -> float:
         """The tip deflection of the straight beam under the maneuver's largest hub
@@ -756,48 +688,7 @@ class ExactEquations(RitzEquations):
 
     # ------------------------------------------------------------------ modal form
     def _modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
-        problem, modes, osc = super()._modal_problem(t_end)
-        remainder = ExactRemainder([self], [modes.vectors], [osc])
-        problem.remainder = remainder
-        problem.zero_after = np.array([np.inf])
-        problem.data = {"exact_remainder": remainder}
-        return problem, modes, osc
-
-
-@dataclass(eq=False)
-class ExactRemainder:
-    """The remainder of :class:`ExactEquations` in modal coordinates, for a batch of cases
-    (each case is evaluated with its own equations: the columns of a case at a time)."""
-
-    equations: list[ExactEquations]
-    vectors: list[FloatArray]
-    oscillators: list[Oscillators]
-
-    @property
-    def active(self) -> bool:
-        return True
-
-    @classmethod
-    def stack(cls, parts: list[ExactRemainder]) -> ExactRemainder:
-        return cls(
-            [e for p in parts for e in p.equations],
-            [v for p in parts for v in p.vectors],
-            [o for p in parts for o in p.oscillators],
+        raise TypeError(
+            "the geometrically exact variant has no modal problem for the exponential "
+            "integrator: it is integrated by its own implicit stepper (integrate())"
         )
-
-    def evaluate(self, t: FloatArray, u: FloatArray, cases: IntArray) -> FloatArray:
-        """The remainder (2N, P) at times ``t`` and states ``u`` (2N, P) of ``cases``."""
-        out = np.zeros_like(u)
-        n = u.shape[0] // 2
-        for c in np.unique(cases) if len(self.equations) > 1 else [0]:
-            cols = slice(None) if len(self.equations) == 1 else cases == c
-            eom, phi, osc = self.equations[c], self.vectors[c], self.oscillators[c]
-            uc = u[:, cols]
-            if osc.transform is not None:
-                uc = osc.transform @ uc
-            r = eom.remainder(t[cols], phi @ uc[:n], phi @ uc[n:])
-            part = np.concatenate([np.zeros((n, r.shape[1])), phi.T @ r])
-            if osc.inverse is not None:
-                part = osc.inverse @ part
-            out[:, cols] = part
-        return out

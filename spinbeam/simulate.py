@@ -28,7 +28,6 @@ from spinbeam.errors import (
     SmallDeflectionWarning,
 )
 from spinbeam.inputs import MAX_TERMS, Case
-from spinbeam.matrices import assemble
 from spinbeam.registry import VARIANTS
 from spinbeam.results import SimulationResult
 from spinbeam.signals import Context
@@ -39,6 +38,7 @@ from spinbeam.solvers import (
     StepController,
     first_step,
     integrate,
+    integrate_states,
     kernel,
     max_step,
 )
@@ -122,7 +122,6 @@ def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
 def _integrate_radau(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
     sim = case.simulation
     y0, yd0 = eom.initial_state()
-    d = y0.size
     stepper = RadauStepper(
         eom.accelerations,
         eom.mass,
@@ -131,42 +130,18 @@ def _integrate_radau(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
         rtol=sim.rtol,
         atol=1e-12 * case.beam.length,
     )
-    store = np.empty((2 * d, t_out.size))
-
-    def sink(cases: np.ndarray, index: np.ndarray, states: np.ndarray) -> None:
-        store[:, index] = states
-
-    row = np.concatenate([eom.output_row(eom.matrices.rows["tip_deflection"]), np.zeros(d)])
-
-    def monitor(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
-        return row @ states
-
-    stops = [tuple(case.maneuver.breakpoints)] if case.maneuver is not None else [()]
-    sol = integrate(
+    out = integrate_states(
         stepper,
         t_out,
-        np.concatenate([y0, yd0])[:, None],
-        sink=sink,
-        stops=stops,
-        monitor=monitor,
-        limit=np.array([sim.divergence_limit * case.beam.length]),
+        y0,
+        yd0,
+        monitor_row=eom.output_row(eom.matrices.rows["tip_deflection"]),
+        limit=sim.divergence_limit * case.beam.length,
+        stops=tuple(case.maneuver.breakpoints) if case.maneuver is not None else (),
         max_steps=sim.max_steps,
     )
-    reached = int(sol.reached[0])
-    return {
-        "t": t_out[:reached].copy(),
-        "y": store[:d, :reached],
-        "yd": store[d:, :reached],
-        "status": sol.status[0],
-        "message": sol.message[0],
-        "t_stop": float(sol.t_stop[0]),
-        "stats": {
-            "method": "radau",
-            "steps": int(sol.steps[0]),
-            "rhs_evaluations": stepper.evaluations,
-            "seconds": sol.seconds,
-        },
-    }
+    out["stats"] = {"method": "radau", **out["stats"], "rhs_evaluations": stepper.evaluations}
+    return out
 
 
 def _divergence_message(case: Case, eom: Any, out: dict[str, Any], rate: float) -> str:
@@ -236,8 +211,7 @@ def equations_of(case: Case) -> Any:
         raise ConfigError("maneuver", "a maneuver (a [maneuver] table with a profile)")
     variant = VARIANTS.get(case.model.variant)
     variant.check(case)
-    matrices = assemble(case.beam, case.hub, case.tip, case.model)
-    return variant.equations(case, matrices)
+    return variant.equations(case)  # the variant assembles the matrices its model needs
 
 
 def finish(

@@ -144,31 +144,19 @@ def run_exudyn(
     settings.solutionSettings.writeSolutionToFile = False
     settings.solutionSettings.sensorsWritePeriod = out_step
 
+    kinds = exu.OutputVariableType
+    wanted = {
+        "tip": (nodes[-1], kinds.Coordinates),
+        "root": (nodes[0], kinds.Coordinates),
+        "rate": (nodes[0], kinds.Coordinates_t),
+    }
     sensors = {
-        "tip": mbs.AddSensor(
+        key: mbs.AddSensor(
             SensorNode(
-                nodeNumber=nodes[-1],
-                outputVariableType=exu.OutputVariableType.Coordinates,
-                storeInternal=True,
-                writeToFile=False,
+                nodeNumber=node, outputVariableType=kind, storeInternal=True, writeToFile=False
             )
-        ),
-        "root": mbs.AddSensor(
-            SensorNode(
-                nodeNumber=nodes[0],
-                outputVariableType=exu.OutputVariableType.Coordinates,
-                storeInternal=True,
-                writeToFile=False,
-            )
-        ),
-        "rate": mbs.AddSensor(
-            SensorNode(
-                nodeNumber=nodes[0],
-                outputVariableType=exu.OutputVariableType.Coordinates_t,
-                storeInternal=True,
-                writeToFile=False,
-            )
-        ),
+        )
+        for key, (node, kind) in wanted.items()
     }
     mbs.Assemble()
     start = time.perf_counter()

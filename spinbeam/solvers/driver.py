@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 from spinbeam.solvers.controller import StepController, on_ladder
 
-__all__ = ["Solution", "Status", "integrate"]
+__all__ = ["Solution", "Status", "integrate", "integrate_states"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -241,3 +241,53 @@ def integrate(
         rejected=rejected,
         seconds=time.perf_counter() - start_clock,
     )
+
+
+def integrate_states(
+    stepper: Any,
+    t_out: FloatArray,
+    y0: FloatArray,
+    yd0: FloatArray,
+    *,
+    monitor_row: FloatArray,
+    limit: float,
+    stops: Sequence[float] = (),
+    max_steps: int = 2_000_000,
+) -> dict[str, Any]:
+    """One case of a self-controlled stepper on physical states ``u = [y; ẏ]``.
+
+    ``monitor_row · y`` is the divergence monitor (against ``limit``). Returns the outputs
+    reached (``t``, ``y``, ``yd``), ``status``, ``message``, ``t_stop`` and ``stats`` (steps
+    and seconds; the caller adds its stepper's own).
+    """
+    d = y0.size
+    store = np.empty((2 * d, t_out.size))
+
+    def sink(cases: IntArray, index: IntArray, states: FloatArray) -> None:
+        store[:, index] = states
+
+    row = np.concatenate([monitor_row, np.zeros(d)])
+
+    def monitor(states: FloatArray, cases: IntArray) -> FloatArray:
+        return np.asarray(row @ states)
+
+    sol = integrate(
+        stepper,
+        t_out,
+        np.concatenate([y0, yd0])[:, None],
+        sink=sink,
+        stops=[tuple(stops)],
+        monitor=monitor,
+        limit=np.array([limit]),
+        max_steps=max_steps,
+    )
+    reached = int(sol.reached[0])
+    return {
+        "t": t_out[:reached].copy(),
+        "y": store[:d, :reached],
+        "yd": store[d:, :reached],
+        "status": sol.status[0],
+        "message": sol.message[0],
+        "t_stop": float(sol.t_stop[0]),
+        "stats": {"steps": int(sol.steps[0]), "seconds": sol.seconds},
+    }

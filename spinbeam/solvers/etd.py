@@ -57,6 +57,29 @@ class Attempt:
     failure: str | None = None  # a self-controlled stepper that could not continue says why
     interpolant: object = None  # a self-controlled stepper's dense output
 
+    @classmethod
+    def step_taken(
+        cls, cases: IntArray, t: FloatArray, u: FloatArray, t_new: float, new: FloatArray,
+        interpolant: object,
+    ) -> Attempt:  # fmt: skip
+        """An accepted step of a self-controlled stepper (one case) to ``t_new``."""
+        zero = np.zeros(1)
+        h = np.array([t_new - float(t[0])])
+        return cls(
+            cases, t, h, u, new, (zero, zero), (zero, zero), [], None,
+            t_new=np.array([t_new]), interpolant=interpolant,
+        )  # fmt: skip
+
+    @classmethod
+    def failed(
+        cls, cases: IntArray, t: FloatArray, h: FloatArray, u: FloatArray, why: str
+    ) -> Attempt:
+        """A self-controlled stepper that cannot continue, and why."""
+        zero = np.zeros(1)
+        return cls(
+            cases, t, h, u, u, (zero, zero), (zero, zero), [], None, t_new=t.copy(), failure=why
+        )
+
 
 @dataclass(eq=False)
 class DenseBlock:

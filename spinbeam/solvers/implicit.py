@@ -267,11 +267,10 @@ class CollocationStepper:
         t0, bound = float(t[0]), float(target[0])
         y0, v0 = u[:d, 0], u[d:, 0]
         a0 = self._acceleration(t0, y0, v0)
-        zero = np.zeros(1)
         while True:
             step = min(self.h, self.longest, self._newton_cap, bound - t0)
             if step <= 1e-14 * max(abs(t0), 1.0):
-                return self._failure(cases, t, h, u, f"step size underflow at t = {t0:.6g} s")
+                return Attempt.failed(cases, t, h, u, f"step size underflow at t = {t0:.6g} s")
             solved = self._solve(t0, step, y0, v0, a0)
             if solved is None:
                 self.rejected += 1
@@ -303,27 +302,7 @@ class CollocationStepper:
         self._accel = (t1, a1)
         self.peaks = np.maximum(self.peaks, np.abs(self.rows @ y1))
         new = np.concatenate([y1, v1])[:, None]
-        return Attempt(
-            cases,
-            t,
-            np.array([step]),
-            u,
-            new,
-            (zero, zero),
-            (zero, zero),
-            [],
-            None,
-            t_new=np.array([t1]),
-            interpolant=(step, y0, v0, a0, y1, v1, a1),
-        )
-
-    def _failure(
-        self, cases: Any, t: FloatArray, h: FloatArray, u: FloatArray, why: str
-    ) -> Attempt:
-        zero = np.zeros(1)
-        return Attempt(
-            cases, t, h, u, u, (zero, zero), (zero, zero), [], None, t_new=t.copy(), failure=why
-        )
+        return Attempt.step_taken(cases, t, u, t1, new, (step, y0, v0, a0, y1, v1, a1))
 
     # ------------------------------------------------------------------ dense output
     def dense_block(self, att: Attempt, cols: Any) -> tuple[Any, int]:

@@ -73,34 +73,9 @@ class RadauStepper:
                 self._rhs, t0, u[:, 0].copy(), bound, rtol=self.rtol, atol=self.atol, jac=self.jac
             )
         message = s.step()
-        zero = np.zeros(1)
         if s.status == "failed":
-            return Attempt(
-                cases,
-                t,
-                h,
-                u,
-                u,
-                (zero, zero),
-                (zero, zero),
-                [],
-                None,
-                t_new=t.copy(),
-                failure=f"Radau failed at t = {t0:.6g} s: {message}",
-            )
-        return Attempt(
-            cases,
-            t,
-            np.array([s.t - t0]),
-            u,
-            s.y[:, None].copy(),
-            (zero, zero),
-            (zero, zero),
-            [],
-            None,
-            t_new=np.array([s.t]),
-            interpolant=s.dense_output(),
-        )
+            return Attempt.failed(cases, t, h, u, f"Radau failed at t = {t0:.6g} s: {message}")
+        return Attempt.step_taken(cases, t, u, s.t, s.y[:, None].copy(), s.dense_output())
 
     def dense_block(self, att: Attempt, cols: Any) -> tuple[Any, int]:
         return (att.interpolant, len(cols))
