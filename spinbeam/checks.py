@@ -45,8 +45,10 @@ __all__ = [
     "check_choice",
     "check_finite",
     "check_int",
+    "check_mapping",
     "check_number",
     "check_numbers",
+    "check_ratios",
     "param",
     "params",
     "validate_fields",
@@ -162,6 +164,38 @@ def check_numbers(
     return tuple(out)
 
 
+def check_ratios(key: str, value: Any, *, maximum_length: int = 1000) -> tuple[float, ...]:
+    """A ratio from 0 to below 1, or a list of them, as a tuple of floats."""
+    what = "a ratio from 0 to below 1, or a list of them"
+    items = [value] if isinstance(value, int | float) and not isinstance(value, bool) else value
+    if isinstance(items, str | bytes | dict) or not hasattr(items, "__len__") or not len(items):
+        raise ConfigError(key, what, value)
+    if len(items) > maximum_length:
+        raise ConfigError(key, f"{what} (at most {maximum_length})", f"{len(items)} entries")
+    out = []
+    for item in items:
+        number = check_finite(key, item)
+        if not 0.0 <= number < 1.0:
+            raise ConfigError(key, what, item)
+        out.append(number)
+    return tuple(out)
+
+
+def check_mapping(
+    key: str, value: Any, names: Sequence[str], *, unit: str = ""
+) -> dict[str, float]:
+    """A table of non-negative finite numbers whose keys are among ``names``."""
+    what = "a table {" + ", ".join(f"{n} = …" for n in names) + "} of numbers >= 0"
+    if not isinstance(value, dict):
+        raise ConfigError(key, what, value)
+    out = {}
+    for name, item in value.items():
+        if name not in names:
+            raise ConfigError(f"{key}.{name}", "one of the keys " + ", ".join(names))
+        out[name] = check_number(f"{key}.{name}", item, strict=False, unit=unit)
+    return out
+
+
 @dataclass(frozen=True)
 class Param:
     """What a configurable field accepts, and how the docs describe it.
@@ -169,7 +203,10 @@ class Param:
     ``kind`` is one of ``number`` (finite, ``> minimum``, or ``>=`` if not ``strict``),
     ``finite`` (any sign), ``int`` (``minimum``..``maximum``), ``bool``, ``choice``
     (``choices``: a tuple, or a callable returning the names of a registry), ``str``,
-    ``path`` (a non-empty string), ``numbers`` (a list of finite numbers) and ``callable``.
+    ``path`` (a non-empty string), ``numbers`` (a list of finite numbers), ``ratios`` (a
+    ratio from 0 to below 1 or a list of them), ``mapping`` (a table of numbers ``>= 0`` keyed
+    by ``choices``), ``callable`` and ``custom`` (checked by ``parser(key, value)``, described
+    by ``what``: e.g. the functions of time of :mod:`spinbeam.timefunctions`).
     ``optional`` fields also accept ``None``.
     """
 
@@ -183,6 +220,8 @@ class Param:
     optional: bool = False
     shown_default: str | None = None
     config: bool = True
+    parser: Callable[[str, Any], Any] | None = None
+    what: str = ""
 
     def choice_list(self) -> tuple[str, ...]:
         """The allowed choices (a registry's names are read when asked)."""
@@ -207,6 +246,12 @@ class Param:
             return "a list of finite numbers" + (f" ({self.unit})" if self.unit else "")
         if self.kind == "callable":
             return "a Python callable"
+        if self.kind == "ratios":
+            return "a ratio from 0 to below 1, or a list of them"
+        if self.kind == "mapping":
+            return "a table {" + ", ".join(f"{n} = …" for n in self.choice_list()) + "}"
+        if self.kind == "custom":
+            return self.what
         return "a file path" if self.kind == "path" else "a string"
 
     def check(self, key: str, value: Any) -> Any:
@@ -233,6 +278,13 @@ class Param:
             return check_choice(key, value, self.choice_list())
         if kind == "numbers":
             return check_numbers(key, value, unit=self.unit)
+        if kind == "ratios":
+            return check_ratios(key, value)
+        if kind == "mapping":
+            return check_mapping(key, value, self.choice_list(), unit=self.unit)
+        if kind == "custom":
+            assert self.parser is not None, "a custom Param needs a parser"
+            return self.parser(key, value)
         if kind == "callable":
             if not callable(value):
                 raise ConfigError(key, "a Python callable", value)

@@ -42,8 +42,12 @@ from pathlib import Path
 from typing import Any
 
 from spinbeam.checks import Param, params
+from spinbeam.control import Control
+from spinbeam.damping import Damping
 from spinbeam.errors import ConfigError
+from spinbeam.initial import Initial
 from spinbeam.inputs import Case, Section
+from spinbeam.loads import Loads
 from spinbeam.presets import preset as named_preset
 from spinbeam.registry import PROFILES
 
@@ -62,13 +66,20 @@ MAX_CONFIG_BYTES = 10_000_000
 _TOP = ("preset", "name")
 
 
+#: The sections that are absent unless given (``Case.OPTIONAL``), by name.
+OPTIONAL_SECTIONS: dict[str, type[Section]] = {
+    cls.section: cls for cls in (Initial, Loads, Damping, Control)
+}
+assert tuple(OPTIONAL_SECTIONS) == Case.OPTIONAL
+
+
 def _sections() -> dict[str, type[Section]]:
-    return {cls.section: cls for cls in Case.SECTIONS}
+    return {cls.section: cls for cls in Case.SECTIONS} | OPTIONAL_SECTIONS
 
 
 def _section_order() -> list[str]:
     """Sections in the order a config file shows them."""
-    return ["beam", "hub", "tip", "model", "maneuver", "simulation"]
+    return ["beam", "hub", "tip", "model", "maneuver", *OPTIONAL_SECTIONS, "simulation"]
 
 
 def _keys(cls: type[Section]) -> dict[str, Param]:
@@ -271,10 +282,17 @@ def load_config(
         built[cls.section] = cls.from_config(values, built)
     context = {"drive": built["model"].drive, "base": base}
     maneuver = _maneuver(merged.get("maneuver", {}), context)
+    optional: dict[str, Any] = {}
+    for section, cls in OPTIONAL_SECTIONS.items():
+        raw = merged.get(section)
+        if raw:
+            values = _values(raw, _keys(cls), section)
+            _required(cls, values)
+            optional[section] = cls.from_config(values, built | context)
     label = merged.get("name", "")
     if not isinstance(label, str):
         raise ConfigError("name", "a string", label)
-    return Case(maneuver=maneuver, name=label, **built)
+    return Case(maneuver=maneuver, name=label, **built, **optional)
 
 
 def case_to_dict(case: Case) -> dict[str, Any]:
@@ -285,6 +303,10 @@ def case_to_dict(case: Case) -> dict[str, Any]:
         out[cls.section] = getattr(case, cls.section).to_config()
     if case.maneuver is not None:
         out["maneuver"] = case.maneuver.to_config()
+    for section in OPTIONAL_SECTIONS:
+        value = getattr(case, section)
+        if value is not None:
+            out[section] = value.to_config()
     return out
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -30,6 +31,7 @@ __all__ = [
     "STATED_ACCURACY",
     "Modes",
     "check_rounding",
+    "damping_matrix",
     "free_hub_modes",
     "generalized_modes",
 ]
@@ -148,6 +150,25 @@ def free_hub_modes(
         mass=full_mass,
         inner=elastic,
     )
+
+
+def damping_matrix(damping: Any, stiffness: FloatArray, mass: FloatArray) -> FloatArray | None:
+    """The elastic damping matrix ``C_e`` of a :class:`spinbeam.damping.Damping` for the
+    clamped beam ``(K, M_e)``; ``None`` when it is undamped.
+
+    Modal: ``C_e = M_e Φ diag(2 ζ_k ω_k) Φᵀ M_e`` with the mass-normalised clamped modes
+    ``Φ``, so that ``Φᵀ C_e Φ = diag(2 ζ_k ω_k)``. Rayleigh: ``C_e = α M_e + β K``.
+    """
+    if damping is None or not damping.active:
+        return None
+    if damping.modal is None:
+        c = damping.rayleigh_mass * mass + damping.rayleigh_stiffness * stiffness
+    else:
+        modes = generalized_modes(stiffness, mass)
+        zeta = np.asarray(damping.ratios(modes.eigenvalues.size))
+        mp = mass @ modes.vectors
+        c = (mp * (2.0 * zeta * modes.omega)) @ mp.T
+    return np.asarray(0.5 * (c + c.T))
 
 
 #: Relative accuracy of a frequency that spinbeam states (the 1e-4 target of its responses;

@@ -38,10 +38,10 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from spinbeam.eigen import Modes, free_hub_modes, generalized_modes
+from spinbeam.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
 from spinbeam.errors import ConfigError
 from spinbeam.matrices import RitzMatrices
-from spinbeam.piecewise import BatchPiecewise
+from spinbeam.piecewise import BatchPiecewise, linear_combination
 from spinbeam.solvers.linear import Oscillators, oscillators
 from spinbeam.solvers.problem import KnownForcing, ModalProblem
 
@@ -93,7 +93,12 @@ class RitzEquations:
         self.mu = matrices.rigid_inertia
         self.free_hub = drive == "torque"
         self.offset = 1 if self.free_hub else 0
+        self.initial = case.initial
+        self.loads = case.loads if case.loads is not None and case.loads.active else None
+        self.control = case.control
         damping = matrices.damping
+        if damping is None and case.damping is not None:
+            damping = damping_matrix(case.damping, matrices.stiffness, matrices.mass)
         if self.free_hub:
             m0 = np.zeros((n + 1, n + 1))
             m0[0, 0] = self.mu
@@ -105,6 +110,12 @@ class RitzEquations:
             if damping is not None:
                 c0 = np.zeros((n + 1, n + 1))
                 c0[1:, 1:] = damping
+            if self.control is not None and self.control.linear:
+                # the PD law's −k_p θ − k_d θ̇ is part of the linear model (exact, like the
+                # beam's stiffness); its reference terms are the known forcing
+                k0[0, 0] += self.control.kp
+                c0 = np.zeros((n + 1, n + 1)) if c0 is None else c0
+                c0[0, 0] += self.control.kd
         else:
             m0, k0, c0 = matrices.mass, matrices.stiffness, damping
         self.mass, self.stiffness, self.damping = m0, k0, c0
@@ -120,7 +131,28 @@ class RitzEquations:
         self._hub_compliance = float(self._inverse[0, 0])
         self._accel_poly = maneuver.acceleration_polynomial()
         self._rate_poly = maneuver.rate_polynomial()
-        self._torque_poly = maneuver.torque_polynomial(self.mu)
+        # under a feedback law the maneuver is the reference: no open-loop torque is applied
+        self._pd = self.control is not None and self.control.linear
+        if self._pd:
+            self._torque_poly = self._pd_polynomial()
+        elif self.control is not None:
+            self._torque_poly = None
+        else:
+            self._torque_poly = maneuver.torque_polynomial(self.mu)
+        if self.initial is not None:
+            self.initial.check(drive, matrices.size)
+        #: the feedback law acts (partly) through the remainder: a callable, or a saturation
+        self._control_state = self.control is not None and (
+            not self._pd or self.control.saturation is not None
+        )
+        self._load_terms = self._timed_loads()
+        self._gravity = self._gravity_terms()
+        #: cases with loads, a feedback law or non-classical damping run one at a time
+        self.stackable = not (
+            self.loads is not None
+            or self.control is not None
+            or (self.free_hub and self.damping is not None)
+        )
 
     # ------------------------------------------------------------------ structure
     @property
@@ -134,7 +166,9 @@ class RitzEquations:
         cached = self.__dict__.get("_modes")
         if cached is None:
             m = self.matrices
-            if self.free_hub:
+            if self._pd:  # the PD law's k_p holds the hub: no rigid mode
+                cached = generalized_modes(self.stiffness, self.mass)
+            elif self.free_hub:
                 cached = free_hub_modes(m.stiffness, m.mass, m.coupling, self.mu)
             else:
                 cached = generalized_modes(m.stiffness, m.mass)
@@ -150,15 +184,61 @@ class RitzEquations:
         return np.concatenate([np.zeros(self.offset), row])
 
     def initial_state(self) -> tuple[FloatArray, FloatArray]:
-        """At rest and undeformed; under the torque drive θ̇(0) = the maneuver's rate."""
+        """The state at t = 0: ``[initial]`` if given, else at rest and undeformed; under the
+        torque drive θ(0) = ``initial.angle`` and θ̇(0) = ``initial.rate`` or the maneuver's
+        initial rate."""
         y0 = np.zeros(self.size)
         yd0 = np.zeros(self.size)
+        init = self.initial
         if self.free_hub:
-            yd0[0] = self.maneuver.initial_rate
+            rate = init.rate if init is not None and init.rate is not None else None
+            yd0[0] = self.maneuver.initial_rate if rate is None else rate
+            y0[0] = init.angle if init is not None else 0.0
+        if init is not None and init.deformed:
+            e0, ed0 = self.initial_shape()
+            y0[self.offset :] = e0
+            yd0[self.offset :] = ed0
         return y0, yd0
+
+    def clamped_mode_shapes(self) -> tuple[FloatArray, FloatArray]:
+        """The non-rotating clamped modes as columns of ``e``, each scaled to a largest
+        deflection of +1 (the units of ``initial.modal_amplitudes``), and their ω (rad/s)."""
+        m = self.matrices
+        modes = generalized_modes(m.stiffness, m.mass)
+        x = np.linspace(0.0, m.beam.length, 401)
+        w = m.deflection(x, modes.vectors.T)
+        peak = w[np.arange(w.shape[0]), np.argmax(np.abs(w), axis=1)]
+        peak = np.where(np.abs(peak) > 0.0, peak, 1.0)
+        return modes.vectors / peak, modes.omega
+
+    def initial_shape(self) -> tuple[FloatArray, FloatArray]:
+        """The beam's ``e`` and ``ė`` at t = 0 from ``[initial]``."""
+        init = self.initial
+        m = self.matrices
+        n = m.size
+        e0, ed0 = np.zeros(n), np.zeros(n)
+        if init is None:
+            return e0, ed0
+        if init.tip_deflection is not None:
+            row = m.rows["tip_deflection"]
+            shape = np.linalg.solve(m.stiffness, row)  # the static shape under a tip force
+            e0 = np.asarray(shape * (init.tip_deflection / float(row @ shape)), dtype=float)
+        if init.modal_amplitudes is not None or init.modal_velocities is not None:
+            shapes, _ = self.clamped_mode_shapes()
+            if init.modal_amplitudes is not None:
+                a = np.asarray(init.modal_amplitudes)
+                e0 = shapes[:, : a.size] @ a
+            if init.modal_velocities is not None:
+                v = np.asarray(init.modal_velocities)
+                ed0 = shapes[:, : v.size] @ v
+        return e0, ed0
 
     def remainder_vanishes_after(self) -> float:
         """The time from which the remainder is identically zero (``inf``: never)."""
+        if self._gravity is not None or self._control_state:
+            return np.inf  # state-dependent forcing
+        if any(g.polynomial() is None for _n, g, _v, _a in self._load_terms):
+            return np.inf  # a load sampled inside the steps
         polynomial = (self._torque_poly if self.free_hub else self._accel_poly) is not None
         end = self.maneuver.active_until
         if self.centrifugal is None and not self.hub_inertia:
@@ -181,6 +261,176 @@ class RitzEquations:
             self._kinematics_cache = (t, value)
         return value
 
+    # ------------------------------------------------------------------ loads
+    def _timed_loads(self) -> list[tuple[str, Any, FloatArray, float]]:
+        """``(name, g(t), vector on e, moment arm about the hub axis)`` of each timed load."""
+        loads = self.loads
+        if loads is None:
+            return []
+        m = self.matrices
+        in_plane = self.case.model.bending == "in-plane"
+        out = []
+        for name, g in loads.timed():
+            if name == "tip_force":
+                vector = m.rows["tip_deflection"]
+                arm = (self.case.hub.radius + self.case.beam.length) if in_plane else 0.0
+            elif name == "tip_moment":
+                vector, arm = m.rows["tip_slope"], (1.0 if in_plane else 0.0)
+            else:
+                density = loads.load_density(m.quadrature_points(), self.case.beam.length)
+                vector, arm = m.distributed_load(density)
+            out.append((name, g, np.asarray(vector, dtype=float).copy(), float(arm)))
+        return out
+
+    def load_vector(self, vector: FloatArray, arm: float) -> FloatArray:
+        """A load's generalised force on ``y`` (the hub row is the moment about the axis)."""
+        return np.concatenate([[arm], vector]) if self.free_hub else vector
+
+    def _gravity_terms(self) -> dict[str, Any] | None:
+        """Gravity's data: potential ``V = −g [S cos(θ−β) + sin(β−θ) gᵀe]`` (plus, for the
+        variants with geometric stiffening, ``½ g cos(θ−β) eᵀK_g e``): the first moment of
+        mass ``S``, the vector ``g = ∫ρAΦ_w + m_tΦ_w(L)`` and ``K_g = ∫(ρA(L−x)+m_t)Φ_w′Φ_w′ᵀ``."""
+        loads = self.loads
+        if loads is None or loads.gravity <= 0.0:
+            return None
+        m, beam, tip = self.matrices, self.case.beam, self.case.tip
+        vector, first = m.distributed_load(beam.mass_per_length)
+        vector = vector + tip.mass * m.rows["tip_deflection"]
+        first += tip.mass * (self.case.hub.radius + beam.length)
+        kg = None
+        if getattr(self.variant, "stiffening", False):
+            x = m.quadrature_points()
+            kg = m.axial_matrix(beam.mass_per_length * (beam.length - x) + tip.mass)
+        return {
+            "g": loads.gravity,
+            "direction": loads.gravity_direction,
+            "vector": vector,
+            "first": first,
+            "kg": kg,
+        }
+
+    def gravity_force(self, theta: FloatArray, e: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Gravity's generalised force ``(Q_θ (P,), Q_e (N, P))`` at hub angles ``theta``."""
+        grav = self._gravity
+        assert grav is not None
+        g, vector = grav["g"], grav["vector"]
+        phase = theta - grav["direction"]
+        sn, cs = np.sin(phase), np.cos(phase)
+        q_e = -g * np.outer(vector, sn)
+        q_theta = -g * (grav["first"] * sn + cs * (vector @ e))
+        if grav["kg"] is not None:
+            ke = grav["kg"] @ e
+            q_e = q_e - (g * cs) * ke
+            q_theta = q_theta + 0.5 * g * sn * np.sum(e * ke, axis=0)
+        return q_theta, q_e
+
+    def _theta(self, t: FloatArray) -> FloatArray:
+        """The prescribed hub angle (velocity drive), ``initial.angle`` included."""
+        offset = self.initial.angle if self.initial is not None else 0.0
+        return np.asarray(self._kinematics(t)[0], dtype=float) + offset
+
+    def control_torque(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, *, saturate: bool = True
+    ) -> FloatArray:
+        """The feedback law's hub torque for states as columns (torque drive)."""
+        assert self.control is not None
+        return self.control.torque(
+            t, y[0], yd[0], self.elastic(y), self.elastic(yd), self.matrices.rows,
+            self.maneuver, self.mu, saturate=saturate,
+        )  # fmt: skip
+
+    def _pd_polynomial(self) -> Any:
+        """The PD law's known forcing ``k_p θ_ref + k_d θ̇_ref (+ μ θ̈_ref)`` as one piecewise
+        polynomial over the run, or ``None`` if the reference has no polynomial form."""
+        control, m = self.control, self.maneuver
+        assert control is not None
+        rate, accel = m.rate_polynomial(), m.acceleration_polynomial()
+        if rate is None or accel is None:
+            return None
+        end = max(self.case.simulation.t_end, 1e-12)
+        terms = [(control.kp, rate.antiderivative(end)), (control.kd, rate)]
+        if control.feedforward:
+            terms.append((self.mu, accel))
+        return linear_combination(terms, end)
+
+    def hub_forcing_at(self, t: float) -> float:
+        """The known hub forcing at one time: the open-loop torque, the PD law's reference
+        terms, or 0 under a callable law."""
+        if self._pd:
+            control = self.control
+            assert control is not None
+            theta, rate, accel = self.maneuver.at(t)
+            value = control.kp * theta + control.kd * rate
+            return value + (self.mu * accel if control.feedforward else 0.0)
+        if self.control is not None:
+            return 0.0
+        return self.maneuver.torque_at(t, self.mu)
+
+    def hub_forcing(self, t: FloatArray) -> FloatArray:
+        """:meth:`hub_forcing_at` at times ``t``."""
+        if self._pd:
+            if self._torque_poly is not None:
+                return np.asarray(self._torque_poly(t), dtype=float)
+            return np.array([self.hub_forcing_at(float(x)) for x in t])
+        if self.control is not None:
+            return np.zeros(t.shape)
+        return np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
+
+    def state_force(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
+        """The state-dependent external forcing on ``y`` (gravity, the feedback torque), as
+        columns; ``None`` if there is none."""
+        if self._gravity is None and not self._control_state:
+            return None
+        f = np.zeros(y.shape)
+        if self._gravity is not None:
+            theta = y[0] if self.free_hub else self._theta(t)
+            q_theta, q_e = self.gravity_force(theta, self.elastic(y))
+            f[self.offset :] += q_e
+            if self.free_hub:
+                f[0] += q_theta
+        if self._pd:  # only the saturation is not in the linear part
+            f[0] += self.control_torque(t, y, yd) - self.control_torque(t, y, yd, saturate=False)
+        elif self.control is not None:
+            f[0] += self.control_torque(t, y, yd)
+        return f
+
+    def timed_force(self, t: FloatArray) -> FloatArray | None:
+        """The timed loads' generalised force on ``y`` at times ``t`` (columns)."""
+        if not self._load_terms:
+            return None
+        f = np.zeros((self.size, t.size))
+        for _name, g, vector, arm in self._load_terms:
+            f += np.outer(self.load_vector(vector, arm), g(t))
+        return f
+
+    def load_moment(self, t: FloatArray, theta: FloatArray, e: FloatArray) -> FloatArray:
+        """The loads' moment about the hub axis (N m): what the hub torque must also balance
+        under the velocity drive, and the hub row of the load power."""
+        out = np.zeros(t.shape)
+        for _name, g, _vector, arm in self._load_terms:
+            out += arm * g(t)
+        if self._gravity is not None:
+            out += self.gravity_force(theta, e)[0]
+        return out
+
+    def load_power(self, ctx: Context) -> FloatArray | None:
+        """The power of the external loads (W), ``None`` without loads."""
+        if self.loads is None:
+            return None
+        power = self.load_moment(ctx.t, ctx.theta, ctx.e) * ctx.theta_dot
+        for _name, g, vector, _arm in self._load_terms:
+            power = power + g(ctx.t) * (vector @ ctx.e_dot)
+        if self._gravity is not None:
+            power = power + np.sum(self.gravity_force(ctx.theta, ctx.e)[1] * ctx.e_dot, axis=0)
+        return np.asarray(power)
+
+    def dissipation_power(self, ctx: Context) -> FloatArray | None:
+        """``ėᵀC_e ė`` (W), ``None`` when undamped."""
+        if self.damping is None:
+            return None
+        c = self.damping[self.offset :, self.offset :]
+        return _quadratic(c, ctx.e_dot)
+
     def _rate_accel(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         _, rate, accel = self._kinematics(t)
         return np.asarray(rate, dtype=float), np.asarray(accel, dtype=float)
@@ -195,20 +445,28 @@ class RitzEquations:
             else np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
         )
         e = self.elastic(y2)
+        external = self.timed_force(t_arr)
+        state = self.state_force(t_arr, y2, yd2)
+        if state is not None:
+            external = state if external is None else external + state
         if not self.free_hub:
             rate, accel = self._rate_accel(t_arr)
             f = -np.outer(self.matrices.coupling, accel)
             if self.centrifugal is not None:
                 f = f - rate**2 * (self.centrifugal @ e)
+            if external is not None:
+                f = f + external
             return f[:, 0] if single else f
         rate = yd2[0]
-        torque = self.maneuver.torque(t_arr, self.mu)
+        torque = self.hub_forcing(t_arr)
         elastic = (
             -(rate**2) * (self.centrifugal @ e)
             if self.centrifugal is not None
             else np.zeros_like(e)
         )
         f = np.vstack([torque[None, :], elastic])
+        if external is not None:
+            f = f + external
         if self.hub_inertia and self.centrifugal is not None:
             a = -self.centrifugal
             ae = a @ e
@@ -239,6 +497,8 @@ class RitzEquations:
             return _columns(y)[0].copy(), _columns(yd)[0].copy(), accel
         theta, rate, accel = self._kinematics(t)
         shape = np.shape(t)
+        if self.initial is not None and self.initial.angle:
+            theta = np.asarray(theta) + self.initial.angle
         return (
             np.broadcast_to(theta, shape).astype(float),
             np.broadcast_to(rate, shape).astype(float),
@@ -248,6 +508,10 @@ class RitzEquations:
     def hub_torque(self, ctx: Context) -> FloatArray:
         """The hub torque: prescribed (torque drive) or needed (velocity drive), N m."""
         if self.free_hub:
+            if self.control is not None:
+                y = np.vstack([ctx.theta[None, :], ctx.e])
+                yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
+                return self.control_torque(ctx.t, y, yd)
             return np.asarray(self.maneuver.torque(ctx.t, self.mu), dtype=float)
         torque = self.mu * ctx.theta_ddot + self.matrices.coupling @ ctx.e_ddot
         if self.hub_inertia and self.centrifugal is not None:
@@ -255,6 +519,8 @@ class RitzEquations:
             s = np.sum(ctx.e * ae, axis=0)
             q = np.sum(ctx.e_dot * ae, axis=0)
             torque = torque + s * ctx.theta_ddot + 2.0 * ctx.theta_dot * q
+        if self.loads is not None:
+            torque = torque - self.load_moment(ctx.t, ctx.theta, ctx.e)
         return np.asarray(torque)
 
     def energy(self, ctx: Context) -> FloatArray:
@@ -322,11 +588,7 @@ class RitzEquations:
             vector = np.zeros(self.size)
             vector[0] = 1.0
             poly = self._torque_poly
-            mu = self.mu
-            maneuver = self.maneuver
-
-            def scalar(t: float) -> float:
-                return maneuver.torque_at(t, mu)
+            scalar = self.hub_forcing_at
         else:
             vector = -self.matrices.coupling
             poly = self._accel_poly
@@ -335,15 +597,26 @@ class RitzEquations:
             def scalar(t: float) -> float:
                 return maneuver.at(t)[2]
 
-        modal_vector = np.concatenate([np.zeros(n), phi.T @ vector])
-        if osc.inverse is not None:
-            modal_vector = osc.inverse @ modal_vector
-        forcing = [KnownForcing.single(modal_vector, poly, scalar)]
-        remainder = RitzRemainder.single(self, modes, osc)
-        zero_after = self.remainder_vanishes_after()
+        def modal(vec: FloatArray) -> FloatArray:
+            out = np.concatenate([np.zeros(n), phi.T @ vec])
+            return osc.inverse @ out if osc.inverse is not None else out
+
+        forcing = []
+        if not (self.control is not None and not self._pd):  # a callable law: the remainder's
+            forcing.append(KnownForcing.single(modal(vector), poly, scalar))
         stops = tuple(self.maneuver.breakpoints)
         if poly is not None:
             stops = stops + tuple(poly.breaks)
+        for _name, g, load, arm in self._load_terms:
+            polynomial = g.polynomial()
+            forcing.append(
+                KnownForcing.single(modal(self.load_vector(load, arm)), polynomial, g.at)
+            )
+            stops = stops + tuple(g.breakpoints)
+            if polynomial is not None:
+                stops = stops + tuple(polynomial.breaks)
+        remainder = RitzRemainder.single(self, modes, osc)
+        zero_after = self.remainder_vanishes_after()
         row = self.output_row(self.matrices.rows["tip_deflection"]) @ phi
         monitor = np.concatenate([row, np.zeros(n)])
         if osc.transform is not None:
@@ -394,10 +667,12 @@ class RitzRemainder:
     rate_functions: list[Any]
     torque_poly: BatchPiecewise | None
     torque_functions: list[Any]
+    external: Any = None
+    phi: FloatArray | None = None
 
     @property
     def active(self) -> bool:
-        return bool(np.any(self.has_rate) or np.any(self.full))
+        return bool(np.any(self.has_rate) or np.any(self.full) or self.external is not None)
 
     @classmethod
     def single(cls, eom: RitzEquations, modes: Modes, osc: Oscillators) -> RitzRemainder:
@@ -409,9 +684,11 @@ class RitzRemainder:
         ainv = pe.T @ (-eom.centrifugal) @ pe if full else np.zeros((n, n))  # type: ignore[operator]
         hub = phi[0].copy() if eom.free_hub else np.zeros(n)
         damping = None if eom.damping is None else phi.T @ eom.damping @ phi
-        maneuver, mu = eom.maneuver, eom.mu
+        maneuver = eom.maneuver
         rate_poly = eom._rate_poly
         torque_poly = eom._torque_poly
+        state = eom._gravity is not None or eom._control_state
+        torque_functions = [eom.hub_forcing_at]
         return cls(
             free_hub=eom.free_hub,
             kc=kc[None],
@@ -427,7 +704,9 @@ class RitzRemainder:
             rate_poly=None if rate_poly is None else BatchPiecewise.stack([rate_poly]),
             rate_functions=[lambda t, m=maneuver: m.at(t)[1]],
             torque_poly=None if torque_poly is None else BatchPiecewise.stack([torque_poly]),
-            torque_functions=[lambda t, m=maneuver, mu=mu: m.torque_at(t, mu)],
+            torque_functions=torque_functions,
+            external=eom.state_force if state else None,
+            phi=phi if state else None,
         )
 
     @classmethod
@@ -448,6 +727,8 @@ class RitzRemainder:
                 return None
             return BatchPiecewise.concat(items)
 
+        if any(p.external is not None for p in parts):
+            raise ValueError("cases with state-dependent external forcing are not stacked")
         return cls(
             free_hub=parts[0].free_hub,
             kc=cat("kc", 0),
@@ -495,6 +776,10 @@ class RitzRemainder:
             rate = self._scalar(self.rate_poly, self.rate_functions, t, cases)
         has_rate = self.has_rate if single else self.has_rate[cases]
         g = -(rate * rate * has_rate) * mat(self.kc, x)
+        if self.external is not None:  # one case: gravity and the feedback torque
+            assert self.phi is not None
+            f = self.external(t, self.phi @ x, self.phi @ v)
+            g = g + self.phi.T @ f
         full = self.full if single else self.full[cases]
         if np.any(full) and hub is not None:
             ax = mat(self.ainv, x)

@@ -31,6 +31,10 @@ from spinbeam.errors import ConfigError
 from spinbeam.registry import FAMILIES, VARIANTS
 
 if TYPE_CHECKING:
+    from spinbeam.control import Control
+    from spinbeam.damping import Damping
+    from spinbeam.initial import Initial
+    from spinbeam.loads import Loads
     from spinbeam.maneuvers import Maneuver
 
 __all__ = [
@@ -481,6 +485,10 @@ class Case:
     maneuver: Maneuver | None = None
     simulation: SimulationOptions = field(default_factory=SimulationOptions)
     name: str = ""
+    initial: Initial | None = None
+    loads: Loads | None = None
+    damping: Damping | None = None
+    control: Control | None = None
 
     #: The config sections, in the order they are built (later ones may use earlier ones).
     SECTIONS: ClassVar[tuple[type[Section], ...]] = (
@@ -490,6 +498,9 @@ class Case:
         Hub,
         SimulationOptions,
     )
+    #: Sections that are absent (``None``) unless given: initial conditions, loads, damping,
+    #: feedback control (their classes live in modules of their own).
+    OPTIONAL: ClassVar[tuple[str, ...]] = ("initial", "loads", "damping", "control")
 
     def __post_init__(self) -> None:
         for name, cls in (
@@ -503,6 +514,10 @@ class Case:
                 raise ConfigError(name, f"a spinbeam.{cls.__name__}", getattr(self, name))
         if not isinstance(self.name, str):
             raise ConfigError("name", "a string", self.name)
+        for name in self.OPTIONAL:
+            value = getattr(self, name)
+            if value is not None and getattr(value, "section", None) != name:
+                raise ConfigError(name, f"a spinbeam.{name.capitalize()} or None", value)
         if self.model.shear and self.beam.shear_modulus is None:
             raise ConfigError(
                 "beam.shear_modulus",
@@ -520,11 +535,22 @@ class Case:
         ):
             if value > 1e8:
                 raise ConfigError(key, f"a {what} of at most 1e8", value)
-        if self.maneuver is not None and not self.maneuver.supports(self.model.drive):
+        if self.control is not None:
+            self.control.check(self.model.drive, self.maneuver)
+        elif self.maneuver is not None and not self.maneuver.supports(self.model.drive):
             raise ConfigError(
                 "maneuver",
                 f"a profile that can drive model.drive = '{self.model.drive}'",
                 self.maneuver.describe(),
+            )
+        if self.initial is not None:
+            self.initial.check(self.model.drive, MAX_TERMS * 2)
+        if self.loads is not None and self.loads.gravity > 0.0 and self.model.bending != "in-plane":
+            raise ConfigError(
+                "loads.gravity",
+                "model.bending = 'in-plane' (gravity in the plane of rotation; for out-of-plane "
+                "bending give the weight as a distributed load, loads.distributed = [-ρ A g])",
+                self.loads.gravity,
             )
 
     def with_model(self, **changes: Any) -> Case:

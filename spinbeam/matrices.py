@@ -256,6 +256,38 @@ class RitzMatrices:
         """``ψ(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``."""
         return self.expand(e) @ self.maps(x).psi
 
+    def _quadrature(self) -> tuple[FloatArray, FloatArray, FieldMaps]:
+        xg, wg = _gauss(self.model.n_quadrature)
+        length = self.beam.length
+        x = 0.5 * length * (xg + 1.0)
+        return x, 0.5 * length * wg, self.maps(x)
+
+    def _reduce(self, a: FloatArray) -> FloatArray:
+        """A vector (or matrix) on the trial functions' coordinates, on ``e``."""
+        if self.transform is None:
+            return a
+        return self.transform.T @ a if a.ndim == 1 else self.transform.T @ a @ self.transform
+
+    def distributed_load(self, density: FloatArray | float) -> tuple[FloatArray, float]:
+        """The generalised force of a transverse load ``f(x)`` (N/m, given at the quadrature
+        points :meth:`quadrature_points` or as a constant): ``∫ f Φ_w dx`` on ``e`` and its
+        moment about the hub axis ``∫ f (R + x) dx`` (in-plane; 0 out of plane)."""
+        x, wq, q = self._quadrature()
+        f = np.broadcast_to(np.asarray(density, dtype=float), x.shape)
+        vector = self._reduce(q.w @ (wq * f))
+        arm = float(np.sum(wq * f * (self.hub.radius + x)))
+        return vector, (arm if self.model.bending == "in-plane" else 0.0)
+
+    def quadrature_points(self) -> FloatArray:
+        """The points ``x`` (m) at which :meth:`distributed_load` takes ``f``."""
+        return self._quadrature()[0]
+
+    def axial_matrix(self, force: FloatArray) -> FloatArray:
+        """``∫ N(x) Φ_w′Φ_w′ᵀ dx``: the geometric stiffness of an axial force ``N`` (N, given
+        at :meth:`quadrature_points`) acting along the beam."""
+        _x, wq, q = self._quadrature()
+        return _symmetric(self._reduce((q.dw * (wq * force)) @ q.dw.T))
+
 
 def _symmetric(a: FloatArray) -> FloatArray:
     return 0.5 * (a + a.T)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["BatchPiecewise", "PiecewisePolynomial"]
+__all__ = ["BatchPiecewise", "PiecewisePolynomial", "linear_combination"]
 
 FloatArray = NDArray[np.float64]
 _PERM = [[math.perm(d, m) for m in range(d + 1)] for d in range(16)]
@@ -88,6 +88,47 @@ class PiecewisePolynomial:
             tuple(tuple(factor * c for c in row) for row in self.coefficients),
             factor * self.tail,
         )
+
+    def on(self, end: float) -> PiecewisePolynomial:
+        """The same function on ``[0, end]`` with its tail written as a last piece ending at
+        ``end`` (breaks past ``end`` dropped), so that sums and integrals stay exact there."""
+        breaks = [b for b in self.breaks if b < end]
+        coefficients = [tuple(c) for c in self.coefficients[: max(len(breaks), 1)]]
+        if len(breaks) > len(coefficients):  # the tail starts inside the span
+            coefficients.append((self.tail,))
+        if not breaks:
+            breaks = [0.0]
+        return PiecewisePolynomial((*breaks, end), tuple(coefficients), tail=float(self(end)))
+
+    def antiderivative(self, end: float, start_value: float = 0.0) -> PiecewisePolynomial:
+        """``start_value + ∫_{b₀}^t p`` on ``[b₀, end]`` (:meth:`on` first), held after ``end``."""
+        q = self.on(end)
+        value = start_value
+        pieces = []
+        for k, c in enumerate(q.coefficients):
+            row = (value, *(ck / (d + 1) for d, ck in enumerate(c)))
+            pieces.append(row)
+            width = q.breaks[k + 1] - q.breaks[k]
+            value = float(sum(r * width**d for d, r in enumerate(row)))
+        return PiecewisePolynomial(q.breaks, tuple(pieces), tail=value)
+
+
+def linear_combination(
+    terms: Sequence[tuple[float, PiecewisePolynomial]], end: float
+) -> PiecewisePolynomial:
+    """``Σ w_k p_k`` on ``[0, end]`` as one piecewise polynomial (on the union of breaks)."""
+    parts = [(w, p.on(end)) for w, p in terms]
+    breaks = sorted({float(b) for _w, p in parts for b in p.breaks if b < end} | {0.0})
+    degree = max(p.degree for _w, p in parts)
+    pieces = []
+    for b in breaks:
+        total = np.zeros(degree + 1)
+        for w, p in parts:
+            d = p.derivatives(b, degree)
+            total += w * d
+        pieces.append(tuple(float(v / math.factorial(m)) for m, v in enumerate(total)))
+    tail = float(sum(w * float(p(end)) for w, p in parts))
+    return PiecewisePolynomial((*breaks, end), tuple(pieces), tail=tail)
 
 
 def _taylor(coefficients: FloatArray, x: float, order: int) -> FloatArray:

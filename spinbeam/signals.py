@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SIGNALS", "Context", "Signal", "register", "signal_names"]
+__all__ = ["SIGNALS", "Context", "Signal", "cumulative", "register", "signal_names"]
 
 FloatArray = NDArray[np.float64]
 
@@ -154,12 +154,9 @@ class Context:
         return out
 
 
-def _work(ctx: Context) -> FloatArray:
-    """∫ M θ̇ dt by cumulative Simpson's rule on the output grid."""
-    power = ctx.get("hub_torque")
-    assert power is not None
-    power = power * ctx.theta_dot
-    t = ctx.t
+def cumulative(t: FloatArray, power: FloatArray) -> FloatArray:
+    """``∫₀ᵗ P dt`` by cumulative Simpson's rule on the output grid (trapezoids below 3
+    points)."""
     if t.size >= 3:
         from scipy.integrate import cumulative_simpson  # start-up
 
@@ -169,6 +166,22 @@ def _work(ctx: Context) -> FloatArray:
         return np.asarray(cumulative_simpson(power, x=t, initial=0.0))
     steps = 0.5 * (power[1:] + power[:-1]) * np.diff(t)
     return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def _work(ctx: Context) -> FloatArray:
+    """∫ M θ̇ dt."""
+    power = ctx.get("hub_torque")
+    assert power is not None
+    return cumulative(ctx.t, power * ctx.theta_dot)
+
+
+def _power_integral(method: str) -> Callable[[Context], FloatArray | None]:
+    def compute(ctx: Context) -> FloatArray | None:
+        own = getattr(ctx.eom, method, None)
+        power = own(ctx) if own is not None else None
+        return None if power is None else cumulative(ctx.t, np.asarray(power, dtype=float))
+
+    return compute
 
 
 def _root_shear(maps: Any) -> FloatArray:
@@ -274,6 +287,21 @@ for _signal in (
         "hub work ∫M θ̇ dt",
         "work done by the hub torque, cumulative Simpson's rule on the output grid",
         compute=_work,
+    ),
+    Signal(
+        "load_work",
+        "J",
+        "load work",
+        "work done by the external loads (tip force and moment, distributed load, gravity); "
+        "only with [loads]",
+        compute=_power_integral("load_power"),
+    ),
+    Signal(
+        "dissipated_work",
+        "J",
+        "dissipated work ∫ėᵀCė dt",
+        "energy removed by the structural damping; only with [damping]",
+        compute=_power_integral("dissipation_power"),
     ),
 ):
     register(_signal)

@@ -9,7 +9,9 @@ import spinbeam
 from spinbeam.results import COLUMNS as ALL_COLUMNS
 
 # the small-deflection variants have no axial signals (those are the exact variant's)
-COLUMNS = tuple(c for c in ALL_COLUMNS if c not in ("tip_axial_displacement", "root_axial_force"))
+#: columns only some runs have: the exact variant's, and those of loads and damping
+CONDITIONAL = ("tip_axial_displacement", "root_axial_force", "load_work", "dissipated_work")
+COLUMNS = tuple(c for c in ALL_COLUMNS if c not in CONDITIONAL)
 
 
 @pytest.fixture(scope="module")

@@ -44,12 +44,14 @@ def supports(problem: ModalProblem) -> bool:
     """Whether :func:`integrate_compiled` can integrate ``problem``."""
     if problem.batch != 1 or any(f.polynomial is None for f in problem.forcing):
         return False
-    if problem.degree() > _MAX_DEGREE:
+    if problem.degree() > _MAX_DEGREE or np.any(problem.zeta >= 1.0):  # overdamped: NumPy
         return False
     r: Any = problem.remainder
     if r is None:
         return True
     if type(r).__name__ != "RitzRemainder" or r.transform is not None:
+        return False
+    if getattr(r, "external", None) is not None:  # state-dependent loads or feedback: NumPy
         return False
     if bool(r.has_rate[0]) and not r.free_hub and r.rate_poly is None:
         return False

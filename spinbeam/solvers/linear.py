@@ -9,9 +9,13 @@ independent damped oscillators:
   the undamped modal ones;
 * **non-classical damping** (e.g. a beam damped in its clamped modes on a free hub): the
   first-order system ``[[0, I], [−Ω², −C̃]]`` is diagonalised; each complex pair
-  ``σ ± iω_d`` spans a real invariant plane, in which a basis is chosen so that the block is
-  the companion ``[[0, 1], [−|λ|², 2σ]]``. ``transform`` maps these coordinates to the modal
+  ``σ ± iω_d`` (and each two real eigenvalues λ₁, λ₂ of overdamped modes) spans a real
+  invariant plane, in which a basis is chosen so that the block is the companion
+  ``[[0, 1], [−λ₁λ₂, λ₁ + λ₂]]``. ``transform`` maps these coordinates to the modal
   ``[x; v]``, ``inverse`` back.
+
+Overdamped blocks (``ζ ≥ 1``, e.g. the stiff shear modes under stiffness-proportional
+Rayleigh damping) are integrated exactly too (:mod:`spinbeam.solvers.phi`).
 
 Rigid-body modes (``ω = 0``) stay undamped and untouched: the damping of internal
 deformation cannot act on a rigid rotation.
@@ -19,6 +23,7 @@ deformation cannot act on a rigid rotation.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,28 +74,26 @@ def oscillators(
     a[m:, :m] = -np.diag(we)
     a[m:, m:] = -ce
     lam, vec = np.linalg.eig(a)
-    upper = np.flatnonzero(lam.imag > 0)
-    if upper.size != m:
-        raise ConfigError(
-            "damping", "an underdamped system (every elastic mode with damping ratio < 1)"
-        )
-    order = upper[np.argsort(np.abs(lam[upper]))]
+    pairs = _pairs(lam)
     blocks = np.zeros((2 * m, 2 * m))  # columns: [b1 of each block, then b2 of each block]
-    omega_b = np.abs(lam[order])
-    zeta_b = -lam[order].real / omega_b
-    _check(zeta_b)
-    for j, col in enumerate(order):
-        q = vec[:, col]
-        sigma, wd = lam[col].real, lam[col].imag
-        basis = np.column_stack([q.real, q.imag])  # A basis = basis @ R, R = [[σ, ω_d], [−ω_d, σ]]
-        r = np.array([[sigma, wd], [-wd, sigma]])
-        b2 = np.array([1.0, 0.0])
-        b1 = (r + (-2.0 * sigma) * np.eye(2)) @ b2  # (R + cI) b2 with c = −2σ
-        # scale so that the displacement-like coordinate has the magnitude of ω x
-        v1, v2 = basis @ b1, basis @ b2
+    omega_b = np.empty(m)
+    zeta_b = np.empty(m)
+    for j, (i1, i2) in enumerate(pairs):
+        # the real plane of eigenvalues λ₁, λ₂ (a conjugate pair or two reals) in companion
+        # coordinates: A b1 = −λ₁λ₂ b2, A b2 = b1 + (λ₁+λ₂) b2, i.e. b2 = q₁ + q₂ and
+        # b1 = −λ₂ q₁ − λ₁ q₂ (real for both kinds of pair)
+        l1, l2 = lam[i1], lam[i2]
+        q1, q2 = vec[:, i1], vec[:, i2]
+        if i1 == i2:  # a conjugate pair stored once: q₂ = conj(q₁)
+            l2, q2 = np.conj(l1), np.conj(q1)
+        v2 = (q1 + q2).real
+        v1 = (-l2 * q1 - l1 * q2).real
         norm = np.linalg.norm(v2)
         blocks[:, j] = v1 / norm
         blocks[:, m + j] = v2 / norm
+        omega_b[j] = math.sqrt(max((l1 * l2).real, 0.0))
+        zeta_b[j] = -(l1 + l2).real / (2.0 * omega_b[j])
+    _check(zeta_b)
     # blocks maps companion coordinates [x_c; v_c] to the scaled [Ω x; v]
     scale_back = np.concatenate([1.0 / we, np.ones(m)])
     t_elastic = scale_back[:, None] * blocks
@@ -108,10 +111,25 @@ def oscillators(
     )
 
 
+def _pairs(lam: NDArray[np.complex128]) -> list[tuple[int, int]]:
+    """The eigenvalues of a real first-order system of even size grouped into real planes:
+    each conjugate pair (its upper member, twice) and the real eigenvalues two by two (in
+    order of magnitude: an overdamped mode's slow and fast roots need not be found as
+    partners; any two distinct real eigenvalues span a real invariant plane)."""
+    scale = max(float(np.abs(lam).max()), 1e-300)
+    real = np.abs(lam.imag) <= 1e-12 * scale
+    upper = [int(i) for i in np.flatnonzero(~real & (lam.imag > 0))]
+    reals = sorted((int(i) for i in np.flatnonzero(real)), key=lambda i: abs(lam[i]))
+    if len(reals) % 2:
+        raise ConfigError("damping", "damping that leaves no real eigenvalue unpaired")
+    pairs = [(i, i) for i in upper] + [(reals[k], reals[k + 1]) for k in range(0, len(reals), 2)]
+    return sorted(pairs, key=lambda p: abs(lam[p[0]] * lam[p[1]]))
+
+
 def _check(zeta: FloatArray) -> None:
-    if np.any(zeta < 0.0) or np.any(zeta >= 1.0):
+    if np.any(zeta < 0.0) or not np.all(np.isfinite(zeta)):
         raise ConfigError(
             "damping",
-            "damping ratios from 0 to below 1 in every mode (an overdamped or negatively "
-            f"damped mode was found: ζ = {float(np.max(zeta)):.3g})",
+            "damping that removes energy from every mode (a negatively damped mode was "
+            f"found: ζ = {float(np.min(zeta)):.3g})",
         )

@@ -33,6 +33,9 @@ class Variant:
     hub_inertia
         The hub equation carries the deformation-dependent inertia
         ``(μ + eᵀAe) θ̈ + 2θ̇ eᵀAė`` (``A = −K_c``).
+    stiffening
+        ``K_c`` contains the geometric stiffness of the axial force (so the axial component
+        of gravity stiffens or softens the beam too).
     conservative
         The variant comes from a Lagrangian, so the Jacobi integral changes only by the hub
         work (and the dissipated work): ``h(t) − h(0) = ∫ M θ̇ dt − ∫ ėᵀCė dt``.
@@ -42,6 +45,7 @@ class Variant:
     description: ClassVar[str] = ""
     rate_terms: ClassVar[bool] = True
     hub_inertia: ClassVar[bool] = False
+    stiffening: ClassVar[bool] = False
     conservative: ClassVar[bool] = False
 
     def centrifugal(self, matrices: RitzMatrices) -> FloatArray:

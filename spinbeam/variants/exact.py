@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any, ClassVar
 
+from spinbeam.errors import ConfigError
 from spinbeam.registry import VARIANTS
 from spinbeam.reissner import ExactEquations, ExactMatrices, assemble_exact, require_exact_options
 from spinbeam.variants import small  # noqa: F401  (the small variants are listed first)
@@ -37,6 +38,21 @@ class Exact(Variant):
 
     def check(self, case: Case) -> None:
         require_exact_options(case.model)
+        for section in ("damping", "loads", "control"):
+            if getattr(case, section) is not None:
+                raise ConfigError(
+                    section,
+                    f"no [{section}] section with variant 'exact' (damping, loads and feedback "
+                    "laws are available for the small-deflection variants: linear, softening, "
+                    "paper, full)",
+                )
+        if case.initial is not None and case.initial.deformed:
+            raise ConfigError(
+                "initial",
+                "an undeformed start with variant 'exact' (an initial beam deformation is "
+                "available for the small-deflection variants); initial.angle and "
+                "initial.rate apply",
+            )
 
     def equations(self, case: Case, matrices: RitzMatrices | None = None) -> Any:
         m = (

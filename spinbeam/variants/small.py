@@ -58,6 +58,7 @@ class Paper(Variant):
     description: ClassVar[str] = (
         "softening + geometric stiffening: the paper's nonlinear model (eqs. 29/30)"
     )
+    stiffening: ClassVar[bool] = True
 
     def centrifugal(self, matrices: RitzMatrices) -> FloatArray:
         return matrices.geometric - matrices.softening

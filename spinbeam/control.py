@@ -1,0 +1,236 @@
+"""Feedback torque laws for the torque drive: a built-in PD law or any Python callable.
+
+``[control]`` turns the torque drive into a closed loop. The ``[maneuver]`` is then the
+*reference* motion θ_ref(t) (a profile with a hub motion: quintic, spin-up, constant, an
+angle table), and the hub torque is
+
+    M = sat( M_ff(t) + k_p (θ_ref − θ) + k_d (θ̇_ref − θ̇) )        (law = "pd")
+
+with the feed-forward ``M_ff = μ θ̈_ref`` (the paper's open-loop torque; ``feedforward =
+false`` drops it) and ``sat`` the optional symmetric limit ``±saturation``. From Python the law
+may be any callable ``law(t, state) -> M`` (N m); ``state`` exposes the named signals at that
+instant (:class:`ControlState`: ``theta``, ``theta_dot``, ``tip_deflection``, ``tip_slope``,
+``root_moment``, ``root_shear``, the reference ``theta_ref``, ``theta_dot_ref``,
+``theta_ddot_ref``, and the Ritz coordinates ``e``, ``e_dot``). The saturation applies to a
+callable too. A law that returns a non-finite torque stops the run with an error naming
+``control.law`` and the time.
+
+Examples
+--------
+>>> from spinbeam.control import Control
+>>> Control(law="pd", kp=50.0, kd=4.0, saturation=20.0).describe()
+'PD law kp = 50 N m/rad, kd = 4 N m s/rad, with feed-forward, saturated at ±20 N m'
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from spinbeam.checks import param, validate_fields
+from spinbeam.errors import ConfigError
+from spinbeam.inputs import Section
+from spinbeam.registry import PROFILES
+
+__all__ = ["LAWS", "Control", "ControlState"]
+
+FloatArray = NDArray[np.float64]
+
+#: The built-in laws a config file can name.
+LAWS = ("pd",)
+
+
+def _law(key: str, value: Any) -> str | Callable[..., Any]:
+    if isinstance(value, str):
+        if value not in LAWS:
+            raise ConfigError(key, "one of " + ", ".join(map(repr, LAWS)) + " or, from Python, "
+                              "a callable law(t, state) -> torque", value)  # fmt: skip
+        return value
+    if callable(value):
+        return value
+    raise ConfigError(key, "'pd' or a callable law(t, state) -> torque (N m)", value)
+
+
+class ControlState:
+    """The state a torque law sees at one instant: named signals (SI units).
+
+    Attributes are computed when read: ``t``, ``theta``, ``theta_dot``, ``e``, ``e_dot``,
+    ``theta_ref``, ``theta_dot_ref``, ``theta_ddot_ref`` and every linear output signal
+    (``tip_deflection``, ``tip_slope``, ``root_moment``, ``root_shear``).
+    """
+
+    __slots__ = ("_reference", "_rows", "e", "e_dot", "t", "theta", "theta_dot")
+
+    def __init__(
+        self,
+        t: float,
+        theta: float,
+        theta_dot: float,
+        e: FloatArray,
+        e_dot: FloatArray,
+        rows: dict[str, FloatArray],
+        reference: tuple[float, float, float],
+    ) -> None:
+        self.t, self.theta, self.theta_dot = t, theta, theta_dot
+        self.e, self.e_dot = e, e_dot
+        self._rows, self._reference = rows, reference
+
+    @property
+    def theta_ref(self) -> float:
+        return self._reference[0]
+
+    @property
+    def theta_dot_ref(self) -> float:
+        return self._reference[1]
+
+    @property
+    def theta_ddot_ref(self) -> float:
+        return self._reference[2]
+
+    def __getattr__(self, name: str) -> float:
+        rows = object.__getattribute__(self, "_rows")
+        if name in rows:
+            return float(rows[name] @ object.__getattribute__(self, "e"))
+        known = ["t", "theta", "theta_dot", "theta_ref", "theta_dot_ref", "theta_ddot_ref"]
+        raise AttributeError(
+            f"the control state has no signal {name!r}; it has " + ", ".join(known + list(rows))
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"ControlState(t={self.t:.6g}, theta={self.theta:.6g}, theta_dot={self.theta_dot:.6g})"
+        )
+
+
+@dataclass(frozen=True)
+class Control(Section):
+    """A feedback torque law (see the module docstring)."""
+
+    section: ClassVar[str] = "control"
+
+    law: str | Callable[..., Any] = param(
+        "pd",
+        kind="custom",
+        parser=_law,
+        what="'pd' or a callable law(t, state) -> torque (N m)",
+        help="`pd`: the built-in PD law tracking the maneuver; from Python any callable "
+        "law(t, state) -> hub torque.",
+    )
+    kp: float = param(0.0, unit="N m/rad", strict=False, help="PD angle gain k_p.")
+    kd: float = param(0.0, unit="N m s/rad", strict=False, help="PD rate gain k_d.")
+    feedforward: bool = param(
+        True, kind="bool", help="Add the reference's open-loop torque μ θ̈_ref (PD law)."
+    )
+    saturation: float | None = param(
+        None, unit="N m", optional=True, help="Limit the torque to ±saturation (any law)."
+    )
+    reference: str | None = param(
+        None,
+        kind="choice",
+        choices=PROFILES.names,
+        optional=True,
+        help="The reference's profile: the [maneuver] section, whose keys it reuses (default: "
+        "whatever [maneuver] gives).",
+    )
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "control")
+        if self.law == "pd" and not self.kp > 0.0:
+            raise ConfigError(
+                "control.kp", "a gain kp > 0 for the PD law (N m/rad; it holds the angle)", self.kp
+            )
+
+    @property
+    def callable_law(self) -> bool:
+        return callable(self.law)
+
+    def check(self, drive: str, maneuver: Any) -> None:
+        """Raise a ConfigError if the law cannot drive this case."""
+        if drive != "torque":
+            raise ConfigError(
+                "control.law",
+                "model.drive = 'torque' (a feedback law sets the hub torque; under the velocity "
+                "drive the hub motion is prescribed)",
+                drive,
+            )
+        if maneuver is None or not maneuver.supports("velocity"):
+            raise ConfigError(
+                "maneuver.profile",
+                "a reference motion for the feedback law (a profile with a hub angle: "
+                "quintic, spin-up, constant or an angle table)",
+                None if maneuver is None else maneuver.describe(),
+            )
+        if self.reference is not None and self.reference != maneuver.profile:
+            raise ConfigError(
+                "control.reference",
+                f"the [maneuver] profile '{maneuver.profile}' (the reference reuses its keys)",
+                self.reference,
+            )
+
+    def torque(
+        self,
+        t: FloatArray,
+        theta: FloatArray,
+        theta_dot: FloatArray,
+        e: FloatArray,
+        e_dot: FloatArray,
+        rows: dict[str, FloatArray],
+        maneuver: Any,
+        rigid_inertia: float,
+        *,
+        saturate: bool = True,
+    ) -> FloatArray:
+        """The hub torque at times ``t`` (P,) for states as columns (``e`` is (N, P));
+        ``saturate=False``: before the saturation."""
+        ref, ref_rate, ref_accel = (np.asarray(a, dtype=float) for a in maneuver.kinematics(t))
+        if callable(self.law):
+            law = self.law
+            values = np.empty(t.shape)
+            for j in range(t.size):
+                state = ControlState(
+                    float(t[j]), float(theta[j]), float(theta_dot[j]), e[:, j], e_dot[:, j], rows,
+                    (float(ref[j]), float(ref_rate[j]), float(ref_accel[j])),
+                )  # fmt: skip
+                try:
+                    values[j] = float(law(float(t[j]), state))
+                except (TypeError, ValueError) as exc:
+                    raise ConfigError(
+                        "control.law", "a callable law(t, state) returning a torque (N m)",
+                        f"{type(exc).__name__}: {exc}",
+                    ) from None  # fmt: skip
+        else:
+            values = self.kp * (ref - theta) + self.kd * (ref_rate - theta_dot)
+            if self.feedforward:
+                values = values + rigid_inertia * ref_accel
+        bad = ~np.isfinite(values)
+        if np.any(bad):
+            j = int(np.argmax(bad))
+            raise ConfigError(
+                "control.law",
+                "a torque law that returns finite torques (N m)",
+                f"{values[j]} at t = {float(t[j]):.6g} s",
+            )
+        if saturate and self.saturation is not None:
+            values = np.clip(values, -self.saturation, self.saturation)
+        return values
+
+    @property
+    def linear(self) -> bool:
+        """The PD law, whose unsaturated part is linear in the state (the integrator puts
+        ``k_p`` and ``k_d`` into the linear part and the saturation into the remainder)."""
+        return self.law == "pd"
+
+    def describe(self) -> str:
+        """One line for captions and reports."""
+        if callable(self.law):
+            text = f"torque law {getattr(self.law, '__name__', 'callable')}"
+        else:
+            text = f"PD law kp = {self.kp:g} N m/rad, kd = {self.kd:g} N m s/rad"
+            text += ", with feed-forward" if self.feedforward else ", no feed-forward"
+        if self.saturation is not None:
+            text += f", saturated at ±{self.saturation:g} N m"
+        return text
