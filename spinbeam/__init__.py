@@ -17,6 +17,8 @@ Nothing is computed at import time; plotting imports matplotlib only when called
 import spinbeam.variants  # noqa: F401  (registers the built-in variants)
 from spinbeam.batch import run_batch
 from spinbeam.config import case_to_dict, load_config
+from spinbeam.control import Control, ControlState
+from spinbeam.damping import Damping
 from spinbeam.errors import (
     AccuracyWarning,
     ConfigError,
@@ -27,9 +29,13 @@ from spinbeam.errors import (
     SpinbeamWarning,
 )
 from spinbeam.exact import clamped_frequencies, clamped_modes
+from spinbeam.initial import Initial
 from spinbeam.inputs import Beam, Case, Hub, ModelOptions, SimulationOptions, Tip
+from spinbeam.linearize import LinearModel, linearize
+from spinbeam.loads import Loads
 from spinbeam.maneuvers import ConstantRate, FunctionManeuver, Maneuver, Quintic, SpinUp, Table
 from spinbeam.matrices import RitzMatrices, assemble
+from spinbeam.modal import ModalResult, campbell, natural_frequencies
 from spinbeam.presets import preset, preset_names
 from spinbeam.results import SimulationResult, load_result
 from spinbeam.simulate import CheckReport, check, run, simulate
@@ -43,9 +49,16 @@ __all__ = [
     "CheckReport",
     "ConfigError",
     "ConstantRate",
+    "Control",
+    "ControlState",
+    "Damping",
     "FunctionManeuver",
     "Hub",
+    "Initial",
+    "LinearModel",
+    "Loads",
     "Maneuver",
+    "ModalResult",
     "ModelOptions",
     "Quintic",
     "RitzMatrices",
@@ -62,12 +75,15 @@ __all__ = [
     "Tip",
     "__version__",
     "assemble",
+    "campbell",
     "case_to_dict",
     "check",
     "clamped_frequencies",
     "clamped_modes",
+    "linearize",
     "load_config",
     "load_result",
+    "natural_frequencies",
     "open_sweep",
     "preset",
     "preset_names",

@@ -35,7 +35,8 @@ from spinbeam.convergence import convergence_study
 from spinbeam.errors import ConfigError, SpinbeamError, SpinbeamWarning, printable
 from spinbeam.inputs import BENDING, DRIVES, MAX_TERMS
 from spinbeam.io import atomic_folder, check_output, check_replaceable
-from spinbeam.modal import campbell
+from spinbeam.linearize import linearize
+from spinbeam.modal import campbell, natural_frequencies
 from spinbeam.paper import reproduce
 from spinbeam.plotting import figure, save_figure
 from spinbeam.presets import describe_preset, preset_names
@@ -404,6 +405,16 @@ def _modes(args: argparse.Namespace) -> int:
         for i in sorted({0, len(result.spin_rates) - 1}):
             freqs = ", ".join(f"{result.frequencies[i, k]:.6g}" for k in elastic)
             print(f"  Ω = {result.spin_rates[i]:g} rad/s: ω = {freqs} rad/s")
+        if case.damping is not None and case.damping.active:
+            damped = natural_frequencies(
+                case, float(result.spin_rates[0]), free_hub=free_hub, count=args.count
+            )
+            assert damped.damping_ratios is not None
+            ratios = [damped.damping_ratios[k] for k in elastic]
+            print(
+                f"  damping ({case.damping.describe()}) at Ω = {result.spin_rates[0]:g} rad/s: "
+                "ζ = " + ", ".join(f"{z:.4g}" for z in ratios)
+            )
         if result.spin_rates[0] == 0.0 and case.model.variant != "linear":
             phi = result.southwell()["exact"]
             print(
@@ -411,6 +422,30 @@ def _modes(args: argparse.Namespace) -> int:
                 + ", ".join(f"{p:.6g}" for p in phi)
             )
         print(f"  wrote {out}" + (f" and {plot}" if plot else ""))
+    return 0
+
+
+def _linearize(args: argparse.Namespace) -> int:
+    out = _check_out(args.out, (".npz", ".mat"), "--out", args)
+    case = _load(args)
+    model = linearize(
+        case,
+        args.spin_rate,
+        inputs=args.inputs,
+        outputs=args.outputs,
+        modes=args.modes,
+    )
+    model.save(out)
+    if not args.quiet:
+        poles = model.poles()
+        slowest = float(np.min(np.abs(poles[np.abs(poles) > 0]))) if np.any(poles) else 0.0
+        print(
+            f"{case.name or 'case'}: {model.drive} drive, variant {model.variant}, Ω = "
+            f"{model.spin_rate:g} rad/s: {model.A.shape[0]} states ({model.modes} elastic "
+            f"modes), inputs {', '.join(model.input_names)}, outputs "
+            f"{', '.join(model.output_names)}; slowest nonzero pole {slowest:.6g} rad/s"
+        )
+        print(f"  wrote {out}")
     return 0
 
 
@@ -610,6 +645,43 @@ def build_parser() -> argparse.ArgumentParser:
     mod.add_argument("--plot", metavar="FILE.png", help="Campbell diagram")
     mod.add_argument("--quiet", action="store_true", help="print nothing on success")
     mod.set_defaults(handler=_modes)
+
+    lin = subs.add_parser(
+        "linearize", help="state-space model about steady spin (A, B, C, D as .npz or .mat)"
+    )
+    _case_source(lin)
+    _model_overrides(lin)
+    _physics_options(lin)
+    lin.add_argument(
+        "--spin-rate",
+        type=_finite_float,
+        default=0.0,
+        metavar="RATE",
+        help="the steady spin rate Ω (rad/s) linearised about (default 0)",
+    )
+    lin.add_argument(
+        "--inputs",
+        metavar="NAMES",
+        help="comma list among hub_torque (torque drive) or hub_acceleration (velocity "
+        "drive), tip_force, tip_moment (default: all)",
+    )
+    lin.add_argument(
+        "--outputs",
+        metavar="NAMES",
+        help="comma list among theta, theta_dot, tip_deflection, tip_slope, root_moment, "
+        "root_shear, hub_torque (velocity drive) (default: all)",
+    )
+    lin.add_argument(
+        "--modes",
+        type=_count,
+        metavar="K",
+        help="keep the K lowest elastic modes (with the static correction; default: all)",
+    )
+    lin.add_argument(
+        "--out", required=True, metavar="FILE.npz", help="the model: .npz (numpy) or .mat (MATLAB)"
+    )
+    lin.add_argument("--quiet", action="store_true", help="print nothing on success")
+    lin.set_defaults(handler=_linearize)
 
     con = subs.add_parser(
         "converge",

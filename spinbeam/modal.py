@@ -10,6 +10,13 @@ At a constant spin rate Ω (``spin_rate``) the linearised free vibration of a va
 ``paper`` (its extra hub terms are quadratic in the deformation), and ``linear`` gives frequencies
 independent of Ω. Dense LAPACK solvers are used throughout: deterministic, with no start vectors.
 
+With a ``[damping]`` section the damped system ``M ÿ + C ẏ + (K + Ω² K_c) y = 0`` (``C`` acting
+on the deformation only) is solved too: :attr:`ModalResult.damping_ratios` and
+:attr:`ModalResult.complex_eigenvalues` (``λ = −ζω ± iω√(1−ζ²)``, the upper one per mode; two
+real ones for an overdamped mode) are those of its first-order form, in the undamped modes'
+coordinates. The small-deflection model has no gyroscopic (Coriolis) coupling: its axial
+motion is not a coordinate, so the spin enters only through ``K_c``.
+
 Mode shapes are returned on points ``x`` as ``w(x)`` and ``ψ(x)``, scaled so that
 ``max |w| = 1`` and signed so that the largest deflection is positive.
 
@@ -39,19 +46,33 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 
 from spinbeam.config import load_config
-from spinbeam.eigen import Modes, check_rounding, free_hub_modes, generalized_modes
+from spinbeam.eigen import (
+    Modes,
+    check_rounding,
+    damping_matrix,
+    free_hub_modes,
+    generalized_modes,
+)
 from spinbeam.errors import AccuracyWarning, ConfigError
 from spinbeam.inputs import Case
 from spinbeam.io import write_table
 from spinbeam.matrices import RitzMatrices, assemble
 from spinbeam.plotting import plot_campbell
 from spinbeam.registry import VARIANTS
+from spinbeam.solvers.linear import oscillators
 
 if TYPE_CHECKING:
     import matplotlib.axes
     import pandas
 
-__all__ = ["CampbellResult", "ModalResult", "campbell", "natural_frequencies", "southwell"]
+__all__ = [
+    "CampbellResult",
+    "ModalResult",
+    "campbell",
+    "damped_spectrum",
+    "natural_frequencies",
+    "southwell",
+]
 
 FloatArray = NDArray[np.float64]
 HUBS = ("clamped", "free")
@@ -160,6 +181,12 @@ class ModalResult(_Spectrum):
         ``"rigid"`` or ``"elastic"`` per mode.
     vectors
         Mass-normalised eigenvectors (coordinates ``e``, or ``[θ, e]`` with the hub free).
+    damping_ratios
+        ζ of each mode of the damped system (``None`` when undamped; 0 for the rigid mode).
+    complex_eigenvalues
+        The eigenvalue ``−ζω + ω√(ζ²−1)`` of each mode of the damped system (complex with a
+        positive imaginary part, the damped frequency, when underdamped); ``None`` when
+        undamped.
     """
 
     spin_rate: float
@@ -169,6 +196,15 @@ class ModalResult(_Spectrum):
     kinds: tuple[str, ...]
     vectors: FloatArray
     matrices: RitzMatrices = field(repr=False)
+    damping_ratios: FloatArray | None = None
+    complex_eigenvalues: NDArray[np.complex128] | None = None
+
+    @property
+    def damped_frequencies(self) -> FloatArray | None:
+        """``ω√(1−ζ²)`` (rad/s; 0 for an overdamped mode); ``None`` when undamped."""
+        if self.complex_eigenvalues is None:
+            return None
+        return np.asarray(np.abs(self.complex_eigenvalues.imag))
 
     @property
     def stable(self) -> NDArray[np.bool_]:
@@ -202,8 +238,38 @@ class ModalResult(_Spectrum):
         return w, psi
 
     def rows(self) -> list[dict[str, Any]]:
-        """Tidy rows: ``spin_rate, mode, frequency_rad_s, frequency_hz, kind, stable``."""
-        return _rows(self.spin_rate, self.free_hub, self.frequencies, self.kinds, self.eigenvalues)
+        """Tidy rows: ``spin_rate, mode, frequency_rad_s, frequency_hz, kind, stable``, and
+        with damping ``damping_ratio, damped_frequency_rad_s``."""
+        rows = _rows(self.spin_rate, self.free_hub, self.frequencies, self.kinds, self.eigenvalues)
+        if self.damping_ratios is not None and self.damped_frequencies is not None:
+            for row, zeta, wd in zip(
+                rows, self.damping_ratios, self.damped_frequencies, strict=True
+            ):
+                row["damping_ratio"] = float(zeta)
+                row["damped_frequency_rad_s"] = float(wd)
+        return rows
+
+
+def damped_spectrum(
+    modes: Modes, damping: FloatArray, free_hub: bool
+) -> tuple[FloatArray, NDArray[np.complex128]]:
+    """Damping ratios and eigenvalues (one per mode) of ``M ÿ + C ẏ + K y = 0`` for the
+    undamped ``modes`` of ``(K, M)`` and the elastic damping ``C_e`` (on ``e``; the hub row
+    of a free hub is undamped). Unstable modes get NaN."""
+    n = modes.vectors.shape[0]
+    c = np.zeros((n, n))
+    c[n - damping.shape[0] :, n - damping.shape[0] :] = damping
+    phi = modes.vectors
+    stable = modes.eigenvalues >= 0.0
+    zeta = np.full(phi.shape[1], np.nan)
+    lam = np.full(phi.shape[1], np.nan + 0j)
+    keep = np.flatnonzero(stable)
+    sub = phi[:, keep]
+    osc = oscillators(modes.omega[keep], modes.rigid[keep], sub.T @ c @ sub)
+    zeta[keep] = osc.zeta
+    w = osc.omega
+    lam[keep] = -osc.zeta * w + w * np.sqrt((osc.zeta**2 - 1.0).astype(complex))
+    return zeta, lam
 
 
 def _rows(
@@ -268,9 +334,13 @@ def natural_frequencies(
     _warn_rounding(modes, case)
     lam, vec = modes.eigenvalues, modes.vectors
     kinds = tuple("rigid" if r else "elastic" for r in modes.rigid)
+    c = damping_matrix(case.damping, m.stiffness, m.mass)
+    zeta, clam = damped_spectrum(modes, c, free_hub) if c is not None else (None, None)
     if count is not None:
         keep = count + (1 if free_hub else 0)
         lam, vec, kinds = lam[:keep], vec[:, :keep], kinds[:keep]
+        if zeta is not None and clam is not None:
+            zeta, clam = zeta[:keep], clam[:keep]
     return ModalResult(
         spin_rate=spin_rate,
         free_hub=free_hub,
@@ -279,6 +349,8 @@ def natural_frequencies(
         kinds=kinds,
         vectors=vec.copy(),
         matrices=m,
+        damping_ratios=zeta,
+        complex_eigenvalues=clam,
     )
 
 
