@@ -1,0 +1,200 @@
+"""State-space export: eigenvalues, time response, frequency response, truncation, files.
+
+The exported model is checked against the simulator (python-control's ``forced_response``
+under the paper's torque equals ``spinbeam.run`` of the ``linear`` variant), against the
+modal analysis (its poles are ±iω of the free-hub modes with the rigid mode's double zero),
+and against an independent frequency-response solve ``(K − ω²M)⁻¹``.
+"""
+
+import numpy as np
+import pytest
+import scipy.io
+
+import spinbeam
+from spinbeam import ConfigError, linearize, load_config
+from spinbeam.modal import natural_frequencies
+
+control = pytest.importorskip("control")
+
+
+def _plant(case):
+    m = spinbeam.assemble(case.beam, case.hub, case.tip, case.model)
+    n = m.size
+    mass = np.zeros((n + 1, n + 1))
+    mass[0, 0] = m.rigid_inertia
+    mass[0, 1:] = mass[1:, 0] = m.coupling
+    mass[1:, 1:] = m.mass
+    stiffness = np.zeros((n + 1, n + 1))
+    stiffness[1:, 1:] = m.stiffness
+    return m, mass, stiffness
+
+
+@pytest.mark.parametrize("spin_rate", [0.0, 60.0])
+def test_poles_are_plus_minus_i_omega_of_the_free_hub_modes(spin_rate):
+    config = {"preset": "paper-hL0.10", "model": {"variant": "paper", "terms": 8}}
+    model = linearize(config, spin_rate, drive="torque")
+    modes = natural_frequencies(config, spin_rate, free_hub=True)
+    poles = model.poles()
+    zero = np.abs(poles) < 1e-6
+    assert np.count_nonzero(zero) == 2  # the rigid mode's double zero
+    ours = np.sort(np.abs(poles[~zero].imag))
+    expected = np.sort(np.repeat(modes.frequencies[1:], 2))
+    assert np.allclose(ours, expected, rtol=1e-10)
+    assert np.allclose(poles[~zero].real, 0.0, atol=1e-9 * expected.max())
+
+
+def test_forced_response_under_the_paper_torque_equals_the_simulation():
+    case = load_config(
+        {
+            "preset": "paper-hL0.10",
+            "model": {"drive": "torque", "variant": "linear"},
+            "simulation": {"t_end": 0.3, "dt": 2e-5},
+        }
+    )
+    r = spinbeam.run(case)
+    model = linearize(case, inputs=["hub_torque"])
+    sys = model.to_control()
+    assert list(sys.input_labels) == ["hub_torque"]
+    assert list(sys.output_labels) == list(model.output_names)
+    response = control.forced_response(sys, T=r.t, U=r.hub_torque)
+    # python-control interpolates the sampled torque linearly; root shear, which carries
+    # the most of the high modes, sees that interpolation at a few 1e-6
+    for name, tol in (("theta", 1e-6), ("theta_dot", 1e-6), ("tip_deflection", 1e-6),
+                      ("root_moment", 1e-6), ("root_shear", 3e-6)):  # fmt: skip
+        y = response.outputs[model.output_names.index(name)]
+        ref = r.signals[name]
+        assert np.abs(y - ref).max() < tol * np.abs(ref).max(), name
+
+
+def test_velocity_drive_hub_torque_output_equals_the_simulation():
+    case = load_config(
+        {
+            "preset": "paper-hL0.10",
+            "model": {"drive": "velocity", "variant": "linear"},
+            "simulation": {"t_end": 0.3, "dt": 2e-5},
+        }
+    )
+    r = spinbeam.run(case)
+    model = linearize(case, inputs="hub_acceleration", outputs="theta,tip_deflection,hub_torque")
+    response = control.forced_response(model.to_control(), T=r.t, U=r.theta_ddot)
+    for k, name in enumerate(model.output_names):
+        ref = r.signals[name]
+        assert np.abs(response.outputs[k] - ref).max() < 1e-6 * np.abs(ref).max(), name
+
+
+@pytest.mark.parametrize("frequency", [5.0, 300.0, 2500.0, 9000.0])
+def test_frequency_response_equals_a_direct_solve(frequency):
+    case = load_config(
+        {"preset": "paper-hL0.10", "model": {"drive": "torque", "variant": "linear"}}
+    )
+    model = linearize(case)
+    m, mass, stiffness = _plant(case)
+    dynamic = stiffness - frequency**2 * mass
+    length = case.beam.length + case.hub.radius
+    forces = {
+        "hub_torque": np.eye(m.size + 1)[0],
+        "tip_force": np.concatenate([[length], m.rows["tip_deflection"]]),
+        "tip_moment": np.concatenate([[1.0], m.rows["tip_slope"]]),
+    }
+    g = model.frequency_response([frequency])[:, :, 0]
+    sys = model.to_control()
+    mag = np.abs(sys(1j * frequency))
+    for j, inp in enumerate(model.input_names):
+        y = np.linalg.solve(dynamic, forces[inp])
+        for i, out in enumerate(model.output_names):
+            if out == "theta_dot":
+                direct = 1j * frequency * y[0]
+            elif out == "theta":
+                direct = y[0]
+            else:
+                direct = np.concatenate([[0.0], m.rows[out]]) @ y
+            assert abs(abs(g[i, j]) - abs(direct)) < 1e-9 * abs(direct), (inp, out)
+            assert mag[i, j] == pytest.approx(abs(direct), rel=1e-9)
+
+
+def test_truncation_keeps_the_static_gain_and_the_kept_poles():
+    config = {"preset": "paper-hL0.10", "model": {"variant": "paper"}}
+    full = linearize(config, 40.0, drive="velocity")
+    small = linearize(config, 40.0, drive="velocity", modes=2)
+    assert small.A.shape == (6, 6)
+    assert small.state_names == (
+        "theta",
+        "mode1",
+        "mode2",
+        "theta_rate",
+        "mode1_rate",
+        "mode2_rate",
+    )
+    low = 1e-3
+    g_full, g_small = full.frequency_response([low]), small.frequency_response([low])
+    for name in ("tip_deflection", "root_moment", "root_shear", "tip_slope"):
+        i = full.output_names.index(name)
+        for j in range(len(full.input_names)):
+            assert g_small[i, j, 0] == pytest.approx(g_full[i, j, 0], rel=1e-6), name
+    kept = np.sort(np.abs(small.poles().imag))[2:]
+    assert np.allclose(kept[::2], full.frequencies()[1:3], rtol=1e-12)
+
+
+def test_damping_enters_the_exported_model():
+    model = linearize({"preset": "paper-hL0.10", "damping": {"modal": 0.02}}, drive="velocity")
+    poles = model.poles()
+    elastic = poles[np.abs(poles) > 1e-6]
+    zeta = -elastic.real / np.abs(elastic)
+    assert np.allclose(zeta, 0.02, atol=1e-10)
+
+
+def test_files_npz_and_mat(tmp_path, cli):
+    for name in ("model.npz", "model.mat"):
+        out = tmp_path / name
+        r = cli("linearize", "--preset", "paper-hL0.10", "--drive", "torque", "--modes", "3",
+                "--spin-rate", "20", "--out", out)  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        assert "8 states" in r.stdout
+        data = np.load(out) if name.endswith(".npz") else scipy.io.loadmat(out)
+        assert data["A"].shape == (8, 8)
+        model = linearize("paper-hL0.10", 20.0, drive="torque", modes=3)
+        assert np.allclose(data["A"], model.A) and np.allclose(data["D"], model.D)
+        if name.endswith(".npz"):
+            assert tuple(data["state_names"]) == model.state_names
+            assert str(data["spinbeam_version"]) == spinbeam.__version__
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--outputs", "tip_deflectoin"), "did you mean 'tip_deflection'"),
+        (("--drive", "torque", "--inputs", "hub_acceleration"), "inputs: expected names among"),
+        (("--modes", "0"), "--modes"),
+        (("--spin-rate", "nan"), "--spin-rate"),
+        (("--variant", "exact"), "model.variant"),
+    ],
+)
+def test_bad_linearize_arguments(tmp_path, cli, args, message):
+    out = tmp_path / "m.npz"
+    r = cli("linearize", "--preset", "paper-hL0.10", *args, "--out", out)
+    assert r.returncode == 2
+    assert message in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+def test_wrong_output_suffix_and_unstable_spin_are_refused(tmp_path, cli):
+    r = cli("linearize", "--preset", "paper-hL0.10", "--out", tmp_path / "m.txt")
+    assert r.returncode == 2 and ".npz or .mat" in r.stderr
+    with pytest.raises(ConfigError, match="critical rate"):
+        linearize({"preset": "paper-hL0.10", "model": {"variant": "softening"}}, 1e4)
+
+
+def test_to_control_without_python_control_is_a_clear_error(monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+
+    def blocked(name, *args, **kwargs):
+        if name == "control":
+            raise ImportError("no control")
+        return real(name, *args, **kwargs)
+
+    model = linearize("paper-hL0.10", modes=1)
+    monkeypatch.setattr(builtins, "__import__", blocked)
+    with pytest.raises(ConfigError, match="pip install"):
+        model.to_control()
