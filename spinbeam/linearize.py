@@ -34,7 +34,9 @@ Examples
 --------
 >>> import numpy as np
 >>> import spinbeam
->>> model = spinbeam.linearize("paper-hL0.10", drive="torque", variant="linear", modes=2)
+>>> model = spinbeam.linearize(
+...     "paper-hL0.10", drive="torque", variant="linear", modes=2, inputs=["hub_torque"]
+... )
 >>> model.A.shape, model.input_names, model.state_names[:3]
 ((6, 6), ('hub_torque',), ('rigid', 'mode1', 'mode2'))
 >>> [round(float(w), 1) for w in model.frequencies()[:3]]
@@ -126,6 +128,35 @@ class LinearModel:
     variant: str
     modes: int
     case: Case = field(repr=False)
+    vectors: FloatArray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
+    mass: FloatArray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
+
+    def state(
+        self,
+        theta: float = 0.0,
+        theta_dot: float = 0.0,
+        e: ArrayLike | None = None,
+        e_dot: ArrayLike | None = None,
+    ) -> FloatArray:
+        """The state ``x`` of physical values: hub angle and rate, Ritz coordinates ``e``
+        and ``ė`` (default 0), projected on the modes kept (``q = Φᵀ M y``).
+
+        >>> import numpy as np, spinbeam
+        >>> model = spinbeam.linearize("paper-hL0.10", drive="torque", modes=2)
+        >>> x0 = model.state(theta=0.1)
+        >>> float(np.round(model.C[model.output_names.index("theta")] @ x0, 12))
+        0.1
+        """
+        n = self.mass.shape[0] - 1
+        y = np.zeros(n + 1)
+        yd = np.zeros(n + 1)
+        y[0], yd[0] = theta, theta_dot
+        if e is not None:
+            y[1:] = np.asarray(e, dtype=float)
+        if e_dot is not None:
+            yd[1:] = np.asarray(e_dot, dtype=float)
+        project = self.vectors.T @ self.mass
+        return np.concatenate([project @ y, project @ yd])
 
     @property
     def units(self) -> dict[str, str]:
@@ -403,7 +434,15 @@ def linearize(
             d[i] += (row[dropped] / lam[dropped]) @ b_modal[dropped]
     state_names = tuple(names + [f"mode{j}" for j in range(1, kept + 1)])
     state_names = state_names + tuple(f"{s}_rate" for s in state_names)
+    mass = np.zeros((size, size))  # Φᵀ M Φ = I on y = [θ; e]
+    if free_hub:
+        mass = plant.mass
+    else:
+        mass[0, 0] = 1.0
+        mass[1:, 1:] = m.mass
     return LinearModel(
+        vectors=phi[:, keep],
+        mass=mass,
         A=a,
         B=b,
         C=c,

@@ -53,6 +53,8 @@ def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
     if kernel.available() and kernel.supports(problem):
         fast = kernel.integrate_compiled(problem, t_out, rtol=sim.rtol, max_steps=sim.max_steps)
         u = fast.states
+        if osc.transform is not None:  # non-classical damping: companion → modal coordinates
+            u = osc.transform @ u
         return {
             "t": t_out[: u.shape[1]].copy(),
             "y": modes.vectors @ u[:n],

@@ -86,11 +86,11 @@ def test_the_state_exposes_the_named_signals():
 
 def test_a_law_returning_nan_or_a_wrong_name_is_a_clear_error():
     case = load_config(BASE)
-    with pytest.raises(ConfigError, match="control.law.*nan at t = "):
+    with pytest.raises(ConfigError, match=r"control\.law.*nan at t = "):
         spinbeam.run(dataclasses.replace(case, control=Control(law=lambda t, s: math.nan)))
     with pytest.raises(AttributeError, match="no signal 'tip_deflectoin'"):
         spinbeam.run(dataclasses.replace(case, control=Control(law=lambda t, s: s.tip_deflectoin)))
-    with pytest.raises(ConfigError, match="control.law"):
+    with pytest.raises(ConfigError, match=r"control\.law"):
         spinbeam.run(dataclasses.replace(case, control=Control(law=lambda t, s: "big")))
 
 
@@ -130,3 +130,20 @@ def test_a_pd_slew_from_a_toml_file_through_the_command_line(tmp_path, cli):
     data = np.genfromtxt(out, delimiter=",", names=True)
     assert data["theta"][-1] == pytest.approx(math.pi / 2, abs=1e-3)
     assert np.abs(data["hub_torque"]).max() <= 400.0 * (1 + 1e-12)
+
+
+def test_the_pd_law_is_the_same_on_the_compiled_and_numpy_paths(monkeypatch):
+    # the linear variant with a PD law has no remainder: the compiled kernel integrates the
+    # non-classically damped linear part (and its outputs are mapped back from the blocks)
+    underdamped = PD | {"kd": 10.0}  # the compiled kernel takes underdamped blocks only
+    case = load_config(
+        BASE | {"model": {"variant": "linear", "drive": "torque"}, "control": underdamped}
+    )
+    fast = spinbeam.run(case)
+    assert fast.stats["method"] == "etd (compiled)"
+    monkeypatch.setenv("SPINBEAM_COMPILED", "0")
+    slow = spinbeam.run(case)
+    assert slow.stats["method"] == "etd"
+    peak = np.abs(slow.tip_deflection).max()
+    assert np.abs(fast.tip_deflection - slow.tip_deflection).max() < 1e-6 * peak
+    assert fast.theta[-1] == pytest.approx(math.pi / 2, abs=1e-3)

@@ -17,7 +17,7 @@ def _load(path: Path):
 
 
 def test_every_example_is_tested():
-    assert {p.stem for p in EXAMPLES} >= {"quickstart", "custom_maneuver"}
+    assert {p.stem for p in EXAMPLES} >= {"quickstart", "custom_maneuver", "pd_slew", "lqr_design"}
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
@@ -34,3 +34,10 @@ def test_example_runs(path, tmp_path, monkeypatch):
         assert out["linear"] > out["paper"]  # stiffening lowers the peak (Fig. 9)
     if path.stem == "custom_maneuver":
         assert out["gap"] < 1e-3 * out["peak"]
+    if path.stem == "pd_slew":
+        assert (tmp_path / "pd_slew.png").exists()
+        assert out["pd_angle_error"] < out["open_loop_angle_error"]  # feedback corrects it
+    if path.stem == "lqr_design":
+        assert out["closed_loop_stable"] == 1.0
+        assert out["prediction_gap"] < 1e-4  # python-control's prediction = spinbeam's run
+        assert out["lqr_late_residual"] < 0.5 * out["open_loop_late_residual"]

@@ -228,7 +228,7 @@ def test_a_load_function_that_returns_nan_is_an_error():
 
     case = load_config(HELD)
     bad = dataclasses.replace(case, loads=Loads(tip_force=lambda t: math.nan))
-    with pytest.raises(ConfigError, match="loads.tip_force"):
+    with pytest.raises(ConfigError, match=r"loads\.tip_force"):
         spinbeam.run(bad)
 
 

@@ -198,3 +198,30 @@ def test_to_control_without_python_control_is_a_clear_error(monkeypatch):
     monkeypatch.setattr(builtins, "__import__", blocked)
     with pytest.raises(ConfigError, match="pip install"):
         model.to_control()
+
+
+def test_a_pd_loop_closed_in_python_control_equals_spinbeams_pd_slew():
+    # the exported plant with u = μθ̈_ref + kp (θ_ref − θ) + kd (θ̇_ref − θ̇), closed in
+    # python-control, against spinbeam's own PD law (its gains sit in the linear part)
+    config = {
+        "preset": "paper-hL0.10",
+        "model": {"drive": "torque", "variant": "linear"},
+        "simulation": {"dt": 2e-5, "t_end": 0.3},
+    }
+    plant = linearize(config, inputs=["hub_torque"])
+    mu = float(plant.mass[0, 0])
+    kp, kd = 400.0 * mu, 28.0 * mu
+    r = spinbeam.run(config | {"control": {"law": "pd", "kp": kp, "kd": kd}})
+    feedback = (kp * plant.C[0] + kd * plant.C[1])[None, :]
+    rigid = np.column_stack([plant.state(theta=1.0), plant.state(theta_dot=1.0)])
+    loop = control.ss(
+        plant.A - plant.B @ feedback,
+        np.column_stack([plant.B[:, 0], plant.B @ feedback @ rigid]),
+        plant.C,
+        0,
+    )
+    theta, rate, accel = r.case.maneuver.kinematics(r.t)
+    y = control.forced_response(loop, T=r.t, U=np.vstack([mu * accel, theta, rate])).outputs
+    peak = np.abs(r.tip_deflection).max()
+    assert np.abs(y[2] - r.tip_deflection).max() < 1e-6 * peak
+    assert np.abs(y[0] - r.theta).max() < 1e-6 * np.abs(r.theta).max()
