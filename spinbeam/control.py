@@ -120,7 +120,13 @@ class Control(Section):
         help="`pd`: the built-in PD law tracking the maneuver; from Python any callable "
         "law(t, state) -> hub torque.",
     )
-    kp: float = param(0.0, unit="N m/rad", strict=False, help="PD angle gain k_p.")
+    kp: float = param(
+        0.0,
+        unit="N m/rad",
+        strict=False,
+        shown_default="required (pd)",
+        help="PD angle gain k_p (> 0 for the PD law).",
+    )
     kd: float = param(0.0, unit="N m s/rad", strict=False, help="PD rate gain k_d.")
     feedforward: bool = param(
         True, kind="bool", help="Add the reference's open-loop torque μ θ̈_ref (PD law)."
