@@ -496,7 +496,7 @@ class CheckReport:
             lines.append(f"  {key:<28} estimated relative error {shown}")
         if self.energy_error is not None:
             lines.append(
-                f"  energy balance (Jacobi integral against hub work): {self.energy_error:.1e}"
+                f"  energy balance (Jacobi integral against the work done and dissipated): {self.energy_error:.1e}"
             )
         return "\n".join(lines)
 
@@ -546,8 +546,11 @@ def check(result: SimulationResult) -> CheckReport:
     if VARIANTS.get(case.model.variant).conservative and "energy" in result.signals:
         h, work = result.signals["energy"], result.signals.get("work")
         if work is not None and work.size:
-            scale = max(float(np.max(np.abs(work))), float(np.max(np.abs(h))), 1e-300)
-            energy = float(np.max(np.abs(h - h[0] - work))) / scale
+            # h − h(0) = hub work + the loads' work − the dissipated work
+            supplied = work + result.signals.get("load_work", 0.0)
+            balance = h - h[0] - supplied + result.signals.get("dissipated_work", 0.0)
+            scale = max(float(np.max(np.abs(supplied))), float(np.max(np.abs(h))), 1e-300)
+            energy = float(np.max(np.abs(balance))) / scale
     return CheckReport(
         changes=changes,
         terms=terms,

@@ -147,3 +147,37 @@ def test_the_pd_law_is_the_same_on_the_compiled_and_numpy_paths(monkeypatch):
     peak = np.abs(slow.tip_deflection).max()
     assert np.abs(fast.tip_deflection - slow.tip_deflection).max() < 1e-6 * peak
     assert fast.theta[-1] == pytest.approx(math.pi / 2, abs=1e-3)
+
+
+def test_a_sweep_over_gains_damping_and_loads(tmp_path):
+    study = spinbeam.sweep(
+        base="paper-hL0.10",
+        fixed={"model.drive": "torque", "model.terms": 6, "control.law": "pd", "control.kd": 10.0},
+        axes={
+            "control.kp": [100.0, 400.0],
+            "damping.modal": [0.0, 0.02],
+            "loads.tip_force": [0.0, 1.0],
+        },
+        out=tmp_path / "gains.zarr",
+        workers=1,
+    )
+    ds = study.dataset
+    assert ds["peak_tip_deflection"].shape == (2, 2, 2)
+    assert list(ds["damping.modal"].values) == [0.0, 0.02]
+    assert set(np.ravel(ds["status"].values)) == {"ok"}
+    one = spinbeam.run(
+        BASE
+        | {
+            "model": {"drive": "torque", "terms": 6},
+            "simulation": {},
+            "control": {"law": "pd", "kp": 400.0, "kd": 10.0},
+            "damping": {"modal": 0.02},
+            "loads": {"tip_force": 1.0},
+        }
+    )
+    stored = float(
+        ds["peak_tip_deflection"].sel(
+            {"control.kp": 400.0, "damping.modal": 0.02, "loads.tip_force": 1.0}
+        )
+    )
+    assert stored == pytest.approx(one.summary()["peak_tip_deflection"], rel=1e-9)

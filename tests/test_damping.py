@@ -211,3 +211,17 @@ def test_the_exact_variant_refuses_damping_clearly():
         spinbeam.run(
             {"preset": "paper-hL0.10", "model": {"variant": "exact"}, "damping": {"modal": 0.01}}
         )
+
+
+def test_the_check_counts_the_dissipated_and_the_load_work():
+    case = load_config(
+        {
+            "preset": "paper-hL0.10",
+            "model": {"variant": "full", "drive": "torque", "terms": 6},
+            "damping": {"modal": 0.05},
+            "loads": {"tip_force": {"times": [0.0, 0.05], "values": [0.0, 3.0]}},
+            "simulation": {"dt": 2e-5, "t_end": 0.2},
+        }
+    )
+    report = spinbeam.check(spinbeam.run(case))
+    assert report.energy_error is not None and report.energy_error < 1e-5

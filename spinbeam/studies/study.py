@@ -60,11 +60,22 @@ def _axis_key(name: str) -> str:
     return f'axes."{name}"'
 
 
+#: Kinds whose keys take a number among other things (a damping ratio or a list of them; a
+#: load's time function): on an axis they take numbers, stored as the axis coordinate.
+SCALAR_KINDS = ("ratios", "custom")
+
+
 def _check_axis_values(name: str, param: Param, values: list[Any]) -> list[Any]:
     key = _axis_key(name)
-    numeric = param.kind in ("number", "finite", "int")
+    numeric = param.kind in ("number", "finite", "int", *SCALAR_KINDS)
     out = []
     for value in values:
+        if param.kind in SCALAR_KINDS:
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ConfigError(key, f"numbers (on an axis {name} takes numbers)", value)
+            param.check(f"{key} value", value)  # checked, kept as the number given
+            out.append(float(value))
+            continue
         if numeric and (isinstance(value, str | bool) or not isinstance(value, int | float)):
             raise ConfigError(key, f"numbers ({name} takes {param.expected()})", value)
         if not numeric and param.kind in ("choice", "str", "path", "bool"):
@@ -89,7 +100,7 @@ def _axis(name: str, spec: Any, param: Param) -> list[Any]:
         for part in ("start", "stop", "num"):
             if part not in spec:
                 raise ConfigError(f"{key}.{part}", "a value (the key is missing)")
-        if param.kind not in ("number", "finite", "int"):
+        if param.kind not in ("number", "finite", "int", *SCALAR_KINDS):
             raise ConfigError(key, f"a list of values ({name} takes {param.expected()})")
         start, stop, num = spec["start"], spec["stop"], spec["num"]
         scale = spec.get("scale", "linear")
@@ -200,7 +211,9 @@ class Study:
         return itertools.product(*(range(n) for n in self.shape)) if self.axes else iter([()])
 
     def base_case(self) -> Case:
-        return load_config(self._source(), overrides=nest(self.fixed) if self.fixed else None)
+        """The first case: the base, the fixed keys and the first value of every axis (so
+        that an axis may carry a key the base needs, e.g. ``control.kp`` of a PD law)."""
+        return self.case(tuple(0 for _ in self.axes))
 
 
 def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_CASES) -> Study:
@@ -303,7 +316,7 @@ def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_C
             f"a study of at most {max_cases} cases (raise the limit with --max-cases)",
             f"{study.size} cases",
         )
-    study.base_case()  # the base and the fixed keys must make a valid case
+    study.base_case()  # the base, the fixed keys and the axes' first values: a valid case
     if histories:
         steps = study.base_case().simulation.output_times().size
         if study.size * steps > 5e9:
