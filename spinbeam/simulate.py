@@ -496,7 +496,8 @@ class CheckReport:
             lines.append(f"  {key:<28} estimated relative error {shown}")
         if self.energy_error is not None:
             lines.append(
-                f"  energy balance (Jacobi integral against the work done and dissipated): {self.energy_error:.1e}"
+                "  energy balance (Jacobi integral against the work done and dissipated): "
+                f"{self.energy_error:.1e}"
             )
         return "\n".join(lines)
 
