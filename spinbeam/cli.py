@@ -30,11 +30,11 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from spinbeam.config import load_config
+from spinbeam.config import case_to_toml, load_config
 from spinbeam.convergence import convergence_study
 from spinbeam.errors import ConfigError, SpinbeamError, SpinbeamWarning, printable
 from spinbeam.inputs import BENDING, DRIVES, MAX_TERMS
-from spinbeam.io import atomic_folder, check_output, check_replaceable
+from spinbeam.io import atomic_folder, check_output, check_replaceable, write_text
 from spinbeam.linearize import linearize
 from spinbeam.modal import campbell, natural_frequencies
 from spinbeam.paper import reproduce
@@ -290,7 +290,14 @@ def _simulate(args: argparse.Namespace) -> int:
     plot = _check_out(args.plot, (".png", ".pdf", ".svg"), "--plot", args) if args.plot else None
     if plot is not None and _same(plot, out):
         raise ConfigError("--plot", "a file other than --out", args.plot)
+    config_out = (
+        _check_out(args.config_out, (".toml",), "--config-out", args) if args.config_out else None
+    )
+    if config_out is not None and any(_same(config_out, p) for p in (out, plot) if p):
+        raise ConfigError("--config-out", "a file other than --out and --plot", args.config_out)
     case = _load(args)
+    if config_out is not None:
+        write_text(config_out, case_to_toml(case))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SpinbeamWarning)
         result = simulate(case, warn=False)
@@ -317,13 +324,14 @@ def _simulate(args: argparse.Namespace) -> int:
             )
         return EXIT_FAILED
     _write_result(result, out)
-    if partial.is_file():  # left by an earlier run that diverged: no longer this output's
-        partial.unlink()
+    for stale in (partial, partial.with_name(partial.name + ".json")):
+        if stale.is_file():  # left by an earlier run that diverged: no longer this output's
+            stale.unlink()
     if plot is not None:
         fig, ax = figure()
         result.plot("tip_deflection", ax=ax, color="C0")
         ax.set_title(case.name or "tip deflection", fontsize="small")
-        save_figure(fig, plot)
+        save_figure(fig, plot, provenance=result.provenance())
     if not args.quiet:
         s = result.summary()
         m = case.model
@@ -386,7 +394,7 @@ def _modes(args: argparse.Namespace) -> int:
             f"{case.model.variant}, hub {args.hub}",
             fontsize="small",
         )
-        save_figure(fig, plot)
+        save_figure(fig, plot, provenance=result.provenance())
     unstable = ~(result.eigenvalues >= 0.0)
     if np.any(unstable):
         first = result.spin_rates[np.argmax(np.any(unstable, axis=1))]
@@ -585,6 +593,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="output: CSV of the signals, or .npz (the whole result, for load_result)",
     )
     sim.add_argument("--plot", metavar="FILE.png", help="also plot the tip deflection")
+    sim.add_argument(
+        "--config-out",
+        metavar="FILE.toml",
+        help="write the fully resolved configuration (every key; it reproduces the run)",
+    )
     sim.add_argument(
         "--check",
         action="store_true",

@@ -34,6 +34,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import difflib
+import json
 import os
 import stat
 import tomllib
@@ -54,6 +55,7 @@ from spinbeam.registry import PROFILES
 __all__ = [
     "MAX_CONFIG_BYTES",
     "case_to_dict",
+    "case_to_toml",
     "config_reference",
     "dotted_keys",
     "load_config",
@@ -308,6 +310,46 @@ def case_to_dict(case: Case) -> dict[str, Any]:
         if value is not None:
             out[section] = value.to_config()
     return out
+
+
+def _toml_value(key: str, value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return repr(value)  # all the digits; inf and nan are TOML too
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(key, v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        items = ", ".join(f"{k} = {_toml_value(f'{key}.{k}', v)}" for k, v in value.items())
+        return "{ " + items + " }"
+    if callable(value):
+        raise ConfigError(
+            key, "a value TOML can hold (a Python callable cannot be written to a config file)"
+        )
+    raise ConfigError(key, "a number, string, boolean, list or table", value)
+
+
+def case_to_toml(case: Case) -> str:
+    """The fully resolved configuration of ``case`` as TOML text: every key, defaults
+    included; :func:`load_config` reads it back into an equal case (floats are written with
+    all their digits). A ConfigError names a key that holds a Python callable."""
+    data = case_to_dict(case)
+    lines = ["# the resolved configuration (spinbeam simulate --config-out); every key given"]
+    if data.get("name"):
+        lines.append(f"name = {_toml_value('name', data['name'])}")
+    for section in _section_order():
+        values = data.get(section)
+        if not values:
+            continue
+        lines += ["", f"[{section}]"]
+        for key, value in values.items():
+            if value is not None:
+                lines.append(f"{key} = {_toml_value(f'{section}.{key}', value)}")
+    return "\n".join(lines) + "\n"
 
 
 def nest(dotted: Mapping[str, Any]) -> dict[str, Any]:

@@ -37,6 +37,7 @@ from spinbeam.inputs import Case
 from spinbeam.io import write_table
 from spinbeam.modal import natural_frequencies
 from spinbeam.plotting import new_axes
+from spinbeam.provenance import record
 from spinbeam.simulate import simulate
 
 if TYPE_CHECKING:
@@ -57,6 +58,7 @@ class ConvergenceStudy:
     count: int
     response: bool
     notes: list[str] = field(default_factory=list)
+    case: Case | None = None
 
     def table(self) -> str:
         """An aligned text table of the rows."""
@@ -86,7 +88,8 @@ class ConvergenceStudy:
 
     def to_csv(self, path: str | Path) -> Path:
         """The rows as CSV (written atomically); ``family`` is a text column."""
-        return write_table(path, self.rows)
+        info = record(self.case, what="spinbeam convergence study", spin_rate=self.spin_rate)
+        return write_table(path, self.rows, provenance=info)
 
     def plot(self, ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
         """Errors against ``n`` (log scale): first frequency and tip response per family."""
@@ -203,4 +206,5 @@ def convergence_study(
         count=count,
         response=response,
         notes=notes,
+        case=case,
     )

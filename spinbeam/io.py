@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Mapping
@@ -219,11 +220,16 @@ def csv_text(columns: Mapping[str, ArrayLike]) -> str:
     return buffer.getvalue()
 
 
-def write_table(path: str | Path, rows: Iterable[Mapping[str, Any]] | Mapping[str, Any]) -> Path:
+def write_table(
+    path: str | Path,
+    rows: Iterable[Mapping[str, Any]] | Mapping[str, Any],
+    provenance: Mapping[str, Any] | None = None,
+) -> Path:
     """Write a table atomically: a list of row dicts, or a mapping of columns.
 
     Numeric columns are written with ``%.17g`` (exact round trip); columns holding strings
-    or booleans are written as text.
+    or booleans are written as text. ``provenance`` (a :func:`spinbeam.provenance.record`)
+    goes to the JSON sidecar ``PATH.json``, written first, so that a table never lacks it.
     """
     if isinstance(rows, Mapping):
         columns = dict(rows)
@@ -236,12 +242,20 @@ def write_table(path: str | Path, rows: Iterable[Mapping[str, Any]] | Mapping[st
         for v in columns.values()
     )
     text = csv_text(columns) if numeric and columns else table_text(columns)
+    if provenance is not None:
+        sidecar = Path(str(path) + ".json")
+        write_text(sidecar, json.dumps(dict(provenance), sort_keys=True, indent=1, default=str))
     return write_text(path, text)
 
 
-def write_csv(path: str | Path, columns: Mapping[str, ArrayLike]) -> Path:
-    """Write ``columns`` (name → 1-D array, equal lengths) to ``path`` atomically."""
-    return write_table(path, columns)
+def write_csv(
+    path: str | Path,
+    columns: Mapping[str, ArrayLike],
+    provenance: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write ``columns`` (name → 1-D array, equal lengths) to ``path`` atomically (and the
+    provenance sidecar ``PATH.json``)."""
+    return write_table(path, columns, provenance)
 
 
 def write_text(path: str | Path, text: str) -> Path:

@@ -61,6 +61,7 @@ from spinbeam.inputs import Case
 from spinbeam.io import atomic_write, check_output
 from spinbeam.matrices import RitzMatrices, assemble
 from spinbeam.presets import preset_names
+from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
 from spinbeam.signals import SIGNALS
 from spinbeam.version import __version__
@@ -220,6 +221,9 @@ class LinearModel:
             "drive": np.array(self.drive),
             "variant": np.array(self.variant),
             "spinbeam_version": np.array(__version__),
+            "provenance": np.array(
+                to_json(record(self.case, what="spinbeam linearised plant", modes=self.modes))
+            ),
         }
 
     def save(self, path: str | Path) -> Path:

@@ -58,6 +58,7 @@ from spinbeam.inputs import Case
 from spinbeam.io import write_table
 from spinbeam.matrices import RitzMatrices, assemble
 from spinbeam.plotting import plot_campbell
+from spinbeam.provenance import record
 from spinbeam.registry import VARIANTS
 from spinbeam.solvers.linear import oscillators
 
@@ -154,18 +155,44 @@ class _Spectrum:
     def rows(self) -> list[dict[str, Any]]:  # pragma: no cover - overridden
         raise NotImplementedError
 
+    def provenance(self) -> dict[str, Any]:
+        """What made this result (:func:`spinbeam.provenance.record`)."""
+        return record(getattr(self, "case", None), what=f"spinbeam {type(self).__name__}")
+
     def to_csv(self, path: str | Path) -> Path:
-        """The tidy table (:meth:`rows`) as CSV, written atomically."""
-        return write_table(path, self.rows())
+        """The tidy table (:meth:`rows`) as CSV, written atomically, with the provenance
+        sidecar ``PATH.json``."""
+        return write_table(path, self.rows(), provenance=self.provenance())
 
     def to_dataframe(self) -> pandas.DataFrame:
-        """The tidy table as a :class:`pandas.DataFrame` (needs pandas)."""
+        """The tidy table as a :class:`pandas.DataFrame` (needs pandas), with units and
+        provenance in ``attrs``."""
         import pandas as pd  # optional
 
-        return pd.DataFrame(self.rows())
+        frame = pd.DataFrame(self.rows())
+        frame.attrs["units"] = {
+            "spin_rate": "rad/s", "frequency_rad_s": "rad/s", "frequency_hz": "Hz",
+            "damped_frequency_rad_s": "rad/s", "damping_ratio": "",
+        }  # fmt: skip
+        frame.attrs["provenance"] = self.provenance()
+        return frame
+
+    def _summary_lines(self) -> list[str]:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        lines = self._summary_lines()
+        return "\n".join([f"<{type(self).__name__} {lines[0]}>", *(f"  {x}" for x in lines[1:])])
+
+    def _repr_html_(self) -> str:
+        import html  # start-up
+
+        lines = self._summary_lines()
+        items = "".join(f"<li>{html.escape(x)}</li>" for x in lines[1:])
+        return f"<div><b>{type(self).__name__}</b> {html.escape(lines[0])}<ul>{items}</ul></div>"
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class ModalResult(_Spectrum):
     """Natural frequencies and modes at one spin rate.
 
@@ -198,6 +225,25 @@ class ModalResult(_Spectrum):
     matrices: RitzMatrices = field(repr=False)
     damping_ratios: FloatArray | None = None
     complex_eigenvalues: NDArray[np.complex128] | None = None
+    case: Case | None = field(default=None, repr=False)
+
+    def _summary_lines(self) -> list[str]:
+        hub = "free" if self.free_hub else "clamped"
+        head = (
+            f"Ω = {self.spin_rate:g} rad/s, variant {self.variant}, hub {hub}: "
+            f"{len(self.kinds)} modes"
+        )
+        lines = [head]
+        first = 1 if self.free_hub else 0
+        for k, (w, kind) in enumerate(zip(self.frequencies[:6], self.kinds, strict=False)):
+            number = k - first + 1 if kind == "elastic" else 0
+            text = f"{kind} mode {number}: ω = {w:.6g} rad/s ({w / (2 * math.pi):.5g} Hz)"
+            if self.damping_ratios is not None:
+                text += f", ζ = {self.damping_ratios[k]:.4g}"
+            lines.append(text)
+        if len(self.kinds) > 6:
+            lines.append(f"… {len(self.kinds) - 6} more (see .rows() or .to_dataframe())")
+        return lines
 
     @property
     def damped_frequencies(self) -> FloatArray | None:
@@ -351,6 +397,7 @@ def natural_frequencies(
         matrices=m,
         damping_ratios=zeta,
         complex_eigenvalues=clam,
+        case=case,
     )
 
 
@@ -362,7 +409,7 @@ def _mac(a: FloatArray, b: FloatArray, mass: FloatArray) -> FloatArray:
     return cross**2 / np.outer(na, nb)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class CampbellResult(_Spectrum):
     """Frequencies against spin rate, branches tracked by the modal assurance criterion.
 
@@ -379,6 +426,25 @@ class CampbellResult(_Spectrum):
     kinds: tuple[str, ...]
     matrices: RitzMatrices = field(repr=False)
     derivatives: FloatArray = field(repr=False)  # dω²/dΩ² at spin_rates[0], per branch
+    case: Case | None = field(default=None, repr=False)
+
+    def _summary_lines(self) -> list[str]:
+        hub = "free" if self.free_hub else "clamped"
+        rates = self.spin_rates
+        lines = [
+            f"{rates.size} spin rates from {rates[0]:g} to {rates[-1]:g} rad/s, variant "
+            f"{self.variant}, hub {hub}: {len(self.kinds)} branches"
+        ]
+        offset = 1 if self.free_hub else 0
+        for k, kind in enumerate(self.kinds[:6]):
+            first, last = self.frequencies[0, k], self.frequencies[-1, k]
+            number = k - offset + 1 if kind == "elastic" else 0
+            lines.append(f"{kind} mode {number}: ω from {first:.6g} to {last:.6g} rad/s")
+        unstable = ~(self.eigenvalues >= 0.0)
+        if np.any(unstable):
+            i = int(np.argmax(np.any(unstable, axis=1)))
+            lines.append(f"unstable from Ω = {rates[i]:g} rad/s")
+        return lines
 
     def southwell(self, fit_max: float | None = None) -> dict[str, FloatArray]:
         """Southwell coefficients ``φ_k`` of ``ω_k² = ω_k0² + φ_k Ω²``.
@@ -496,6 +562,7 @@ def campbell(
         kinds=kinds[:keep],
         matrices=m,
         derivatives=derivatives[:keep],
+        case=case,
     )
 
 

@@ -33,6 +33,7 @@ from spinbeam.maneuvers import Quintic
 from spinbeam.matrices import rigid_inertia
 from spinbeam.plotting import figure, plot_comparison, plot_profile, save_figure
 from spinbeam.presets import PAPER_HEIGHTS, preset
+from spinbeam.provenance import record
 from spinbeam.results import SimulationResult
 from spinbeam.simulate import simulate
 from spinbeam.spectral import dominant_frequency
@@ -182,8 +183,9 @@ def reproduce(
             torque_axis.set_ylabel("torque M = μθ̈ (N m), h = 0.0725 m")
         ax.set_title(f"Fig. {number}. {title}", fontsize="medium")
         png, data_csv = out / f"fig{number}.png", out / f"fig{number}.csv"
-        save_figure(fig, png)
-        write_csv(data_csv, data)
+        info = record(base, what=f"Fig. {number}: {caption}")
+        save_figure(fig, png, provenance=info)
+        write_csv(data_csv, data, provenance=info)
         figures.append(PaperFigure(number, title, caption, png, data_csv))
         if log:
             log(f"Fig. {number}: {caption}\n")
@@ -212,15 +214,23 @@ def reproduce(
                 f"Fig. {number}. {what}; {_caption(height)}, prescribed {drive}", fontsize="small"
             )
             png, data_csv = out / f"fig{number}.png", out / f"fig{number}.csv"
-            save_figure(fig, png)
-            columns: dict[str, Any] = {"t": next(iter(results.values())).t}
+            first = next(iter(results.values()))
+            info = record(
+                first.case,
+                what=f"Fig. {number}: {caption}",
+                variants=list(MODELS),
+                note="the config is that of the first variant; the others differ only in "
+                "model.variant",
+            )
+            save_figure(fig, png, provenance=info)
+            columns: dict[str, Any] = {"t": first.t}
             for variant, label in MODELS.items():
                 columns[f"{signal}_{variant}"] = getattr(results[label], signal)
-            write_csv(data_csv, columns)
-            record = PaperFigure(number, title, caption, png, data_csv, rows=rows, signal=signal)
-            figures.append(record)
+            write_csv(data_csv, columns, provenance=info)
+            entry = PaperFigure(number, title, caption, png, data_csv, rows=rows, signal=signal)
+            figures.append(entry)
             if log:
-                log(record.table() + "\n")
+                log(entry.table() + "\n")
 
     text = (
         "\n\n".join(f.table() if f.rows else f"Fig. {f.number}: {f.caption}" for f in figures)
@@ -228,5 +238,10 @@ def reproduce(
     )
     write_text(out / "summary.txt", text)
     rows = [{"figure": f.number, **r} for f in figures for r in f.rows]
-    write_table(out / "summary.csv", rows)
+    info = record(
+        None,
+        what="the paper's Figs. 4-9: peaks and residual frequencies",
+        options={"terms": terms, "trial_functions": trial_functions, "dt": dt},
+    )
+    write_table(out / "summary.csv", rows, provenance=info)
     return figures

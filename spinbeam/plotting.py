@@ -5,6 +5,7 @@ matplotlib is imported only when a plot is drawn.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -14,6 +15,7 @@ import numpy as np
 from spinbeam.errors import ConfigError
 from spinbeam.io import atomic_write
 from spinbeam.signals import SIGNALS
+from spinbeam.version import __version__
 
 if TYPE_CHECKING:
     import matplotlib.axes
@@ -58,11 +60,36 @@ def figure(
     return fig, fig.subplots()
 
 
-def save_figure(fig: matplotlib.figure.Figure, path: str | Path, dpi: int = 130) -> Path:
-    """Save ``fig`` atomically; the format follows the file's suffix (png, pdf, svg)."""
+def image_metadata(fmt: str, provenance: Mapping[str, Any] | None) -> dict[str, str]:
+    """Matplotlib ``savefig`` metadata carrying the spinbeam version and ``provenance``
+    (JSON): PNG ``Software``/``Description``, PDF ``Creator``/``Subject``, SVG
+    ``Creator``/``Description``."""
+    software = f"spinbeam {__version__}"
+    text = json.dumps(dict(provenance), sort_keys=True, default=str) if provenance else ""
+    if fmt == "png":
+        return {"Software": software, **({"Description": text} if text else {})}
+    if fmt == "pdf":
+        return {"Creator": software, **({"Subject": text} if text else {})}
+    if fmt == "svg":
+        return {"Creator": software, **({"Description": text} if text else {})}
+    return {}
+
+
+def save_figure(
+    fig: matplotlib.figure.Figure,
+    path: str | Path,
+    dpi: int = 130,
+    provenance: Mapping[str, Any] | None = None,
+) -> Path:
+    """Save ``fig`` atomically; the format follows the file's suffix (png, pdf, svg). The
+    image's metadata records the spinbeam version and ``provenance``
+    (:func:`spinbeam.provenance.record`)."""
     target = Path(path)
     fmt = target.suffix.lstrip(".").lower() or "png"
-    return atomic_write(target, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt))
+    meta = image_metadata(fmt, provenance)
+    return atomic_write(
+        target, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt, metadata=meta or None)
+    )
 
 
 def _ylabel(signal: str) -> str:

@@ -24,6 +24,7 @@ from spinbeam.errors import ConfigError, SpinbeamError
 from spinbeam.io import atomic_write, write_csv
 from spinbeam.matrices import assemble
 from spinbeam.plotting import plot_signal
+from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
 from spinbeam.signals import SIGNALS
 from spinbeam.summary import ResidualMode, peak, residual_modes
@@ -234,9 +235,23 @@ class SimulationResult:
         )
 
     # ------------------------------------------------------------------ output
+    def provenance(self) -> dict[str, Any]:
+        """What made this result: version, resolved configuration, status
+        (:func:`spinbeam.provenance.record`)."""
+        return record(
+            self.case,
+            what="spinbeam time histories (SI units)",
+            status=self.status,
+            message=self.message,
+            units={name: UNITS.get(name, SIGNALS[name].unit if name in SIGNALS else "")
+                   for name in self.columns()},
+        )  # fmt: skip
+
     def to_csv(self, path: str | Path) -> Path:
-        """Write :meth:`columns` with a header row; the file appears only when complete."""
-        return write_csv(path, self.columns())
+        """Write :meth:`columns` with a header row, and the provenance (version, resolved
+        configuration, units) to the sidecar ``PATH.json``; the files appear only when
+        complete."""
+        return write_csv(path, self.columns(), provenance=self.provenance())
 
     def to_dataframe(self) -> pandas.DataFrame:
         """The columns as a :class:`pandas.DataFrame` indexed by ``t`` (needs pandas)."""
@@ -244,8 +259,76 @@ class SimulationResult:
             import pandas as pd  # optional
         except ImportError:  # pragma: no cover - depends on the environment
             raise ImportError("to_dataframe needs pandas: pip install 'spinbeam[pandas]'") from None
-        frame = pd.DataFrame(self.columns())
-        return frame.set_index("t")
+        frame = pd.DataFrame(self.columns()).set_index("t")
+        frame.attrs["units"] = {name: UNITS.get(name, "") for name in self.columns()}
+        frame.attrs["provenance"] = self.provenance()
+        return frame
+
+    def to_xarray(self) -> Any:
+        """The signals as an :class:`xarray.Dataset` over ``t``, with ``units`` and
+        ``long_name`` attributes and the provenance as dataset attributes (needs xarray)."""
+        try:
+            import xarray as xr  # optional
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ImportError("to_xarray needs xarray: pip install 'spinbeam[sweep]'") from None
+        info = self.provenance()
+        data = {
+            name: xr.Variable(("t",), value, attrs={"units": UNITS.get(name, ""),
+                                                   "long_name": LABELS.get(name, name)})
+            for name, value in self.signals.items()
+        }  # fmt: skip
+        attrs = {
+            "spinbeam_version": info["spinbeam_version"],
+            "config": to_json(info.get("config", {})),
+            "status": self.status,
+            "message": self.message,
+        }
+        return xr.Dataset(data, coords={"t": ("t", self.t, {"units": "s"})}, attrs=attrs)
+
+    # ------------------------------------------------------------------ display
+    def _headline(self) -> tuple[str, list[tuple[str, str]]]:
+        case = self.case
+        name = (case.name if case is not None else "") or "case"
+        what = ""
+        if case is not None:
+            m = case.model
+            what = f"variant {m.variant}, {m.drive} drive, {m.terms} {m.trial_functions} terms"
+        end = float(self.t[-1]) if self.t.size else 0.0
+        head = f"{name}: {what}; {self.status}, {self.t.size} outputs to t = {end:.6g} s"
+        rows: list[tuple[str, str]] = []
+        if self.t.size and "tip_deflection" in self.signals:
+            s = self.summary()
+            rows.append(
+                ("peak |w(L)|", f"{1e3 * s['peak_tip_deflection']:.5g} mm (during "
+                 f"{1e3 * s['peak_tip_deflection_during']:.5g}, after "
+                 f"{1e3 * s['peak_tip_deflection_after']:.5g})")
+            )  # fmt: skip
+            rows.append(("peak θ̇", f"{s['peak_theta_dot']:.5g} rad/s"))
+            modes = self.residual(3)
+            if modes:
+                rows.append(
+                    ("residual modes", "; ".join(
+                        f"{r.mode}: {r.frequency_rad_s:.5g} rad/s, {1e3 * r.tip_amplitude:.3g} mm"
+                        for r in modes))
+                )  # fmt: skip
+        if self.message:
+            rows.append(("message", self.message))
+        return head, rows
+
+    def __repr__(self) -> str:
+        head, rows = self._headline()
+        return "\n".join([f"<SimulationResult {head}>", *(f"  {k}: {v}" for k, v in rows)])
+
+    def _repr_html_(self) -> str:
+        import html  # start-up
+
+        head, rows = self._headline()
+        body = "".join(
+            f"<tr><th style='text-align:left'>{html.escape(k)}</th><td style='text-align:left'>"
+            f"{html.escape(v)}</td></tr>"
+            for k, v in rows
+        )
+        return f"<div><b>SimulationResult</b> {html.escape(head)}<table>{body}</table></div>"
 
     def plot(
         self, signal: str = "tip_deflection", ax: matplotlib.axes.Axes | None = None, **kwargs: Any
@@ -273,6 +356,7 @@ class SimulationResult:
                 np.savez_compressed(
                     handle,
                     metadata=np.array(json.dumps(meta, default=str)),
+                    provenance=np.array(to_json(self.provenance())),
                     **arrays,  # type: ignore[arg-type]
                 )
 

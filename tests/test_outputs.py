@@ -58,7 +58,7 @@ def test_a_successful_run_removes_a_stale_partial_file(cli, tmp_path):
 
 
 def test_a_failed_write_is_one_line_with_exit_4(cli, tmp_path, monkeypatch):
-    def full(path, columns):
+    def full(path, columns, provenance=None):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
     monkeypatch.setattr("spinbeam.results.write_csv", full)
@@ -69,7 +69,7 @@ def test_a_failed_write_is_one_line_with_exit_4(cli, tmp_path, monkeypatch):
 def test_a_divergence_is_reported_even_when_its_partial_file_cannot_be_written(
     cli, tmp_path, monkeypatch
 ):
-    def full(path, columns):
+    def full(path, columns, provenance=None):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
     monkeypatch.setattr("spinbeam.results.write_csv", full)
