@@ -370,12 +370,17 @@ def _paper(args: argparse.Namespace) -> int:
                 trial_functions=args.trial_functions,
                 dt=args.dt,
                 log=None if args.quiet else print,
+                image_format=args.format,
+                dpi=args.dpi,
             )
         )
 
     atomic_folder(out, write)
     if not args.quiet:
-        print(f"wrote {len(figures)} figures (PNG + CSV), summary.txt and summary.csv to {out}")
+        print(
+            f"wrote {len(figures)} figures ({args.format.upper()} + CSV), summary.txt, "
+            f"summary.csv and captions.md to {out}"
+        )
     return 0
 
 
@@ -617,6 +622,10 @@ def build_parser() -> argparse.ArgumentParser:
         "paper's own discretisation)",
     )
     pap.add_argument("--dt", type=_positive_float, metavar="S", help="output step (s)")
+    pap.add_argument(
+        "--format", choices=("png", "pdf", "svg"), default="png", help="image format (png)"
+    )
+    pap.add_argument("--dpi", type=_count, default=150, metavar="N", help="raster resolution")
     pap.add_argument("--quiet", action="store_true", help="print nothing")
     pap.set_defaults(handler=_paper)
 

@@ -27,11 +27,12 @@ from typing import Any
 
 import numpy as np
 
+from spinbeam.errors import ConfigError
 from spinbeam.inputs import Case
 from spinbeam.io import write_csv, write_table, write_text
 from spinbeam.maneuvers import Quintic
 from spinbeam.matrices import rigid_inertia
-from spinbeam.plotting import figure, plot_comparison, plot_profile, save_figure
+from spinbeam.plotting import figure, plot_comparison_panels, plot_profile, save_figure
 from spinbeam.presets import PAPER_HEIGHTS, preset
 from spinbeam.provenance import record
 from spinbeam.results import SimulationResult
@@ -112,8 +113,11 @@ def reproduce(
     trial_functions: str | None = None,
     dt: float | None = None,
     log: Callable[[str], None] | None = print,
+    image_format: str = "png",
+    dpi: int = 150,
 ) -> list[PaperFigure]:
-    """Write Figs. 2–9 (PNG + CSV), ``summary.txt`` and ``summary.csv`` to ``out_dir``.
+    """Write Figs. 2–9 (image + CSV), ``summary.txt``, ``summary.csv`` and ``captions.md``
+    to ``out_dir``.
 
     Parameters
     ----------
@@ -127,7 +131,11 @@ def reproduce(
         Output step (s); default 1e-4.
     log
         Where to print the tables (``None``: silent).
+    image_format, dpi
+        ``"png"``, ``"pdf"`` or ``"svg"``, and the resolution of raster images.
     """
+    if image_format not in ("png", "pdf", "svg"):
+        raise ConfigError("--format", "one of 'png', 'pdf', 'svg'", image_format)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figures: list[PaperFigure] = []
@@ -181,10 +189,12 @@ def reproduce(
             low, high = ax.get_ylim()
             torque_axis.set_ylim(low * mu[0.0725], high * mu[0.0725])
             torque_axis.set_ylabel("torque M = μθ̈ (N m), h = 0.0725 m")
+        ax.set_xlim(0.0, float(t[-1]))  # the same time span as every figure
+        ax.axvline(maneuver.duration, color="0.45", lw=0.8, ls=":")
         ax.set_title(f"Fig. {number}. {title}", fontsize="medium")
-        png, data_csv = out / f"fig{number}.png", out / f"fig{number}.csv"
+        png, data_csv = out / f"fig{number}.{image_format}", out / f"fig{number}.csv"
         info = record(base, what=f"Fig. {number}: {caption}")
-        save_figure(fig, png, provenance=info)
+        save_figure(fig, png, dpi=dpi, provenance=info)
         write_csv(data_csv, data, provenance=info)
         figures.append(PaperFigure(number, title, caption, png, data_csv))
         if log:
@@ -207,13 +217,20 @@ def reproduce(
             signal = "theta_dot" if number in (4, 7) else "tip_deflection"
             what = "Hub velocity" if signal == "theta_dot" else "Tip deflection"
             title = f"{what}, prescribed {drive}"
-            caption = f"{title}; {_caption(height)}; {discretisation}"
-            fig, ax = figure()
-            plot_comparison(results, signal, ax=ax)
-            ax.set_title(
-                f"Fig. {number}. {what}; {_caption(height)}, prescribed {drive}", fontsize="small"
+            caption = (
+                f"{title}; {_caption(height)}; {discretisation}; variants linear and paper "
+                "(the paper's nonlinear model); panels: the signal, the difference paper − "
+                "linear, and the residual after t_c on its own scale"
             )
-            png, data_csv = out / f"fig{number}.png", out / f"fig{number}.csv"
+            from matplotlib.figure import Figure  # optional
+
+            fig = Figure(figsize=(6.4, 6.6), layout="constrained")
+            plot_comparison_panels(results, signal, fig)
+            fig.suptitle(
+                f"Fig. {number}. {what}, prescribed {drive}; {_caption(height)}",
+                fontsize="small",
+            )
+            png, data_csv = out / f"fig{number}.{image_format}", out / f"fig{number}.csv"
             first = next(iter(results.values()))
             info = record(
                 first.case,
@@ -222,7 +239,7 @@ def reproduce(
                 note="the config is that of the first variant; the others differ only in "
                 "model.variant",
             )
-            save_figure(fig, png, provenance=info)
+            save_figure(fig, png, dpi=dpi, provenance=info)
             columns: dict[str, Any] = {"t": first.t}
             for variant, label in MODELS.items():
                 columns[f"{signal}_{variant}"] = getattr(results[label], signal)
@@ -237,6 +254,11 @@ def reproduce(
         + "\n"
     )
     write_text(out / "summary.txt", text)
+    captions = ["# Reproduced figures", ""]
+    for f in figures:
+        captions += [f"## Fig. {f.number}: {f.title}", "", f"![Fig. {f.number}]({f.png.name})", "",
+                     f.caption + ".", "", f"Data: `{f.data.name}`.", ""]  # fmt: skip
+    write_text(out / "captions.md", "\n".join(captions))
     rows = [{"figure": f.number, **r} for f in figures for r in f.rows]
     info = record(
         None,

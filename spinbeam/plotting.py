@@ -30,6 +30,7 @@ __all__ = [
     "new_axes",
     "plot_campbell",
     "plot_comparison",
+    "plot_comparison_panels",
     "plot_profile",
     "plot_signal",
     "save_figure",
@@ -135,6 +136,77 @@ def plot_comparison(
         plot_signal(result, signal, ax=ax, label=label, **styles[k % len(styles)])
     ax.legend(loc="best", fontsize="small")
     return ax
+
+
+def _mark_end(ax: matplotlib.axes.Axes, end: float | None, label: bool) -> None:
+    if end is None:
+        return
+    ax.axvline(end, color="0.45", lw=0.8, ls=":")
+    if label:
+        ax.annotate(
+            "t_c", (end, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -11),
+            textcoords="offset points", fontsize="small", color="0.35",
+        )  # fmt: skip
+
+
+def plot_comparison_panels(
+    results: Mapping[str, SimulationResult],
+    signal: str = "tip_deflection",
+    fig: matplotlib.figure.Figure | None = None,
+    *,
+    t_max: float | None = None,
+) -> list[matplotlib.axes.Axes]:
+    """Two results compared so that their difference shows: the signal (top), the
+    difference second − first (middle), and the residual after the maneuver zoomed to its
+    own scale (bottom). The maneuver's end t_c is marked and labelled; the legend sits
+    above the panels, off the data. Returns the three axes."""
+    from matplotlib.figure import Figure  # optional
+
+    if fig is None:
+        fig = Figure(figsize=(6.4, 6.4), layout="constrained")
+    top, middle, bottom = fig.subplots(3, 1, gridspec_kw={"height_ratios": [2.0, 1.2, 1.2]})
+    factor, unit = _scale(signal)
+    labels = list(results)
+    first = results[labels[0]]
+    end = first.maneuver_end
+    styles = [{"color": "C0", "lw": 1.6}, {"color": "C3", "lw": 1.0, "ls": "--"}]
+    span = t_max if t_max is not None else (float(first.t[-1]) if first.t.size else 1.0)
+    for k, label in enumerate(labels):
+        r = results[label]
+        top.plot(r.t, np.asarray(r.signals[signal]) * factor, label=label, **styles[k % 2])
+    top.set_ylabel(_ylabel(signal))
+    if len(labels) > 1:
+        other = results[labels[1]]
+        n = min(first.t.size, other.t.size)
+        diff = np.asarray(other.signals[signal])[:n] - np.asarray(first.signals[signal])[:n]
+        middle.plot(first.t[:n], diff * factor, color="k", lw=0.9)
+        middle.set_ylabel(f"{labels[1]} − {labels[0]}\n({unit})", fontsize="small")
+    after = first.t > (end if end is not None else 0.0)
+    for k, label in enumerate(labels):
+        r = results[label]
+        mask = r.t > (end if end is not None else 0.0)
+        bottom.plot(r.t[mask], np.asarray(r.signals[signal])[mask] * factor, **styles[k % 2])
+    bottom.set_xlabel("time (s)")
+    for ax in (top, middle, bottom):
+        ax.set_xlim(0.0, span)
+        ax.grid(True, lw=0.3)
+        _mark_end(ax, end, label=ax is top)
+    if np.any(after):  # eight periods of the mode that rings most
+        start = float(first.t[after][0])
+        modes = first.residual(1)
+        window = 16.0 * np.pi / modes[0].frequency_rad_s if modes else span - start
+        stop = min(span, start + window)
+        bottom.set_xlim(start, stop)
+        shown = (first.t >= start) & (first.t <= stop)
+        values = [np.abs(np.asarray(r.signals[signal])[(r.t >= start) & (r.t <= stop)])
+                  for r in results.values()]  # fmt: skip
+        peak = max((float(v.max()) for v in values if v.size), default=0.0) * factor
+        if peak > 0.0 and np.any(shown):
+            bottom.set_ylim(-1.15 * peak, 1.15 * peak)
+        bottom.set_ylabel(f"after t_c, zoom ({unit})", fontsize="small")
+    fig.legend(*top.get_legend_handles_labels(), loc="outside lower center", ncols=len(labels),
+               fontsize="small", frameon=False)  # fmt: skip
+    return [top, middle, bottom]
 
 
 def plot_profile(
