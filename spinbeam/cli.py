@@ -38,9 +38,10 @@ from spinbeam.io import atomic_folder, check_output, check_replaceable, write_te
 from spinbeam.linearize import linearize
 from spinbeam.modal import campbell, natural_frequencies
 from spinbeam.paper import reproduce
-from spinbeam.plotting import figure, save_figure
+from spinbeam.plotting import RATE_UNITS, figure, save_figure
 from spinbeam.presets import describe_preset, preset_names
 from spinbeam.registry import FAMILIES, VARIANTS
+from spinbeam.signals import SIGNALS
 from spinbeam.simulate import check, simulate
 from spinbeam.stiffening import DEFAULT_OMEGA1_TC, DEFAULT_RATE_RATIOS, stiffening_map
 from spinbeam.studies import sweep
@@ -281,6 +282,21 @@ def _write_result(result: Any, path: Path) -> None:
         result.to_csv(path)
 
 
+def _signal_list(text: str) -> list[str]:
+    """``--signals a,b,c``: names of output signals, checked before any work."""
+    import difflib  # start-up
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise ConfigError("--signals", "a comma list of signal names", text)
+    for name in names:
+        if name not in SIGNALS:
+            close = difflib.get_close_matches(name, list(SIGNALS), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ConfigError("--signals", "signal names among " + ", ".join(SIGNALS) + hint, name)
+    return names
+
+
 def _simulate(args: argparse.Namespace) -> int:
     if args.modes is not None:
         if args.terms is not None and args.terms != args.modes:
@@ -295,6 +311,7 @@ def _simulate(args: argparse.Namespace) -> int:
     )
     if config_out is not None and any(_same(config_out, p) for p in (out, plot) if p):
         raise ConfigError("--config-out", "a file other than --out and --plot", args.config_out)
+    signals = _signal_list(args.signals) if args.signals else None
     case = _load(args)
     if config_out is not None:
         write_text(config_out, case_to_toml(case))
@@ -323,14 +340,32 @@ def _simulate(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
         return EXIT_FAILED
+    missing = [n for n in signals or () if n not in result.signals]
+    if missing:
+        raise ConfigError(
+            "--signals", "signals this run has: " + ", ".join(result.signals), missing[0]
+        )
     _write_result(result, out)
     for stale in (partial, partial.with_name(partial.name + ".json")):
         if stale.is_file():  # left by an earlier run that diverged: no longer this output's
             stale.unlink()
     if plot is not None:
-        fig, ax = figure()
-        result.plot("tip_deflection", ax=ax, color="C0")
-        ax.set_title(case.name or "tip deflection", fontsize="small")
+        from matplotlib.figure import Figure  # optional
+
+        names = signals or ["tip_deflection"]
+        fig = Figure(figsize=(6.4, 1.2 + 2.0 * len(names)), layout="constrained")
+        axes = np.atleast_1d(fig.subplots(len(names), 1, sharex=True))
+        for ax, name in zip(axes, names, strict=True):
+            result.plot(name, ax=ax, color="C0")
+            if ax is not axes[-1]:
+                ax.set_xlabel("")
+        m = case.model
+        source = args.config if args.config is not None else f"preset {args.preset}"
+        fig.suptitle(
+            f"{case.name or Path(source).stem} ({source}): variant {m.variant}, {m.drive} drive, "
+            f"{m.terms} {m.trial_functions} terms, {m.bending}",
+            fontsize="small",
+        )
         save_figure(fig, plot, provenance=result.provenance())
     if not args.quiet:
         s = result.summary()
@@ -386,20 +421,36 @@ def _paper(args: argparse.Namespace) -> int:
 
 def _modes(args: argparse.Namespace) -> int:
     out = _check_out(args.out, (".csv",), "--out", args)
-    plot = _check_out(args.plot, (".png", ".pdf", ".svg"), "--plot", args) if args.plot else None
+    images = (".png", ".pdf", ".svg")
+    plot = _check_out(args.plot, images, "--plot", args) if args.plot else None
+    shapes = _check_out(args.shapes, images, "--shapes", args) if args.shapes else None
     case = _load(args)
     free_hub = args.hub == "free"
     result = campbell(case, args.spin_rate, free_hub=free_hub, count=args.count)
     result.to_csv(out)
+    shapes = (
+        _check_out(args.shapes, (".png", ".pdf", ".svg"), "--shapes", args) if args.shapes else None
+    )
     if plot is not None:
         fig, ax = figure(6.4, 4.4)
-        result.plot(ax=ax)
+        result.plot(ax=ax, units=args.units)
         ax.set_title(
             f"{case.name or 'case'}: {case.model.bending}, variant "
             f"{case.model.variant}, hub {args.hub}",
             fontsize="small",
         )
         save_figure(fig, plot, provenance=result.provenance())
+    if shapes is not None:
+        modal = natural_frequencies(
+            case, float(result.spin_rates[0]), free_hub=free_hub, count=args.count
+        )
+        fig, ax = figure(6.4, 4.0)
+        modal.plot_shapes(ax=ax, count=args.count)
+        ax.set_title(
+            f"{case.name or 'case'}: mode shapes at Ω = {result.spin_rates[0]:g} rad/s, "
+            f"hub {args.hub}", fontsize="small",
+        )  # fmt: skip
+        save_figure(fig, shapes, provenance=modal.provenance())
     unstable = ~(result.eigenvalues >= 0.0)
     if np.any(unstable):
         first = result.spin_rates[np.argmax(np.any(unstable, axis=1))]
@@ -434,7 +485,18 @@ def _modes(args: argparse.Namespace) -> int:
                 "  Southwell coefficients φ (ω² = ω₀² + φ Ω²): "
                 + ", ".join(f"{p:.6g}" for p in phi)
             )
-        print(f"  wrote {out}" + (f" and {plot}" if plot else ""))
+        crossings = result.crossings()
+        if crossings:
+            scale = RATE_UNITS[args.units]
+            print(
+                f"  crossings with the kΩ lines (Ω, ω in {args.units}): "
+                + "; ".join(
+                    f"mode {c['mode']} × {c['order']}Ω at {c['spin_rate'] * scale:.5g}"
+                    for c in crossings
+                )
+            )
+        written = [str(p) for p in (out, plot, shapes) if p is not None]
+        print("  wrote " + ", ".join(written))
     return 0
 
 
@@ -597,7 +659,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE.csv",
         help="output: CSV of the signals, or .npz (the whole result, for load_result)",
     )
-    sim.add_argument("--plot", metavar="FILE.png", help="also plot the tip deflection")
+    sim.add_argument(
+        "--plot", metavar="FILE.png", help="also plot the tip deflection (or --signals)"
+    )
+    sim.add_argument(
+        "--signals",
+        metavar="NAMES",
+        help="signals to plot, one panel each, e.g. tip_deflection,theta_dot,hub_torque",
+    )
     sim.add_argument(
         "--config-out",
         metavar="FILE.toml",
@@ -665,6 +734,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="tidy CSV: spin_rate, mode, frequency_rad_s, frequency_hz, kind, stable",
     )
     mod.add_argument("--plot", metavar="FILE.png", help="Campbell diagram")
+    mod.add_argument(
+        "--units",
+        choices=tuple(RATE_UNITS),
+        default="rad/s",
+        help="units of both axes of the Campbell diagram and of the crossings printed",
+    )
+    mod.add_argument("--shapes", metavar="FILE.png", help="mode shapes at the first spin rate")
     mod.add_argument("--quiet", action="store_true", help="print nothing on success")
     mod.set_defaults(handler=_modes)
 

@@ -57,7 +57,7 @@ from spinbeam.errors import AccuracyWarning, ConfigError
 from spinbeam.inputs import Case
 from spinbeam.io import write_table
 from spinbeam.matrices import RitzMatrices, assemble
-from spinbeam.plotting import plot_campbell
+from spinbeam.plotting import plot_campbell, plot_shapes
 from spinbeam.provenance import record
 from spinbeam.registry import VARIANTS
 from spinbeam.solvers.linear import oscillators
@@ -283,6 +283,16 @@ class ModalResult(_Spectrum):
                 psi[k] /= scale
         return w, psi
 
+    def plot_shapes(
+        self, ax: matplotlib.axes.Axes | None = None, count: int = 3
+    ) -> matplotlib.axes.Axes:
+        """The first ``count`` elastic mode shapes ``w(x)`` (scaled to max |w| = 1)."""
+        x = np.linspace(0.0, self.matrices.beam.length, 201)
+        w, _ = self.shapes(x)
+        elastic = [k for k, kind in enumerate(self.kinds) if kind == "elastic"][:count]
+        labels = [f"mode {n + 1}: {self.frequencies[k]:.5g} rad/s" for n, k in enumerate(elastic)]
+        return plot_shapes(x, w[elastic], labels, ax=ax)
+
     def rows(self) -> list[dict[str, Any]]:
         """Tidy rows: ``spin_rate, mode, frequency_rad_s, frequency_hz, kind, stable``, and
         with damping ``damping_ratio, damped_frequency_rad_s``."""
@@ -446,6 +456,27 @@ class CampbellResult(_Spectrum):
             lines.append(f"unstable from Ω = {rates[i]:g} rad/s")
         return lines
 
+    def crossings(self, orders: int = 4) -> list[dict[str, Any]]:
+        """Where each elastic branch crosses an excitation line ``ω = kΩ`` (k = 1 …
+        ``orders``): ``mode``, ``order`` k, ``spin_rate`` and ``frequency`` (rad/s), found by
+        linear interpolation between the spin rates computed."""
+        out = []
+        offset = 1 if self.free_hub else 0
+        for k, kind in enumerate(self.kinds):
+            if kind != "elastic":
+                continue
+            w = self.frequencies[:, k]
+            for order in range(1, orders + 1):
+                gap = w - order * self.spin_rates
+                for i in np.flatnonzero(np.sign(gap[:-1]) * np.sign(gap[1:]) < 0):
+                    f = gap[i] / (gap[i] - gap[i + 1])
+                    rate = self.spin_rates[i] + f * (self.spin_rates[i + 1] - self.spin_rates[i])
+                    out.append(
+                        {"mode": k - offset + 1, "order": order, "spin_rate": float(rate),
+                         "frequency": float(order * rate)}
+                    )  # fmt: skip
+        return out
+
     def southwell(self, fit_max: float | None = None) -> dict[str, FloatArray]:
         """Southwell coefficients ``φ_k`` of ``ω_k² = ω_k0² + φ_k Ω²``.
 
@@ -487,12 +518,14 @@ class CampbellResult(_Spectrum):
         ax: matplotlib.axes.Axes | None = None,
         *,
         hz: bool = False,
+        units: str | None = None,
         rigid: bool = False,
+        orders: int = 4,
         **kwargs: Any,
     ) -> matplotlib.axes.Axes:
-        """Frequencies against spin rate (unstable stretches are left blank)."""
-
-        return plot_campbell(self, ax=ax, hz=hz, rigid=rigid, **kwargs)
+        """Frequencies against spin rate with the labelled ``kΩ`` lines and their crossings
+        (:func:`spinbeam.plotting.plot_campbell`; ``units``: rad/s, Hz or rpm)."""
+        return plot_campbell(self, ax=ax, hz=hz, units=units, rigid=rigid, orders=orders, **kwargs)
 
 
 def campbell(

@@ -32,6 +32,7 @@ __all__ = [
     "plot_comparison",
     "plot_comparison_panels",
     "plot_profile",
+    "plot_shapes",
     "plot_signal",
     "save_figure",
 ]
@@ -226,31 +227,69 @@ def plot_profile(
     return ax
 
 
+#: Units of the Campbell diagram's axes: name → factor from rad/s.
+RATE_UNITS = {"rad/s": 1.0, "Hz": 1.0 / (2.0 * np.pi), "rpm": 60.0 / (2.0 * np.pi)}
+
+
 def plot_campbell(
     result: CampbellResult,
     ax: matplotlib.axes.Axes | None = None,
     *,
     hz: bool = False,
+    units: str | None = None,
     rigid: bool = False,
+    orders: int = 4,
     **kwargs: Any,
 ) -> matplotlib.axes.Axes:
-    """Campbell (fan) diagram: tracked branches against spin rate, with the lines
-    ``ω = kΩ`` (k = 1, 2) for reference. Unstable stretches (ω² < 0) are left blank."""
+    """Campbell (fan) diagram: tracked branches against spin rate, the lines ``ω = kΩ``
+    (k = 1 … ``orders``) labelled ``1×``, ``2×``, …, and their crossings with the branches
+    marked (:meth:`CampbellResult.crossings` lists them). Both axes in ``units`` (``rad/s``,
+    ``Hz`` or ``rpm``; ``hz=True`` is ``units="Hz"``). Unstable stretches are left blank."""
+    unit = units or ("Hz" if hz else "rad/s")
+    if unit not in RATE_UNITS:
+        raise ConfigError("units", "one of " + ", ".join(RATE_UNITS), unit)
+    scale = RATE_UNITS[unit]
     ax = new_axes(ax)
-    scale = 1.0 / (2.0 * np.pi) if hz else 1.0
     number = 0
+    rates = result.spin_rates * scale
     for k, kind in enumerate(result.kinds):
         if kind == "rigid" and not rigid:
             continue
         number += kind == "elastic"
         label = f"mode {number}" if kind == "elastic" else "rigid"
-        ax.plot(result.spin_rates, result.frequencies[:, k] * scale, label=label, **kwargs)
-    top = np.nanmax(result.frequencies) * scale
-    for mult in (1, 2):
-        line = mult * result.spin_rates * scale
-        ax.plot(result.spin_rates, np.where(line <= top, line, np.nan), color="0.6", lw=0.6, ls=":")
-    ax.set_xlabel("spin rate Ω (rad/s)")
-    ax.set_ylabel("natural frequency " + ("(Hz)" if hz else "(rad/s)"))
+        ax.plot(rates, result.frequencies[:, k] * scale, label=label, **kwargs)
+    top = float(np.nanmax(result.frequencies)) * scale
+    for mult in range(1, orders + 1):
+        line = mult * rates
+        inside = line <= top
+        ax.plot(rates, np.where(inside, line, np.nan), color="0.6", lw=0.6, ls=":")
+        if np.any(inside) and rates[-1] > rates[0]:
+            j = int(np.flatnonzero(inside)[-1])
+            ax.annotate(f"{mult}×", (rates[j], line[j]), fontsize="x-small", color="0.4",
+                        xytext=(2, 2), textcoords="offset points")  # fmt: skip
+    for c in result.crossings(orders):
+        ax.plot(c["spin_rate"] * scale, c["frequency"] * scale, "o", ms=4, mfc="none",
+                color="k")  # fmt: skip
+    ax.set_xlabel(f"spin rate Ω ({unit})")
+    ax.set_ylabel(f"natural frequency ({unit})")
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_shapes(
+    x: np.ndarray,
+    w: np.ndarray,
+    labels: list[str],
+    ax: matplotlib.axes.Axes | None = None,
+) -> matplotlib.axes.Axes:
+    """Mode shapes ``w`` (one row per mode, scaled to max |w| = 1) along ``x`` (m)."""
+    ax = new_axes(ax)
+    for row, label in zip(w, labels, strict=True):
+        ax.plot(x, row, label=label)
+    ax.axhline(0.0, color="0.6", lw=0.6)
+    ax.set_xlabel("x along the beam (m)")
+    ax.set_ylabel("deflection w / max |w|")
     ax.grid(True, lw=0.3)
     ax.legend(loc="best", fontsize="small")
     return ax
