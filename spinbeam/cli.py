@@ -30,6 +30,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from spinbeam.animation import animate, check_animation_output, magnification
 from spinbeam.config import case_to_toml, load_config
 from spinbeam.convergence import convergence_study
 from spinbeam.errors import ConfigError, SpinbeamError, SpinbeamWarning, printable
@@ -41,6 +42,8 @@ from spinbeam.paper import reproduce
 from spinbeam.plotting import RATE_UNITS, figure, save_figure
 from spinbeam.presets import describe_preset, preset_names
 from spinbeam.registry import FAMILIES, VARIANTS
+from spinbeam.report import report_html
+from spinbeam.results import load_result
 from spinbeam.signals import SIGNALS
 from spinbeam.simulate import check, simulate
 from spinbeam.stiffening import DEFAULT_OMEGA1_TC, DEFAULT_RATE_RATIOS, stiffening_map
@@ -500,6 +503,41 @@ def _modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace) -> int:
+    out = _check_out(args.out, (".html",), "--out", args)
+    case = _load(args)
+    write_text(out, report_html(case))
+    if not args.quiet:
+        print(f"wrote {out} (self-contained: open it in any browser)")
+    return 0
+
+
+def _animate(args: argparse.Namespace) -> int:
+    out = check_animation_output(args.out)
+    _check_out(args.out, (".gif", ".mp4"), "--out", args)
+    if args.result is not None:
+        result = load_result(args.result)
+        if result.case is None:
+            raise ConfigError("--result", "a result whose case can be rebuilt", args.result)
+    else:
+        case = _load(args)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SpinbeamWarning)
+            result = simulate(case, warn=False)
+    signals = _signal_list(args.signals) if args.signals else ["theta", "tip_deflection"]
+    animate(
+        result, out, frame=args.frame, scale=args.scale, frames=args.frames, fps=args.fps,
+        signals=signals,
+    )  # fmt: skip
+    if not args.quiet:
+        factor = args.scale if args.scale is not None else magnification(result)
+        print(
+            f"wrote {out}: {args.frames} frames at {args.fps} per second, {args.frame} frame, "
+            f"deflection × {factor:.3g}"
+        )
+    return 0
+
+
 def _linearize(args: argparse.Namespace) -> int:
     out = _check_out(args.out, (".npz", ".mat"), "--out", args)
     case = _load(args)
@@ -743,6 +781,32 @@ def build_parser() -> argparse.ArgumentParser:
     mod.add_argument("--shapes", metavar="FILE.png", help="mode shapes at the first spin rate")
     mod.add_argument("--quiet", action="store_true", help="print nothing on success")
     mod.set_defaults(handler=_modes)
+
+    rep = subs.add_parser("report", help="a self-contained HTML report of one case")
+    _case_source(rep)
+    _model_overrides(rep)
+    rep.add_argument("--out", required=True, metavar="FILE.html", help="the report")
+    rep.add_argument("--quiet", action="store_true", help="print nothing on success")
+    rep.set_defaults(handler=_report)
+
+    ani = subs.add_parser(
+        "animate", help="animate the hub and the deformed beam (GIF, or MP4 with ffmpeg)"
+    )
+    source = ani.add_mutually_exclusive_group(required=True)
+    source.add_argument("--config", metavar="FILE", help="TOML config file (simulated first)")
+    source.add_argument("--preset", metavar="NAME", help="a named case (simulated first)")
+    source.add_argument("--result", metavar="FILE.npz", help="a result saved with --out FILE.npz")
+    _model_overrides(ani)
+    ani.add_argument("--out", required=True, metavar="FILE.gif", help=".gif or .mp4")
+    ani.add_argument("--frame", choices=("hub", "inertial"), default="hub",
+                     help="draw in the hub frame (default) or the inertial frame")  # fmt: skip
+    ani.add_argument("--scale", type=_positive_float, metavar="K",
+                     help="magnify the deflection K times (default: to 15 %% of L)")  # fmt: skip
+    ani.add_argument("--frames", type=_count, default=100, metavar="N", help="frames (100)")
+    ani.add_argument("--fps", type=_count, default=20, metavar="N", help="frames per second")
+    ani.add_argument("--signals", metavar="NAMES", help="signals printed on each frame")
+    ani.add_argument("--quiet", action="store_true", help="print nothing on success")
+    ani.set_defaults(handler=_animate)
 
     lin = subs.add_parser(
         "linearize", help="state-space model about steady spin (A, B, C, D as .npz or .mat)"

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from spinbeam.animation import animate
 from spinbeam.config import case_to_dict, load_config
 from spinbeam.eigen import free_hub_modes, generalized_modes
 from spinbeam.errors import ConfigError, SpinbeamError
@@ -335,6 +336,12 @@ class SimulationResult:
     ) -> matplotlib.axes.Axes:
         """Plot one named signal against time; returns the axes."""
         return plot_signal(self, signal, ax=ax, **kwargs)
+
+    def animate(self, path: str | Path, **options: Any) -> Path:
+        """Write an animation of the hub and the deformed beam (``.gif``, or ``.mp4`` with
+        ffmpeg); options as :func:`spinbeam.animation.animate` (``frame="inertial"``,
+        ``scale=``, ``frames=``, ``fps=``, ``signals=``)."""
+        return animate(self, path, **options)
 
     def save(self, path: str | Path) -> Path:
         """Save arrays and metadata to a ``.npz`` archive (see :func:`load_result`)."""
