@@ -41,6 +41,7 @@ from spinbeam.modal import campbell, natural_frequencies
 from spinbeam.paper import reproduce
 from spinbeam.plotting import RATE_UNITS, figure, save_figure
 from spinbeam.presets import describe_preset, preset_names
+from spinbeam.provenance import record
 from spinbeam.registry import FAMILIES, VARIANTS
 from spinbeam.report import report_html
 from spinbeam.results import load_result
@@ -382,9 +383,18 @@ def _simulate(args: argparse.Namespace) -> int:
         print(
             f"  peak |tip deflection| {1e3 * s['peak_tip_deflection']:.4f} mm "
             f"(during {1e3 * s['peak_tip_deflection_during']:.4f}, after "
-            f"{1e3 * s['peak_tip_deflection_after']:.4f} mm); residual "
-            f"{s['residual_frequency_rad_s']:.2f} rad/s"
+            f"{1e3 * s['peak_tip_deflection_after']:.4f} mm)"
         )
+        modes = result.residual(3)
+        if modes:
+            print(
+                "  residual vibration after the maneuver: "
+                + "; ".join(
+                    f"mode {r.mode} at {r.frequency_rad_s:.2f} rad/s, "
+                    f"{1e3 * r.tip_amplitude:.4g} mm"
+                    for r in modes
+                )
+            )
         print(
             f"  {result.stats['steps']} steps in {result.stats['seconds']:.3f} s; wrote {out}"
             + (f" and {plot}" if plot else "")
@@ -583,7 +593,7 @@ def _converge(args: argparse.Namespace) -> int:
     if plot is not None:
         fig, ax = figure(6.4, 4.4)
         study.plot(ax=ax)
-        save_figure(fig, plot)
+        save_figure(fig, plot, provenance=record(case, what="spinbeam convergence study"))
     return 0
 
 

@@ -70,6 +70,15 @@ class PaperFigure:
                 f"{r['peak_after_mm']:>17.4f} {r['residual_rad_s']:>14.2f} "
                 f"{r['residual_hz']:>9.2f}"
             )
+        lines.append("  residual vibration after t_c, mode by mode (frequency, tip amplitude):")
+        for r in self.rows:
+            modes = "; ".join(
+                f"mode {r[f'residual_mode_{k}']}: {r[f'residual_mode_{k}_rad_s']:.2f} rad/s, "
+                f"{r[f'residual_mode_{k}_mm']:.4g} mm"
+                for k in (1, 2, 3)
+                if f"residual_mode_{k}" in r
+            )
+            lines.append(f"  {r['model']:<18} {modes}")
         if self.signal == "theta_dot":
             lines += [
                 f"{'':<20} {'peak θ̇ during':>18} {'peak |θ̇| after':>17} {'θ̇ residual freq':>14}",
@@ -94,6 +103,11 @@ def _row(model: str, result: SimulationResult) -> dict[str, Any]:
     s = result.summary()
     after = result.t > (result.maneuver_end or 0.0)
     rate = result.theta_dot
+    modes: dict[str, float] = {}
+    for k, mode in enumerate(result.residual(3), start=1):
+        modes[f"residual_mode_{k}"] = mode.mode
+        modes[f"residual_mode_{k}_rad_s"] = mode.frequency_rad_s
+        modes[f"residual_mode_{k}_mm"] = 1e3 * mode.tip_amplitude
     return {
         "model": model,
         "peak_during_mm": 1e3 * s["peak_tip_deflection_during"],
@@ -103,7 +117,7 @@ def _row(model: str, result: SimulationResult) -> dict[str, Any]:
         "peak_rate_during": float(np.max(rate[~after])),
         "peak_rate_after": float(np.max(np.abs(rate[after]))),
         "rate_residual_rad_s": dominant_frequency(result.t[after], rate[after]),
-    }
+    } | modes
 
 
 def reproduce(

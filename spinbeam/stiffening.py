@@ -39,6 +39,7 @@ from spinbeam.io import atomic_folder
 from spinbeam.modal import natural_frequencies
 from spinbeam.plotting import figure, save_figure
 from spinbeam.presets import preset_names
+from spinbeam.provenance import record, to_json
 from spinbeam.studies.engine import default_workers, map_batches
 from spinbeam.summary import peak
 from spinbeam.version import __version__
@@ -218,7 +219,7 @@ class StiffeningMap:
             fontsize="medium",
         )
         if path is not None:
-            save_figure(fig, path)
+            save_figure(fig, path, provenance=record(self.case, what="spinbeam stiffening map"))
         return fig
 
     def save(self, folder: str | Path) -> list[Path]:
@@ -227,6 +228,10 @@ class StiffeningMap:
         out = Path(folder)
         data = self.dataset.load()
         names = ["stiffening.nc", "stiffening.png", "stiffening.txt"]
+
+        info = record(self.case, what="spinbeam stiffening map")
+        data.attrs["spinbeam_version"] = info["spinbeam_version"]
+        data.attrs["config"] = to_json(info.get("config", {}))
 
         def write(tmp: Path) -> None:
             data.to_netcdf(tmp / names[0], engine="h5netcdf")
