@@ -58,7 +58,7 @@ from spinbeam.inputs import Case
 from spinbeam.io import write_table
 from spinbeam.matrices import RitzMatrices, assemble
 from spinbeam.plotting import plot_campbell, plot_shapes
-from spinbeam.provenance import record
+from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
 from spinbeam.solvers.linear import oscillators
 
@@ -455,6 +455,28 @@ class CampbellResult(_Spectrum):
             i = int(np.argmax(np.any(unstable, axis=1)))
             lines.append(f"unstable from Ω = {rates[i]:g} rad/s")
         return lines
+
+    def to_xarray(self) -> Any:
+        """Frequencies over ``spin_rate`` × ``branch`` as an :class:`xarray.Dataset` with
+        units and the provenance (needs xarray)."""
+        import xarray as xr  # optional
+
+        info = self.provenance()
+        return xr.Dataset(
+            {
+                "frequency": (("spin_rate", "branch"), self.frequencies,
+                              {"units": "rad/s", "long_name": "natural frequency"}),
+                "mac": (("spin_rate", "branch"), self.mac,
+                        {"units": "1", "long_name": "MAC with the spin rate before"}),
+            },
+            coords={
+                "spin_rate": ("spin_rate", self.spin_rates, {"units": "rad/s"}),
+                "branch": ("branch", np.arange(len(self.kinds))),
+                "kind": ("branch", np.array(self.kinds, dtype=object)),
+            },
+            attrs={"spinbeam_version": info["spinbeam_version"], "variant": self.variant,
+                   "free_hub": int(self.free_hub), "config": to_json(info.get("config", {}))},
+        )  # fmt: skip
 
     def crossings(self, orders: int = 4) -> list[dict[str, Any]]:
         """Where each elastic branch crosses an excitation line ``ω = kΩ`` (k = 1 …

@@ -141,3 +141,11 @@ def test_tables_and_datasets_carry_units(result):
     ds = result.to_xarray()
     assert ds["tip_deflection"].attrs["units"] == "m" and ds["t"].attrs["units"] == "s"
     assert json.loads(ds.attrs["config"])["model"]["terms"] == 6
+
+
+def test_campbell_to_xarray_has_units_and_provenance():
+    fan = campbell({"preset": "paper-hL0.10", "model": {"terms": 6}}, [0.0, 50.0], count=2)
+    ds = fan.to_xarray()
+    assert ds["frequency"].attrs["units"] == "rad/s" and ds["spin_rate"].attrs["units"] == "rad/s"
+    assert ds.attrs["spinbeam_version"] == spinbeam.__version__
+    assert json.loads(ds.attrs["config"])["model"]["terms"] == 6

@@ -97,3 +97,21 @@ def test_the_report_in_headless_chromium(page, tmp_path):
     assert pixels.shape[0] > 2000  # the whole page, figures included
     assert pixels.std() > 10.0  # not blank
     assert any(m[0] == "error" for m in results["bad"][0])
+
+
+def test_the_gallery_page_shows_what_its_commands_make():
+    from conftest import ROOT
+
+    from spinbeam.cli import build_parser
+
+    text = (ROOT / "docs" / "gallery.md").read_text(encoding="utf-8")
+    commands = re.findall(r"```bash\n(spinbeam [^\n]+)\n```", text)
+    images = re.findall(r"!\[[^\]]*\]\((gallery/[^)]+)\)", text)
+    assert len(commands) >= 8 and len(images) >= 7
+    parser = build_parser()
+    for command in commands:  # every command parses as the spinbeam command would
+        import shlex
+
+        parser.parse_args(shlex.split(command)[1:])
+    for image in images:
+        assert (ROOT / "docs" / image).is_file(), image
