@@ -62,8 +62,7 @@ ENTRIES = [
     (
         "Convergence in the number of Ritz terms",
         "Errors of the first frequency and of the tip response against n, per family.",
-        "spinbeam converge --preset paper-hL0.10 --terms-list 2,4,6,8,12 "
-        "--plot {out}/converge.png",
+        "spinbeam converge --preset paper-hL0.10 --terms-list 2,4,6,8,12 --plot {out}/converge.png",
         "converge.png",
     ),
     (
@@ -130,7 +129,7 @@ def main() -> int:
     # keep the pictures, drop the bulky data
     for path in sorted(OUT.rglob("*")):
         keep = path.suffix in (".png", ".gif", ".html") or path.is_dir()
-        if not keep or path.name.startswith("fig") and path.name not in ("fig8.png",):
+        if not keep or (path.name.startswith("fig") and path.name not in ("fig8.png",)):
             if path.is_file():
                 path.unlink()
     (HERE / "gallery.md").write_text("\n".join(lines), encoding="utf-8")
