@@ -154,7 +154,7 @@ def report_html(case: Case) -> str:
          ", ".join(f"{w:.6g}" for w in free.frequencies[1:])),
         ("rigid inertia μ (kg m²)", f"{matrices.rigid_inertia:.6g}"),
     ]  # fmt: skip
-    for variant in ("softening", "paper"):
+    for variant in VARIANTS.names():  # every variant's, the geometrically exact one's too
         rate = VARIANTS.get(variant).critical_rate(matrices)
         text = "none (stable at every rate)" if math.isinf(rate) else f"{rate:.6g}"
         derived.append((f"critical spin rate of '{variant}' (rad/s)", text))
