@@ -58,7 +58,7 @@ from spinbeam.config import load_config
 from spinbeam.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Case
-from spinbeam.io import atomic_write, check_output
+from spinbeam.io import atomic_write
 from spinbeam.matrices import RitzMatrices, assemble
 from spinbeam.presets import preset_names
 from spinbeam.provenance import record, to_json
@@ -460,12 +460,3 @@ def linearize(
         modes=kept,
         case=case,
     )
-
-
-def check_model_output(path: str | Path) -> Path:
-    """The ``--out`` of ``spinbeam linearize``, checked before any work."""
-    p = Path(path)
-    if p.suffix.lower() not in (".npz", ".mat"):
-        raise ConfigError("--out", "a file name ending in .npz or .mat", str(path))
-    check_output(p, "--out")
-    return p
