@@ -32,7 +32,13 @@ from spinbeam.inputs import Case
 from spinbeam.io import write_csv, write_table, write_text
 from spinbeam.maneuvers import Quintic
 from spinbeam.matrices import rigid_inertia
-from spinbeam.plotting import figure, plot_comparison_panels, plot_profile, save_figure
+from spinbeam.plotting import (
+    figure,
+    mark_maneuver_end,
+    plot_comparison_panels,
+    plot_profile,
+    save_figure,
+)
 from spinbeam.presets import PAPER_HEIGHTS, preset
 from spinbeam.provenance import record
 from spinbeam.results import SimulationResult
@@ -204,7 +210,7 @@ def reproduce(
             torque_axis.set_ylim(low * mu[0.0725], high * mu[0.0725])
             torque_axis.set_ylabel("torque M = μθ̈ (N m), h = 0.0725 m")
         ax.set_xlim(0.0, float(t[-1]))  # the same time span as every figure
-        ax.axvline(maneuver.duration, color="0.45", lw=0.8, ls=":")
+        mark_maneuver_end(ax, maneuver.duration)
         ax.set_title(f"Fig. {number}. {title}", fontsize="medium")
         png, data_csv = out / f"fig{number}.{image_format}", out / f"fig{number}.csv"
         info = record(base, what=f"Fig. {number}: {caption}")

@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "figure",
+    "mark_maneuver_end",
     "new_axes",
     "plot_campbell",
     "plot_comparison",
@@ -139,7 +140,8 @@ def plot_comparison(
     return ax
 
 
-def _mark_end(ax: matplotlib.axes.Axes, end: float | None, label: bool) -> None:
+def mark_maneuver_end(ax: matplotlib.axes.Axes, end: float | None, label: bool = True) -> None:
+    """A dotted line at the maneuver's end t_c, labelled ``t_c`` at the top."""
     if end is None:
         return
     ax.axvline(end, color="0.45", lw=0.8, ls=":")
@@ -191,7 +193,7 @@ def plot_comparison_panels(
     for ax in (top, middle, bottom):
         ax.set_xlim(0.0, span)
         ax.grid(True, lw=0.3)
-        _mark_end(ax, end, label=ax is top)
+        mark_maneuver_end(ax, end, label=ax is top)
     if np.any(after):  # eight periods of the mode that rings most
         start = float(first.t[after][0])
         modes = first.residual(1)
