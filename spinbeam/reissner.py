@@ -500,10 +500,10 @@ class ExactEquations(RitzEquations):
             return np.ascontiguousarray(yd[0]), np.ascontiguousarray(ydd[0])
         count = yd.shape[1]
         _, rate, accel = self._kinematics(np.asarray(t, dtype=float))
-        return (
-            np.ascontiguousarray(np.broadcast_to(rate, (count,)), dtype=float),
-            np.ascontiguousarray(np.broadcast_to(accel, (count,)), dtype=float),
-        )
+        rate, accel = np.asarray(rate, dtype=float), np.asarray(accel, dtype=float)
+        if rate.shape != (count,):  # one time for every column
+            rate, accel = np.full(count, float(rate)), np.full(count, float(accel))
+        return rate, accel
 
     def _elastic_residual(
         self, e: FloatArray, ed: FloatArray, ee: FloatArray, rate: FloatArray, accel: FloatArray
