@@ -209,9 +209,8 @@ class Control(Section):
                         f"{type(exc).__name__}: {exc}",
                     ) from None  # fmt: skip
         else:
-            values = self.kp * (ref - theta) + self.kd * (ref_rate - theta_dot)
-            if self.feedforward:
-                values = values + rigid_inertia * ref_accel
+            values = self._reference_terms(ref, ref_rate, ref_accel, rigid_inertia)
+            values = values - self.kp * theta - self.kd * theta_dot
         bad = ~np.isfinite(values)
         if np.any(bad):
             j = int(np.argmax(bad))
@@ -220,9 +219,25 @@ class Control(Section):
                 "a torque law that returns finite torques (N m)",
                 f"{values[j]} at t = {float(t[j]):.6g} s",
             )
-        if saturate and self.saturation is not None:
-            values = np.clip(values, -self.saturation, self.saturation)
-        return values
+        return self.saturate(values) if saturate else values
+
+    def saturate(self, values: FloatArray) -> FloatArray:
+        """``values`` clipped to ``±saturation`` (unchanged without a saturation)."""
+        if self.saturation is None:
+            return values
+        return np.clip(values, -self.saturation, self.saturation)
+
+    def _reference_terms(
+        self, ref: Any, ref_rate: Any, ref_accel: Any, rigid_inertia: float
+    ) -> FloatArray:
+        out = self.kp * ref + self.kd * ref_rate
+        return np.asarray(out + rigid_inertia * ref_accel if self.feedforward else out)
+
+    def reference_forcing(self, t: FloatArray, maneuver: Any, rigid_inertia: float) -> FloatArray:
+        """The PD law's terms that do not depend on the state,
+        ``k_p θ_ref + k_d θ̇_ref (+ μ θ̈_ref)``, at times ``t``."""
+        ref, ref_rate, ref_accel = (np.asarray(a, dtype=float) for a in maneuver.kinematics(t))
+        return self._reference_terms(ref, ref_rate, ref_accel, rigid_inertia)
 
     @property
     def linear(self) -> bool:

@@ -353,28 +353,23 @@ class RitzEquations:
             terms.append((self.mu, accel))
         return linear_combination(terms, end)
 
-    def hub_forcing_at(self, t: float) -> float:
-        """The known hub forcing at one time: the open-loop torque, the PD law's reference
+    def hub_forcing(self, t: FloatArray) -> FloatArray:
+        """The known hub forcing at times ``t``: the open-loop torque, the PD law's reference
         terms, or 0 under a callable law."""
         if self._pd:
-            control = self.control
-            assert control is not None
-            theta, rate, accel = self.maneuver.at(t)
-            value = control.kp * theta + control.kd * rate
-            return value + (self.mu * accel if control.feedforward else 0.0)
-        if self.control is not None:
-            return 0.0
-        return self.maneuver.torque_at(t, self.mu)
-
-    def hub_forcing(self, t: FloatArray) -> FloatArray:
-        """:meth:`hub_forcing_at` at times ``t``."""
-        if self._pd:
+            assert self.control is not None
             if self._torque_poly is not None:
                 return np.asarray(self._torque_poly(t), dtype=float)
-            return np.array([self.hub_forcing_at(float(x)) for x in t])
+            return self.control.reference_forcing(t, self.maneuver, self.mu)
         if self.control is not None:
             return np.zeros(t.shape)
         return np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
+
+    def hub_forcing_at(self, t: float) -> float:
+        """:meth:`hub_forcing` at one time."""
+        if self.control is None:
+            return self.maneuver.torque_at(t, self.mu)
+        return float(self.hub_forcing(np.array([t]))[0])
 
     def state_force(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
         """The state-dependent external forcing on ``y`` (gravity, the feedback torque), as
@@ -389,7 +384,9 @@ class RitzEquations:
             if self.free_hub:
                 f[0] += q_theta
         if self._pd:  # only the saturation is not in the linear part
-            f[0] += self.control_torque(t, y, yd) - self.control_torque(t, y, yd, saturate=False)
+            assert self.control is not None
+            raw = self.control_torque(t, y, yd, saturate=False)
+            f[0] += self.control.saturate(raw) - raw
         elif self.control is not None:
             f[0] += self.control_torque(t, y, yd)
         return f
@@ -417,12 +414,13 @@ class RitzEquations:
         """The power of the external loads (W), ``None`` without loads."""
         if self.loads is None:
             return None
-        power = self.load_moment(ctx.t, ctx.theta, ctx.e) * ctx.theta_dot
-        for _name, g, vector, _arm in self._load_terms:
-            power = power + g(ctx.t) * (vector @ ctx.e_dot)
+        power = np.zeros(ctx.t.shape)
+        for _name, g, vector, arm in self._load_terms:
+            power = power + g(ctx.t) * (arm * ctx.theta_dot + vector @ ctx.e_dot)
         if self._gravity is not None:
-            power = power + np.sum(self.gravity_force(ctx.theta, ctx.e)[1] * ctx.e_dot, axis=0)
-        return np.asarray(power)
+            q_theta, q_e = self.gravity_force(ctx.theta, ctx.e)
+            power = power + q_theta * ctx.theta_dot + np.sum(q_e * ctx.e_dot, axis=0)
+        return power
 
     def dissipation_power(self, ctx: Context) -> FloatArray | None:
         """``ėᵀC_e ė`` (W), ``None`` when undamped."""
@@ -602,7 +600,7 @@ class RitzEquations:
             return osc.inverse @ out if osc.inverse is not None else out
 
         forcing = []
-        if not (self.control is not None and not self._pd):  # a callable law: the remainder's
+        if self.control is None or self._pd:  # a callable law lives in the remainder
             forcing.append(KnownForcing.single(modal(vector), poly, scalar))
         stops = tuple(self.maneuver.breakpoints)
         if poly is not None:

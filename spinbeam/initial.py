@@ -88,8 +88,9 @@ class Initial(Section):
             for v in (self.tip_deflection, self.modal_amplitudes, self.modal_velocities)
         )
 
-    def check(self, drive: str, modes: int) -> None:
-        """Raise a ConfigError if this does not fit the drive or the number of modes."""
+    def check(self, drive: str, modes: int | None = None) -> None:
+        """Raise a ConfigError if this does not fit the drive (or the number of modes, when
+        known)."""
         if self.rate is not None and drive != "torque":
             raise ConfigError(
                 "initial.rate",
@@ -99,7 +100,7 @@ class Initial(Section):
             )
         for key in ("modal_amplitudes", "modal_velocities"):
             values = getattr(self, key)
-            if values is not None and len(values) > modes:
+            if values is not None and modes is not None and len(values) > modes:
                 raise ConfigError(
                     f"initial.{key}",
                     f"at most {modes} values (the model has {modes} modes)",

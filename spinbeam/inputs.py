@@ -544,7 +544,7 @@ class Case:
                 self.maneuver.describe(),
             )
         if self.initial is not None:
-            self.initial.check(self.model.drive, MAX_TERMS * 2)
+            self.initial.check(self.model.drive)
         if self.loads is not None and self.loads.gravity > 0.0 and self.model.bending != "in-plane":
             raise ConfigError(
                 "loads.gravity",

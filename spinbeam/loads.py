@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any, ClassVar
 
 import numpy as np
@@ -45,18 +46,6 @@ from spinbeam.timefunctions import EXPECTED, Constant, TimeFunction, TimeTable, 
 __all__ = ["Loads"]
 
 FloatArray = NDArray[np.float64]
-
-
-def _force(key: str, value: Any) -> TimeFunction:
-    return time_function(key, value, unit="N")
-
-
-def _moment(key: str, value: Any) -> TimeFunction:
-    return time_function(key, value, unit="N m")
-
-
-def _factor(key: str, value: Any) -> TimeFunction:
-    return time_function(key, value)
 
 
 def _distribution(key: str, value: Any) -> tuple[float, ...] | Callable[[Any], Any]:
@@ -77,7 +66,7 @@ class Loads(Section):
     tip_force: TimeFunction | None = param(
         None,
         kind="custom",
-        parser=_force,
+        parser=partial(time_function, unit="N"),
         what=EXPECTED + " (N)",
         unit="N",
         optional=True,
@@ -87,7 +76,7 @@ class Loads(Section):
     tip_moment: TimeFunction | None = param(
         None,
         kind="custom",
-        parser=_moment,
+        parser=partial(time_function, unit="N m"),
         what=EXPECTED + " (N m)",
         unit="N m",
         optional=True,
@@ -105,7 +94,7 @@ class Loads(Section):
     distributed_time: TimeFunction = param(
         Constant(1.0),
         kind="custom",
-        parser=_factor,
+        parser=time_function,
         what=EXPECTED,
         shown_default="1",
         help="Time factor g(t) of the distributed load q = f(x) g(t).",
