@@ -1,23 +1,28 @@
-"""Numba kernels of the geometrically exact beam's residual and tangents.
+"""Numba kernels of the geometrically exact beam: residual, tangents and, under the velocity
+drive, the whole Newton iteration of one implicit step.
 
 Imported only by :mod:`spinbeam.reissner`, and only when numba is installed and the compiled
-path is enabled (:func:`spinbeam.solvers.kernel.available`). They compute exactly what
-:meth:`spinbeam.reissner.ExactEquations.residual` and ``tangents`` compute with NumPy (the
-same formulas, loop by loop; under the torque drive they give the elastic rows, with θ̇ and θ̈
-taken from the state, and the hub row is added in NumPy); ``tests/test_large_deflection.py``
-pins the two together for both drives. Their
-point is the per-call cost: the NumPy versions make some 30 small array calls each, and the
-implicit stepper calls them 5 to 9 times per step.
+path is enabled (:func:`spinbeam.solvers.kernel.available`). The residual and tangent kernels
+compute exactly what :meth:`spinbeam.reissner.ExactEquations.residual` and ``tangents``
+compute with NumPy (the same formulas; under the torque drive they give the elastic rows, with
+θ̇ and θ̈ taken from the state, and the hub row is added in NumPy). :func:`velocity_collocation`
+is :meth:`spinbeam.solvers.implicit.CollocationStepper._solve` for the velocity drive, with
+LAPACK's LU from SciPy's Cython interface. ``tests/test_large_deflection.py`` pins the kernels
+to the NumPy reference for both drives, and the compiled iteration to the NumPy loop (the same
+steps, iterations and Newton matrices). Their point is the per-call cost: the NumPy versions
+make some 30 small array calls each, and the implicit stepper calls them 5 to 9 times per step.
 """
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import math
 
 import numba
 import numpy as np
 
-__all__ = ["velocity_residual", "velocity_tangents"]
+__all__ = ["lapack", "velocity_collocation", "velocity_residual", "velocity_tangents"]
 
 
 @numba.njit(cache=True, inline="always")
@@ -84,14 +89,17 @@ def velocity_tangents(
     bend, skew, trans, dw_map, psi_map, dpsi_map, wq, ea, kga, n, ys, rate, accel, out,
 ):  # fmt: skip
     """``∂f/∂e − θ̇² M_t + θ̈ S`` per column into ``out`` (S, N, N); ``bend`` is the constant
-    ``EI`` block ``∫EI Ψ′Ψ′ᵀ`` (added to the rotation rows and columns)."""
+    ``EI`` block ``∫EI Ψ′Ψ′ᵀ`` (added to the rotation rows and columns).
+
+    The strain-energy Hessian is ``Σ_q Vᵀ_q H_q V_q`` with ``V_q`` the values of the trial
+    functions of ``z = (u′, w′, φ)`` at point ``q`` and ``H_q`` the 3 × 3 second derivative
+    of the energy density there; it is summed block by block (``H`` symmetric: six blocks,
+    the lower ones mirrored), the sum over the points innermost."""
     count = ys.shape[1]
     d = ys.shape[0]
     points = wq.size
-    # z = (u′, w′, φ): the coordinate block of each local variable (φ′ enters via ``bend``)
-    offsets = np.array([2 * n, 0, n])
-    hm = np.empty((3, 3))
-    vals = np.empty((3, n))
+    hs = np.empty((6, points))
+    tmp = np.empty(points)
     for s in range(count):
         k_t = out[s]
         for i in range(d):
@@ -108,25 +116,193 @@ def velocity_tangents(
             q_sh = kga * gam
             one = 1.0 + eps
             w = wq[q]
-            hm[0, 0] = w * (ea * cs * cs + kga * sn * sn)
-            hm[0, 1] = w * (ea - kga) * sn * cs
-            hm[0, 2] = w * (ea * cs * gam + kga * sn * one - n_ax * sn - q_sh * cs)
-            hm[1, 1] = w * (ea * sn * sn + kga * cs * cs)
-            hm[1, 2] = w * (ea * sn * gam - kga * cs * one + n_ax * cs - q_sh * sn)
-            hm[2, 2] = w * (ea * gam * gam + kga * one * one - n_ax * one - q_sh * gam)
-            hm[1, 0] = hm[0, 1]
-            hm[2, 0] = hm[0, 2]
-            hm[2, 1] = hm[1, 2]
-            for k in range(n):
-                vals[0, k] = dpsi_map[k, q]
-                vals[1, k] = dw_map[k, q]
-                vals[2, k] = psi_map[k, q]
-            for a in range(3):
-                oa = offsets[a]
-                for b in range(3):
-                    ob = offsets[b]
-                    h = hm[a, b]
-                    for k in range(n):
-                        left = vals[a, k] * h
-                        for m in range(n):
-                            k_t[oa + k, ob + m] += left * vals[b, m]
+            hs[0, q] = w * (ea * cs * cs + kga * sn * sn)  # (u′, u′)
+            hs[1, q] = w * (ea - kga) * sn * cs  # (u′, w′)
+            hs[2, q] = w * (ea * cs * gam + kga * sn * one - n_ax * sn - q_sh * cs)  # (u′, φ)
+            hs[3, q] = w * (ea * sn * sn + kga * cs * cs)  # (w′, w′)
+            hs[4, q] = w * (ea * sn * gam - kga * cs * one + n_ax * cs - q_sh * sn)  # (w′, φ)
+            hs[5, q] = w * (ea * gam * gam + kga * one * one - n_ax * one - q_sh * gam)  # (φ, φ)
+        block = 0
+        for a in range(3):
+            va = dpsi_map if a == 0 else (dw_map if a == 1 else psi_map)
+            oa = 2 * n if a == 0 else (0 if a == 1 else n)
+            for b in range(a, 3):
+                vb = dpsi_map if b == 0 else (dw_map if b == 1 else psi_map)
+                ob = 2 * n if b == 0 else (0 if b == 1 else n)
+                for k in range(n):
+                    for q in range(points):
+                        tmp[q] = va[k, q] * hs[block, q]
+                    for m in range(n):
+                        acc = 0.0
+                        for q in range(points):
+                            acc += tmp[q] * vb[m, q]
+                        k_t[oa + k, ob + m] += acc
+                        if a != b:
+                            k_t[ob + m, oa + k] += acc
+                block += 1
+
+
+# ---------------------------------------------------------------------- one collocation step
+@functools.cache
+def lapack() -> tuple[object, object]:
+    """LAPACK's ``dgetrf`` and ``dgetrs`` from SciPy's Cython interface as ctypes function
+    pointers (the ones SciPy itself calls), to be passed to :func:`velocity_collocation`:
+    passed as arguments, not read as globals, they leave the kernel cacheable."""
+    from numba.extending import get_cython_function_address
+
+    void = ctypes.c_void_p
+    getrf = ctypes.CFUNCTYPE(None, *(void,) * 6)(
+        get_cython_function_address("scipy.linalg.cython_lapack", "dgetrf")
+    )
+    getrs = ctypes.CFUNCTYPE(None, *(void,) * 9)(
+        get_cython_function_address("scipy.linalg.cython_lapack", "dgetrs")
+    )
+    return getrf, getrs
+
+
+@numba.njit(cache=True)
+def _newton_matrix(mass, skew, k_t, rate, a, abar, h, jac):
+    """``δᵢⱼ M + h² āᵢⱼ K_T(i) + h aᵢⱼ C_T(i)`` with ``C_T(i) = 2θ̇ᵢ S`` (velocity drive),
+    written transposed: the C-ordered ``jac`` is the matrix in LAPACK's column order."""
+    ns = a.shape[0]
+    d = mass.shape[0]
+    for i in range(ns):
+        for j in range(ns):
+            hk = h * h * abar[i, j]
+            hc = 2.0 * h * a[i, j] * rate[i]
+            for p in range(d):
+                row = i * d + p
+                for q in range(d):
+                    v = hk * k_t[i, p, q] + hc * skew[p, q]
+                    if i == j:
+                        v += mass[p, q]
+                    jac[j * d + q, row] = v
+
+
+@numba.njit(cache=True)
+def _factor(getrf, jac, piv, ints):
+    """LU factors in place (LAPACK ``dgetrf``); ``False`` when singular or not finite."""
+    for v in jac.ravel():
+        if not math.isfinite(v):
+            return False
+    ints[0] = jac.shape[0]
+    ints[2] = 0
+    size, info = ints[0:].ctypes, ints[2:].ctypes
+    getrf(size, size, jac.ctypes, size, piv.ctypes, info)
+    return ints[2] == 0
+
+
+@numba.njit(cache=True)
+def _refresh(
+    mass, skew, trans, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n, ys, rate, accel,
+    a, abar, h, k_t, jac, piv, ints, getrf,
+):  # fmt: skip
+    """Newton's matrix at the stages ``ys``, factored; ``False`` when singular."""
+    velocity_tangents(
+        bend, skew, trans, dw_map, psi_map, dpsi_map, wq, ea, kga, n, ys, rate, accel, k_t
+    )
+    _newton_matrix(mass, skew, k_t, rate, a, abar, h, jac)
+    return _factor(getrf, jac, piv, ints)
+
+
+@numba.njit(cache=True)
+def velocity_collocation(
+    mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n,
+    h, y0, v0, a0, c, a, abar, rate, accel, rows, scale, rtol, refresh, stages, counts,
+    getrf, getrs,
+):  # fmt: skip
+    """Newton's iteration of one collocation step under the velocity drive: the loop of
+    :meth:`spinbeam.solvers.implicit.CollocationStepper._solve`, statement by statement,
+    with the residual and tangents above, the stage rates ``rate``, ``accel`` of the
+    maneuver and LAPACK's LU (:func:`lapack`). The stage accelerations end in ``stages``
+    (d, s); ``counts`` gains the iterations and Newton matrices. ``True`` when it
+    converged."""
+    d = y0.size
+    ns = c.size
+    size = ns * d
+    ys = np.empty((d, ns))
+    vs = np.empty((d, ns))
+    resid = np.empty((d, ns))
+    k_t = np.empty((ns, d, d))
+    jac = np.empty((size, size))
+    piv = np.empty(size, dtype=np.int32)
+    ints = np.zeros(4, dtype=np.int32)  # n, nrhs, info
+    no_transpose = np.array([78], dtype=np.uint8)  # "N"
+    rhs = np.empty(size)
+    moved = np.empty((d, ns))
+    for k in range(d):
+        for i in range(ns):
+            stages[k, i] = a0[k]
+    for k in range(d):
+        for i in range(ns):
+            yy = y0[k] + v0[k] * c[i] * h
+            vv = v0[k]
+            for j in range(ns):
+                yy += h * h * stages[k, j] * abar[i, j]
+                vv += h * stages[k, j] * a[i, j]
+            ys[k, i] = yy
+            vs[k, i] = vv
+    counts[1] += 1
+    if not _refresh(
+        mass, skew, trans, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n, ys, rate, accel,
+        a, abar, h, k_t, jac, piv, ints, getrf,
+    ):  # fmt: skip
+        return False
+    top = 0.0
+    for k in range(d):
+        top = max(top, abs(y0[k]))
+    floor = 1e-13 * max(top, 1e-300)
+    last = math.inf
+    for _ in range(12):
+        counts[0] += 1
+        velocity_residual(
+            mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga, n,
+            ys, vs, stages, rate, accel, resid,
+        )  # fmt: skip
+        for i in range(ns):
+            for k in range(d):
+                rhs[i * d + k] = -resid[k, i]
+        ints[0] = size
+        ints[1] = 1
+        getrs(no_transpose.ctypes, ints[0:].ctypes, ints[1:].ctypes, jac.ctypes, ints[0:].ctypes,
+              piv.ctypes, rhs.ctypes, ints[0:].ctypes, ints[2:].ctypes)  # fmt: skip
+        for j in range(size):
+            if not math.isfinite(rhs[j]):
+                return False
+        change = 0.0
+        biggest = 0.0
+        for k in range(d):
+            for i in range(ns):
+                stages[k, i] += rhs[i * d + k]
+                mv = 0.0
+                dv = 0.0
+                for j in range(ns):
+                    mv += rhs[j * d + k] * abar[i, j]
+                    dv += rhs[j * d + k] * a[i, j]
+                mv *= h * h
+                moved[k, i] = mv
+                ys[k, i] += mv
+                vs[k, i] += h * dv
+                change = max(change, abs(mv))
+                biggest = max(biggest, abs(ys[k, i]))
+        worst = 0.0
+        for r in range(rows.shape[0]):
+            for i in range(ns):
+                acc = 0.0
+                for k in range(d):
+                    acc += rows[r, k] * moved[k, i]
+                worst = max(worst, abs(acc) / scale[r])
+        if (worst <= 1e-3 * rtol and change <= 1e-9 * biggest) or change <= floor:
+            return True
+        ratio = change / last
+        if ratio > 2.0 and last < math.inf:
+            return False
+        if ratio > refresh:
+            counts[1] += 1
+            if not _refresh(
+                mass, skew, trans, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n, ys, rate,
+                accel, a, abar, h, k_t, jac, piv, ints, getrf,
+            ):  # fmt: skip
+                return False
+        last = change
+    return False

@@ -603,6 +603,44 @@ class ExactEquations(RitzEquations):
         mass[:, 1:, 0] += s.T
         return mass, k_t, c_t
 
+    @property
+    def collocation_step(self) -> Any:
+        """The compiled Newton iteration of one implicit step (velocity drive, numba), or
+        ``None``: then :class:`~spinbeam.solvers.implicit.CollocationStepper` runs its own
+        NumPy loop over :meth:`residual` and :meth:`tangents`."""
+        if self._kernels is None or self.free_hub:
+            return None
+        return self._collocation_step
+
+    def _collocation_step(
+        self,
+        times: FloatArray,
+        h: float,
+        y0: FloatArray,
+        v0: FloatArray,
+        a0: FloatArray,
+        tableau: Any,
+        rows: FloatArray,
+        scale: FloatArray,
+        rtol: float,
+        refresh: float,
+    ) -> tuple[FloatArray | None, int, int]:
+        m = self.exact
+        dw, psi, dpsi, wq, bend = self._kernel_data
+        _, rate, accel = self._kinematics(times)
+        stages = np.empty((y0.size, times.size))
+        counts = np.zeros(2, dtype=np.int64)
+        ok = self._kernels.velocity_collocation(
+            self._elastic_mass, self._elastic_stiffness, m.skew, m.translational,
+            m.first_moment, m.coupling, dw, psi, dpsi, wq, bend,
+            float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
+            float(h), y0, v0, a0, tableau.c, tableau.a, tableau.abar,
+            np.ascontiguousarray(rate, dtype=float), np.ascontiguousarray(accel, dtype=float),
+            rows, scale, float(rtol), float(refresh), stages, counts,
+            *self._kernels.lapack(),
+        )  # fmt: skip
+        return (stages if ok else None), int(counts[0]), int(counts[1])
+
     def tangent(
         self, t: float, y: FloatArray, yd: FloatArray, ydd: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -260,3 +260,27 @@ def test_the_compiled_kernels_compute_what_the_numpy_reference_computes(drive):
         (compiled[2], reference[2]),
     ):
         assert np.max(np.abs(ours - ref)) <= 1e-12 * np.max(np.abs(ref))
+
+
+def test_the_compiled_newton_iteration_takes_the_steps_of_the_numpy_loop(monkeypatch):
+    """Under the velocity drive the implicit stepper's Newton iteration runs as one numba
+    kernel (``ExactEquations.collocation_step``); with it switched off the stepper runs its
+    NumPy loop over ``residual`` and ``tangents``. Both take the same steps with the same
+    iterations and Newton matrices, and give the same response to rounding."""
+    from spinbeam.reissner import ExactEquations
+
+    cfg = {
+        **SLENDER,
+        "model": {"variant": "exact", "terms": 6},
+        "simulation": {"t_end": 0.15, "rtol": 1e-4},
+    }
+    if equations_of(load_config(cfg)).collocation_step is None:
+        pytest.skip("numba is not installed (or SPINBEAM_COMPILED=0)")
+    compiled = _run(cfg)
+    monkeypatch.setattr(ExactEquations, "collocation_step", property(lambda self: None))
+    reference = _run(cfg)
+    keys = ("steps", "rejected", "newton_iterations", "newton_failures", "force_evaluations")
+    assert {k: compiled.stats[k] for k in keys} == {k: reference.stats[k] for k in keys}
+    peak = np.max(np.abs(reference.tip_deflection))
+    assert peak > 0.05 * reference.case.beam.length  # large deflection: the nonlinear terms act
+    assert np.max(np.abs(compiled.tip_deflection - reference.tip_deflection)) <= 1e-9 * peak

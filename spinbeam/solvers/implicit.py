@@ -101,7 +101,13 @@ REFRESH = 0.3
 
 
 class SecondOrderSystem(Protocol):
-    """What :class:`CollocationStepper` integrates: ``M₀ ÿ + K₀ y = f(t, y, ẏ)``."""
+    """What :class:`CollocationStepper` integrates: ``M₀ ÿ + K₀ y = f(t, y, ẏ)``.
+
+    A system may also offer ``collocation_step(times, h, y0, v0, a0, tableau, rows, scale,
+    rtol, refresh)``: Newton's iteration of :meth:`CollocationStepper._solve` compiled for
+    it, returning ``(stages or None, iterations, newton_matrices)``; the stepper then uses it
+    instead of its own loop (the exact beam's numba kernel, :mod:`spinbeam._exact_compiled`).
+    """
 
     mass: FloatArray
     stiffness: FloatArray
@@ -203,10 +209,19 @@ class CollocationStepper:
         tab = self.tableau
         ns = tab.c.size
         abar, a, c = self._abar, tab.a, tab.c
-        stages = np.repeat(a0[:, None], ns, axis=1)
         times = t0 + c * h
-        base_y = y0[:, None] + np.outer(v0, c * h)
         scale = self._scale()
+        compiled = getattr(sys, "collocation_step", None)
+        if compiled is not None:  # the same iteration, compiled (the system's own kernel)
+            stages, iterations, jacobians = compiled(
+                times, h, y0, v0, a0, tab, self.rows, scale, self.rtol, REFRESH
+            )
+            self.iterations += iterations
+            self.jacobians += jacobians
+            self.evaluations += ns * iterations
+            return None if stages is None else (stages, times)
+        stages = np.repeat(a0[:, None], ns, axis=1)
+        base_y = y0[:, None] + np.outer(v0, c * h)
         residual = getattr(sys, "residual", None)
         ys = base_y + (h * h) * stages @ abar.T
         vs = v0[:, None] + h * stages @ a.T
@@ -332,32 +347,19 @@ def _hermite5(
     """``[y; v]`` at fractions ``x`` of a step of length ``h`` from the end values."""
     x2, x3 = x * x, x * x * x
     x4, x5 = x3 * x, x3 * x2
-    h00 = 1 - 10 * x3 + 15 * x4 - 6 * x5
-    h10 = x - 6 * x3 + 8 * x4 - 3 * x5
-    h20 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
-    h01 = 10 * x3 - 15 * x4 + 6 * x5
-    h11 = -4 * x3 + 7 * x4 - 3 * x5
-    h21 = 0.5 * (x3 - 2 * x4 + x5)
-    d00 = (-30 * x2 + 60 * x3 - 30 * x4) / h
-    d10 = 1 - 18 * x2 + 32 * x3 - 15 * x4
-    d20 = 0.5 * h * (2 * x - 9 * x2 + 12 * x3 - 5 * x4)
-    d01 = -d00
-    d11 = -12 * x2 + 28 * x3 - 15 * x4
-    d21 = 0.5 * h * (3 * x2 - 8 * x3 + 5 * x4)
-    y = (
-        np.outer(y0, h00)
-        + np.outer(v0, h * h10)
-        + np.outer(a0, h * h * h20)
-        + np.outer(y1, h01)
-        + np.outer(v1, h * h11)
-        + np.outer(a1, h * h * h21)
-    )
-    v = (
-        np.outer(y0, d00)
-        + np.outer(v0, d10)
-        + np.outer(a0, d20)
-        + np.outer(y1, d01)
-        + np.outer(v1, d11)
-        + np.outer(a1, d21)
-    )
-    return np.vstack([y, v])
+    basis = np.empty((12, x.size))
+    # the six quintic Hermite functions (values), then their derivatives (rates)
+    basis[0] = 1 - 10 * x3 + 15 * x4 - 6 * x5
+    basis[1] = h * (x - 6 * x3 + 8 * x4 - 3 * x5)
+    basis[2] = (0.5 * h * h) * (x2 - 3 * x3 + 3 * x4 - x5)
+    basis[3] = 10 * x3 - 15 * x4 + 6 * x5
+    basis[4] = h * (-4 * x3 + 7 * x4 - 3 * x5)
+    basis[5] = (0.5 * h * h) * (x3 - 2 * x4 + x5)
+    basis[6] = (-30 * x2 + 60 * x3 - 30 * x4) / h
+    basis[7] = 1 - 18 * x2 + 32 * x3 - 15 * x4
+    basis[8] = (0.5 * h) * (2 * x - 9 * x2 + 12 * x3 - 5 * x4)
+    basis[9] = -basis[6]
+    basis[10] = -12 * x2 + 28 * x3 - 15 * x4
+    basis[11] = (0.5 * h) * (3 * x2 - 8 * x3 + 5 * x4)
+    ends = np.stack([y0, v0, a0, y1, v1, a1], axis=1)  # (d, 6)
+    return np.vstack([ends @ basis[:6], ends @ basis[6:]])
