@@ -206,17 +206,52 @@ def _refresh(
 
 
 @numba.njit(cache=True)
+def _end_acceleration(
+    mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga, n,
+    h, y0, v0, a, abar, rate, accel, stages, inverse, end,
+):  # fmt: skip
+    """``ÿ`` at the end of a converged step: ``y₁ = y₀ + h v₀ + h² Σ b̄ⱼAⱼ``,
+    ``v₁ = v₀ + h Σ bⱼAⱼ`` (``b``, ``b̄`` the last rows of ``a``, ``ā``: ``c_s = 1``), then
+    ``−M⁻¹ r(t₁, y₁, v₁, 0)`` at the last stage's hub rates."""
+    d = y0.size
+    last = a.shape[0] - 1
+    y1 = np.empty((d, 1))
+    v1 = np.empty((d, 1))
+    zero = np.zeros((d, 1))
+    r = np.empty((d, 1))
+    for k in range(d):
+        sy = 0.0
+        sv = 0.0
+        for j in range(a.shape[0]):
+            sy += stages[k, j] * abar[last, j]
+            sv += stages[k, j] * a[last, j]
+        y1[k, 0] = y0[k] + h * v0[k] + h * h * sy
+        v1[k, 0] = v0[k] + h * sv
+    velocity_residual(
+        mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga, n,
+        y1, v1, zero, rate[last:], accel[last:], r,
+    )  # fmt: skip
+    for i in range(d):
+        acc = 0.0
+        for k in range(d):
+            acc -= inverse[i, k] * r[k, 0]
+        end[i] = acc
+
+
+@numba.njit(cache=True)
 def velocity_collocation(
     mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n,
     h, y0, v0, a0, c, a, abar, rate, accel, rows, scale, rtol, refresh, stages, counts,
-    getrf, getrs,
+    inverse, end, getrf, getrs,
 ):  # fmt: skip
     """Newton's iteration of one collocation step under the velocity drive: the loop of
     :meth:`spinbeam.solvers.implicit.CollocationStepper._solve`, statement by statement,
     with the residual and tangents above, the stage rates ``rate``, ``accel`` of the
     maneuver and LAPACK's LU (:func:`lapack`). The stage accelerations end in ``stages``
     (d, s); ``counts`` gains the iterations and Newton matrices. ``True`` when it
-    converged."""
+    converged; then ``end`` holds the acceleration at the step's end from the equations of
+    motion, ``−M⁻¹ r(t₁, y₁, ẏ₁, 0)`` (``inverse`` = M⁻¹; the stepper's ``accelerations``
+    call, here without its Python)."""
     d = y0.size
     ns = c.size
     size = ns * d
@@ -293,6 +328,10 @@ def velocity_collocation(
                     acc += rows[r, k] * moved[k, i]
                 worst = max(worst, abs(acc) / scale[r])
         if (worst <= 1e-3 * rtol and change <= 1e-9 * biggest) or change <= floor:
+            _end_acceleration(
+                mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga,
+                n, h, y0, v0, a, abar, rate, accel, stages, inverse, end,
+            )  # fmt: skip
             return True
         ratio = change / last
         if ratio > 2.0 and last < math.inf:

@@ -624,22 +624,23 @@ class ExactEquations(RitzEquations):
         scale: FloatArray,
         rtol: float,
         refresh: float,
-    ) -> tuple[FloatArray | None, int, int]:
+    ) -> tuple[FloatArray | None, int, int, FloatArray]:
         m = self.exact
         dw, psi, dpsi, wq, bend = self._kernel_data
         _, rate, accel = self._kinematics(times)
         stages = np.empty((y0.size, times.size))
         counts = np.zeros(2, dtype=np.int64)
+        end = np.empty(y0.size)
         ok = self._kernels.velocity_collocation(
             self._elastic_mass, self._elastic_stiffness, m.skew, m.translational,
             m.first_moment, m.coupling, dw, psi, dpsi, wq, bend,
             float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
             float(h), y0, v0, a0, tableau.c, tableau.a, tableau.abar,
             np.ascontiguousarray(rate, dtype=float), np.ascontiguousarray(accel, dtype=float),
-            rows, scale, float(rtol), float(refresh), stages, counts,
+            rows, scale, float(rtol), float(refresh), stages, counts, self._inverse, end,
             *self._kernels.lapack(),
         )  # fmt: skip
-        return (stages if ok else None), int(counts[0]), int(counts[1])
+        return (stages if ok else None), int(counts[0]), int(counts[1]), end
 
     def tangent(
         self, t: float, y: FloatArray, yd: FloatArray, ydd: FloatArray

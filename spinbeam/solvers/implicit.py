@@ -105,8 +105,9 @@ class SecondOrderSystem(Protocol):
 
     A system may also offer ``collocation_step(times, h, y0, v0, a0, tableau, rows, scale,
     rtol, refresh)``: Newton's iteration of :meth:`CollocationStepper._solve` compiled for
-    it, returning ``(stages or None, iterations, newton_matrices)``; the stepper then uses it
-    instead of its own loop (the exact beam's numba kernel, :mod:`spinbeam._exact_compiled`).
+    it, returning ``(stages or None, iterations, newton_matrices, end_acceleration)`` (the
+    last: ``accelerations`` at the step's end); the stepper then uses it instead of its own
+    loop (the exact beam's numba kernel, :mod:`spinbeam._exact_compiled`).
     """
 
     mass: FloatArray
@@ -167,6 +168,8 @@ class CollocationStepper:
         self.evaluations = 0
         self.jacobians = 0
         self._accel: tuple[float, FloatArray] | None = None
+        #: ÿ at the end of the last step solved, when the system's compiled iteration gives it
+        self._end_accel: FloatArray | None = None
 
     # ------------------------------------------------------------------ one step
     def _acceleration(self, t: float, y: FloatArray, v: FloatArray) -> FloatArray:
@@ -213,12 +216,13 @@ class CollocationStepper:
         scale = self._scale()
         compiled = getattr(sys, "collocation_step", None)
         if compiled is not None:  # the same iteration, compiled (the system's own kernel)
-            stages, iterations, jacobians = compiled(
+            stages, iterations, jacobians, end = compiled(
                 times, h, y0, v0, a0, tab, self.rows, scale, self.rtol, REFRESH
             )
             self.iterations += iterations
             self.jacobians += jacobians
             self.evaluations += ns * iterations
+            self._end_accel = end
             return None if stages is None else (stages, times)
         stages = np.repeat(a0[:, None], ns, axis=1)
         base_y = y0[:, None] + np.outer(v0, c * h)
@@ -312,7 +316,9 @@ class CollocationStepper:
             self.h = step * min(0.9, max(0.2, factor))
         t1 = t0 + step
         self._newton_cap *= 1.02
-        a1 = np.asarray(self.system.accelerations(t1, y1, v1))
+        a1 = self._end_accel  # from a compiled iteration, or:
+        if a1 is None:
+            a1 = np.asarray(self.system.accelerations(t1, y1, v1))
         self.evaluations += 1
         self._accel = (t1, a1)
         self.peaks = np.maximum(self.peaks, np.abs(self.rows @ y1))
