@@ -35,9 +35,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spinbeam.config import load_config
-from spinbeam.equations import RitzRemainder
+from spinbeam.equations import RitzEquations, RitzRemainder
 from spinbeam.errors import ConfigError, SpinbeamError
 from spinbeam.inputs import Case
+from spinbeam.registry import VARIANTS
 from spinbeam.results import SimulationResult
 from spinbeam.simulate import at_outputs, equations_of, finish, peak_grid, run_case
 from spinbeam.solvers import (
@@ -143,6 +144,34 @@ def _invalid(case: Case | None, message: str, histories: tuple[str, ...]) -> Cas
     )
 
 
+class _SharedModels:
+    """The equations of the cases of a batch, with what only the model decides computed
+    once per model: cases that differ only in the maneuver, the loads or the simulation
+    settings (a sweep over maneuver times, say) share the Ritz matrices, the modes (with
+    their rounding check) and the critical rate. Those are computed from the same inputs by
+    the same code whichever case comes first, so sharing changes no number."""
+
+    def __init__(self) -> None:
+        self.models: dict[Any, Any] = {}
+
+    def equations(self, case: Case) -> Any:
+        eom = None
+        key: Any = (case.beam, case.hub, case.tip, case.model, case.control is None)
+        try:
+            first = self.models.get(key)
+        except TypeError:  # an input that cannot be hashed: no sharing
+            return equations_of(case)
+        if first is not None and type(first) is RitzEquations:  # the small-deflection models
+            variant = VARIANTS.get(case.model.variant)
+            variant.check(case)
+            eom = variant.equations(case, matrices=first.matrices)
+            eom.share_model(first)
+            return eom
+        eom = equations_of(case)
+        self.models[key] = eom
+        return eom
+
+
 def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int, dict[str, Any]]:
     """Integrate cases of one drive, size and output grid as one NumPy batch."""
     problems, bases = [], []
@@ -240,11 +269,12 @@ def _run_batch(
 ) -> list[CaseOutcome]:
     outcomes: list[CaseOutcome | None] = [None] * len(cases)
     prepared: list[tuple[int, Case, Any]] = []
+    models = _SharedModels()
     for index, config in enumerate(cases):
         case = None
         try:
             case = config if isinstance(config, Case) else load_config(config)
-            prepared.append((index, case, equations_of(case)))
+            prepared.append((index, case, models.equations(case)))
         except SpinbeamError as exc:
             outcomes[index] = _invalid(case, str(exc), histories)
             if progress:

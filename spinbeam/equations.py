@@ -175,6 +175,25 @@ class RitzEquations:
             self._modes = cached
         return cached
 
+    def critical_rate(self) -> float:
+        """The variant's critical spin rate for these matrices (rad/s, ``inf`` if none; see
+        :meth:`spinbeam.variants.Variant.critical_rate`); computed once."""
+        cached = self.__dict__.get("_critical_rate")
+        if cached is None:
+            cached = self._critical_rate = float(self.variant.critical_rate(self.matrices))
+        return cached
+
+    def share_model(self, other: RitzEquations) -> None:
+        """Take ``other``'s modes and critical rate, computed once for both: ``other`` must
+        be the equations of a case with the same matrices object, drive and feedback law
+        (what those depend on; the maneuver, loads and simulation settings may differ)."""
+        if other.matrices is not self.matrices or other.drive != self.drive:
+            raise ValueError("share_model: the equations of another model")
+        if self._pd or other._pd:  # the PD law's k_p is part of the linear model
+            return
+        self._modes = other.modes()
+        self._critical_rate = other.critical_rate()
+
     def elastic(self, y: FloatArray) -> FloatArray:
         """The elastic coordinates ``e`` inside ``y`` (rows)."""
         return y[self.offset :]

@@ -150,7 +150,9 @@ def _divergence_message(case: Case, eom: Any, out: dict[str, Any], rate: float) 
     variant = VARIANTS.get(case.model.variant)
     matrices = eom.matrices
     first = float(generalized_modes(matrices.stiffness, matrices.mass).omega[0])
-    critical = variant.critical_rate(matrices)
+    critical = (
+        eom.critical_rate() if hasattr(eom, "critical_rate") else variant.critical_rate(matrices)
+    )
     limit = case.simulation.divergence_limit
     what = out["message"] or (
         f"|tip deflection| exceeded {limit:g} L = {limit * case.beam.length:.4g} m"
@@ -174,7 +176,7 @@ def _instability(case: Case, eom: Any, t: np.ndarray, rate: np.ndarray) -> tuple
         return "ok", "", ""
     fastest = float(np.max(np.abs(rate)))
     m = eom.matrices
-    critical = variant.critical_rate(m)
+    critical = eom.critical_rate() if hasattr(eom, "critical_rate") else variant.critical_rate(m)
     if not fastest > critical:
         return "ok", "", ""
     lowest = float(

@@ -62,3 +62,33 @@ def test_a_bad_case_is_reported_and_the_batch_goes_on():
     assert np.isnan(outcomes[0].values["peak_tip_deflection"])
     assert outcomes[1].status == "ok" and outcomes[1].values["peak_tip_deflection"] > 0
     assert outcomes[2].status == "diverged" and "first bending frequency" in outcomes[2].message
+
+
+def test_cases_of_one_model_share_its_modes_and_give_the_numbers_of_their_single_runs():
+    """A sweep over maneuver times solves the eigenproblem (and its rounding check and the
+    critical rate) once per model; the numbers are those of separate runs, bit for bit. A PD
+    law, whose gain is part of the linear model, keeps its own modes."""
+    from spinbeam.batch import _SharedModels
+    from spinbeam.config import load_config
+
+    base = {"preset": "paper-hL0.10", "model": {"variant": "paper", "terms": 6}}
+    cases = [
+        {**base, "maneuver": {"duration": d}, "simulation": {"t_end": 0.2}}
+        for d in (0.06, 0.1, 0.15)
+    ]
+    models = _SharedModels()
+    eoms = [models.equations(load_config(c)) for c in cases]
+    assert eoms[1].modes() is eoms[0].modes() and eoms[2].modes() is eoms[0].modes()
+    assert eoms[1].critical_rate() == eoms[0].critical_rate()
+    thinner = models.equations(load_config({**cases[0], "beam": {"height": 0.05}}))
+    assert thinner.modes() is not eoms[0].modes()
+    controlled = {**base, "model": {**base["model"], "drive": "torque"}}
+    pd = [
+        models.equations(load_config({**controlled, "control": {"law": "pd", "kp": kp}}))
+        for kp in (50.0, 80.0)
+    ]
+    assert pd[0].modes() is not pd[1].modes()
+    for config, outcome in zip(cases, run_batch(cases), strict=True):
+        summary = spinbeam.run(config).summary()
+        summary.pop("status")
+        assert {k: outcome.values[k] for k in summary} == summary
