@@ -1,15 +1,16 @@
-"""Numba kernels of the geometrically exact beam: residual, tangents and, under the velocity
-drive, the whole Newton iteration of one implicit step.
+"""Numba kernels of the geometrically exact beam: residual, tangents and the whole Newton
+iteration of one implicit step, for both drives.
 
 Imported only by :mod:`spinbeam.reissner`, and only when numba is installed and the compiled
-path is enabled (:func:`spinbeam.solvers.kernel.available`). The residual and tangent kernels
-compute exactly what :meth:`spinbeam.reissner.ExactEquations.residual` and ``tangents``
-compute with NumPy (the same formulas; under the torque drive they give the elastic rows, with
-θ̇ and θ̈ taken from the state, and the hub row is added in NumPy). :func:`velocity_collocation`
-is :meth:`spinbeam.solvers.implicit.CollocationStepper._solve` for the velocity drive, with
+path is enabled (:func:`spinbeam.solvers.kernel.available`). :func:`velocity_residual` and
+:func:`velocity_tangents` compute exactly what
+:meth:`spinbeam.reissner.ExactEquations.residual` and ``tangents`` compute with NumPy for the
+elastic rows (θ̇ and θ̈ from the maneuver, or, under the torque drive, from the state);
+:func:`_residual` and :func:`_tangents` add the free hub's row and column. :func:`collocation`
+is :meth:`spinbeam.solvers.implicit.CollocationStepper._solve`, statement by statement, with
 LAPACK's LU from SciPy's Cython interface. ``tests/test_large_deflection.py`` pins the kernels
 to the NumPy reference for both drives, and the compiled iteration to the NumPy loop (the same
-steps, iterations and Newton matrices). Their point is the per-call cost: the NumPy versions
+steps and the same response to rounding). Their point is the per-call cost: the NumPy versions
 make some 30 small array calls each, and the implicit stepper calls them 5 to 9 times per step.
 """
 
@@ -21,8 +22,9 @@ import math
 
 import numba
 import numpy as np
+from numba.extending import get_cython_function_address
 
-__all__ = ["lapack", "velocity_collocation", "velocity_residual", "velocity_tangents"]
+__all__ = ["collocation", "lapack", "velocity_residual", "velocity_tangents"]
 
 
 @numba.njit(cache=True, inline="always")
@@ -146,10 +148,8 @@ def velocity_tangents(
 @functools.cache
 def lapack() -> tuple[object, object]:
     """LAPACK's ``dgetrf`` and ``dgetrs`` from SciPy's Cython interface as ctypes function
-    pointers (the ones SciPy itself calls), to be passed to :func:`velocity_collocation`:
+    pointers (the ones SciPy itself calls), to be passed to :func:`collocation`:
     passed as arguments, not read as globals, they leave the kernel cacheable."""
-    from numba.extending import get_cython_function_address
-
     void = ctypes.c_void_p
     getrf = ctypes.CFUNCTYPE(None, *(void,) * 6)(
         get_cython_function_address("scipy.linalg.cython_lapack", "dgetrf")
@@ -161,21 +161,122 @@ def lapack() -> tuple[object, object]:
 
 
 @numba.njit(cache=True)
-def _newton_matrix(mass, skew, k_t, rate, a, abar, h, jac):
-    """``δᵢⱼ M + h² āᵢⱼ K_T(i) + h aᵢⱼ C_T(i)`` with ``C_T(i) = 2θ̇ᵢ S`` (velocity drive),
+def _residual(model, free_hub, ys, vs, acc, rate, accel, torque, out):
+    """The residual of the stage states (columns) into ``out``: under the velocity drive
+    the elastic rows at the maneuver's ``rate``, ``accel``; under the torque drive (a free
+    hub, coordinate 0) the elastic rows at the state's θ̇, θ̈ and the hub row
+    ``(μ + δ(e)) θ̈ + (c + S e)·ë + 2θ̇ g(e)·ė − M``, ``δ = 2 m₁·e + e·M_t e``,
+    ``g = m₁ + M_t e`` (:meth:`spinbeam.reissner.ExactEquations.residual`)."""
+    mass, stiff, skew, trans, g0, coupling, dw, psi, dpsi, wq, _bend, ea, kga, n, _m0, mu = model
+    if not free_hub:
+        velocity_residual(
+            mass, stiff, skew, trans, g0, coupling, dw, psi, dpsi, wq, ea, kga, n,
+            ys, vs, acc, rate, accel, out,
+        )  # fmt: skip
+        return
+    velocity_residual(
+        mass, stiff, skew, trans, g0, coupling, dw, psi, dpsi, wq, ea, kga, n,
+        ys[1:], vs[1:], acc[1:], vs[0], acc[0], out[1:],
+    )  # fmt: skip
+    d = ys.shape[0]
+    for s in range(ys.shape[1]):
+        theta_dot = vs[0, s]
+        theta_ddot = acc[0, s]
+        delta = 0.0
+        hub = 0.0
+        for i in range(1, d):
+            se = 0.0
+            g = g0[i - 1]
+            te = 0.0
+            for j in range(1, d):
+                se += skew[i - 1, j - 1] * ys[j, s]
+                te += trans[i - 1, j - 1] * ys[j, s]
+            g += te
+            delta += 2.0 * g0[i - 1] * ys[i, s] + ys[i, s] * te
+            hub += (coupling[i - 1] + se) * acc[i, s] + 2.0 * theta_dot * g * vs[i, s]
+        out[0, s] = (mu + delta) * theta_ddot + hub - torque[s]
+
+
+@numba.njit(cache=True)
+def _tangents(model, free_hub, ys, vs, acc, rate, accel, m_j, k_t, c_t):
+    """``(M_J, K_T, C_T)`` of every stage, each (s, d, d): the derivatives of
+    :func:`_residual` with respect to ``ÿ``, ``y`` and ``ẏ``
+    (:meth:`spinbeam.reissner.ExactEquations.tangents`)."""
+    mass, _stiff, skew, trans, g0, _c, dw, psi, dpsi, wq, bend, ea, kga, n, m0, _mu = model
+    ns = ys.shape[1]
+    d = ys.shape[0]
+    if not free_hub:
+        velocity_tangents(bend, skew, trans, dw, psi, dpsi, wq, ea, kga, n, ys, rate, accel, k_t)
+        for s in range(ns):
+            for p in range(d):
+                for q in range(d):
+                    m_j[s, p, q] = mass[p, q]
+                    c_t[s, p, q] = 2.0 * rate[s] * skew[p, q]
+        return
+    size = d - 1
+    elastic = np.empty((ns, size, size))
+    velocity_tangents(
+        bend, skew, trans, dw, psi, dpsi, wq, ea, kga, n, ys[1:], vs[0], acc[0], elastic
+    )
+    g = np.empty(size)
+    se = np.empty(size)
+    for s in range(ns):
+        theta_dot = vs[0, s]
+        theta_ddot = acc[0, s]
+        delta = 0.0
+        gdot = 0.0
+        for i in range(size):
+            acc_se = 0.0
+            te = 0.0
+            s_ee = 0.0
+            t_ed = 0.0
+            s_ed = 0.0
+            for j in range(size):
+                acc_se += skew[i, j] * ys[1 + j, s]
+                te += trans[i, j] * ys[1 + j, s]
+                s_ee += skew[i, j] * acc[1 + j, s]
+                t_ed += trans[i, j] * vs[1 + j, s]
+                s_ed += skew[i, j] * vs[1 + j, s]
+            se[i] = acc_se
+            g[i] = g0[i] + te
+            delta += 2.0 * g0[i] * ys[1 + i, s] + ys[1 + i, s] * te
+            gdot += g[i] * vs[1 + i, s]
+            # the hub row's dependence on e (the mass matrix's own included)
+            k_t[s, 0, 1 + i] = 2.0 * g[i] * theta_ddot - s_ee + 2.0 * theta_dot * t_ed
+            c_t[s, 1 + i, 0] = 2.0 * s_ed - 2.0 * theta_dot * g[i]
+        k_t[s, 0, 0] = 0.0
+        c_t[s, 0, 0] = 2.0 * gdot
+        for i in range(size):
+            k_t[s, 1 + i, 0] = 0.0
+            c_t[s, 0, 1 + i] = 2.0 * theta_dot * g[i]
+            for j in range(size):
+                k_t[s, 1 + i, 1 + j] = elastic[s, i, j]
+                c_t[s, 1 + i, 1 + j] = 2.0 * theta_dot * skew[i, j]
+        for p in range(d):
+            for q in range(d):
+                m_j[s, p, q] = m0[p, q]
+        m_j[s, 0, 0] += delta
+        for i in range(size):
+            m_j[s, 0, 1 + i] += se[i]
+            m_j[s, 1 + i, 0] += se[i]
+
+
+@numba.njit(cache=True)
+def _newton_matrix(m_j, k_t, c_t, a, abar, h, jac):
+    """``δᵢⱼ M_J(i) + h² āᵢⱼ K_T(i) + h aᵢⱼ C_T(i)``, stage i's tangents in block row i,
     written transposed: the C-ordered ``jac`` is the matrix in LAPACK's column order."""
     ns = a.shape[0]
-    d = mass.shape[0]
+    d = m_j.shape[1]
     for i in range(ns):
         for j in range(ns):
             hk = h * h * abar[i, j]
-            hc = 2.0 * h * a[i, j] * rate[i]
+            hc = h * a[i, j]
             for p in range(d):
                 row = i * d + p
                 for q in range(d):
-                    v = hk * k_t[i, p, q] + hc * skew[p, q]
+                    v = hk * k_t[i, p, q] + hc * c_t[i, p, q]
                     if i == j:
-                        v += mass[p, q]
+                        v += m_j[i, p, q]
                     jac[j * d + q, row] = v
 
 
@@ -193,26 +294,33 @@ def _factor(getrf, jac, piv, ints):
 
 
 @numba.njit(cache=True)
-def _refresh(
-    mass, skew, trans, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n, ys, rate, accel,
-    a, abar, h, k_t, jac, piv, ints, getrf,
-):  # fmt: skip
-    """Newton's matrix at the stages ``ys``, factored; ``False`` when singular."""
-    velocity_tangents(
-        bend, skew, trans, dw_map, psi_map, dpsi_map, wq, ea, kga, n, ys, rate, accel, k_t
-    )
-    _newton_matrix(mass, skew, k_t, rate, a, abar, h, jac)
+def _solve(getrs, lu, piv, ints, rhs):
+    """``rhs`` overwritten by the solution with the factors of :func:`_factor`."""
+    no_transpose = np.array([78], dtype=np.uint8)  # "N"
+    ints[0] = lu.shape[0]
+    ints[1] = 1
+    size = ints[0:].ctypes
+    getrs(no_transpose.ctypes, size, ints[1:].ctypes, lu.ctypes, size, piv.ctypes, rhs.ctypes,
+          size, ints[2:].ctypes)  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _refresh(model, free_hub, ys, vs, acc, rate, accel, a, abar, h, work, jac, piv, ints, getrf):
+    """Newton's matrix at the stages, factored; ``False`` when singular."""
+    m_j, k_t, c_t = work
+    _tangents(model, free_hub, ys, vs, acc, rate, accel, m_j, k_t, c_t)
+    _newton_matrix(m_j, k_t, c_t, a, abar, h, jac)
     return _factor(getrf, jac, piv, ints)
 
 
 @numba.njit(cache=True)
 def _end_acceleration(
-    mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga, n,
-    h, y0, v0, a, abar, rate, accel, stages, inverse, end,
+    model, free_hub, h, y0, v0, a, abar, rate, accel, torque, stages, inverse, end, getrf, getrs
 ):  # fmt: skip
     """``ÿ`` at the end of a converged step: ``y₁ = y₀ + h v₀ + h² Σ b̄ⱼAⱼ``,
     ``v₁ = v₀ + h Σ bⱼAⱼ`` (``b``, ``b̄`` the last rows of ``a``, ``ā``: ``c_s = 1``), then
-    ``−M⁻¹ r(t₁, y₁, v₁, 0)`` at the last stage's hub rates."""
+    the solution of ``M_J(y₁) ÿ = −r(t₁, y₁, v₁, 0)`` (the residual is affine in ``ÿ``;
+    under the velocity drive ``M_J`` is the constant mass, ``inverse`` its inverse)."""
     d = y0.size
     last = a.shape[0] - 1
     y1 = np.empty((d, 1))
@@ -227,42 +335,53 @@ def _end_acceleration(
             sv += stages[k, j] * a[last, j]
         y1[k, 0] = y0[k] + h * v0[k] + h * h * sy
         v1[k, 0] = v0[k] + h * sv
-    velocity_residual(
-        mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga, n,
-        y1, v1, zero, rate[last:], accel[last:], r,
-    )  # fmt: skip
-    for i in range(d):
-        acc = 0.0
+    _residual(model, free_hub, y1, v1, zero, rate[last:], accel[last:], torque[last:], r)
+    if not free_hub:
+        for i in range(d):
+            acc = 0.0
+            for k in range(d):
+                acc -= inverse[i, k] * r[k, 0]
+            end[i] = acc
+        return
+    m_j = np.empty((1, d, d))
+    k_t = np.empty((1, d, d))
+    c_t = np.empty((1, d, d))
+    _tangents(model, True, y1, v1, zero, rate[last:], accel[last:], m_j, k_t, c_t)
+    lu = m_j[0].copy()  # symmetric: its own transpose
+    piv = np.empty(d, dtype=np.int32)
+    ints = np.zeros(4, dtype=np.int32)
+    for k in range(d):
+        end[k] = -r[k, 0]
+    if not _factor(getrf, lu, piv, ints):
         for k in range(d):
-            acc -= inverse[i, k] * r[k, 0]
-        end[i] = acc
+            end[k] = math.nan
+        return
+    _solve(getrs, lu, piv, ints, end)
 
 
 @numba.njit(cache=True)
-def velocity_collocation(
-    mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n,
-    h, y0, v0, a0, c, a, abar, rate, accel, rows, scale, rtol, refresh, stages, counts,
-    inverse, end, getrf, getrs,
+def collocation(
+    model, free_hub, h, y0, v0, a0, c, a, abar, rate, accel, torque, rows, scale, rtol,
+    refresh, stages, counts, inverse, end, getrf, getrs,
 ):  # fmt: skip
-    """Newton's iteration of one collocation step under the velocity drive: the loop of
+    """Newton's iteration of one collocation step: the loop of
     :meth:`spinbeam.solvers.implicit.CollocationStepper._solve`, statement by statement,
-    with the residual and tangents above, the stage rates ``rate``, ``accel`` of the
-    maneuver and LAPACK's LU (:func:`lapack`). The stage accelerations end in ``stages``
-    (d, s); ``counts`` gains the iterations and Newton matrices. ``True`` when it
-    converged; then ``end`` holds the acceleration at the step's end from the equations of
-    motion, ``−M⁻¹ r(t₁, y₁, ẏ₁, 0)`` (``inverse`` = M⁻¹; the stepper's ``accelerations``
-    call, here without its Python)."""
+    with :func:`_residual`, :func:`_tangents` and LAPACK's LU (:func:`lapack`). ``model``
+    holds the matrices and quadrature (:meth:`spinbeam.reissner.ExactEquations`); ``rate``,
+    ``accel`` are the maneuver's at the stages (velocity drive), ``torque`` the hub torque
+    there (torque drive). The stage accelerations end in ``stages`` (d, s); ``counts``
+    gains the iterations and Newton matrices. ``True`` when it converged; then ``end`` holds
+    the acceleration at the step's end (:func:`_end_acceleration`)."""
     d = y0.size
     ns = c.size
     size = ns * d
     ys = np.empty((d, ns))
     vs = np.empty((d, ns))
     resid = np.empty((d, ns))
-    k_t = np.empty((ns, d, d))
+    work = (np.empty((ns, d, d)), np.empty((ns, d, d)), np.empty((ns, d, d)))
     jac = np.empty((size, size))
     piv = np.empty(size, dtype=np.int32)
     ints = np.zeros(4, dtype=np.int32)  # n, nrhs, info
-    no_transpose = np.array([78], dtype=np.uint8)  # "N"
     rhs = np.empty(size)
     moved = np.empty((d, ns))
     for k in range(d):
@@ -278,10 +397,8 @@ def velocity_collocation(
             ys[k, i] = yy
             vs[k, i] = vv
     counts[1] += 1
-    if not _refresh(
-        mass, skew, trans, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n, ys, rate, accel,
-        a, abar, h, k_t, jac, piv, ints, getrf,
-    ):  # fmt: skip
+    if not _refresh(model, free_hub, ys, vs, stages, rate, accel, a, abar, h, work, jac, piv,
+                    ints, getrf):  # fmt: skip
         return False
     top = 0.0
     for k in range(d):
@@ -290,17 +407,11 @@ def velocity_collocation(
     last = math.inf
     for _ in range(12):
         counts[0] += 1
-        velocity_residual(
-            mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga, n,
-            ys, vs, stages, rate, accel, resid,
-        )  # fmt: skip
+        _residual(model, free_hub, ys, vs, stages, rate, accel, torque, resid)
         for i in range(ns):
             for k in range(d):
                 rhs[i * d + k] = -resid[k, i]
-        ints[0] = size
-        ints[1] = 1
-        getrs(no_transpose.ctypes, ints[0:].ctypes, ints[1:].ctypes, jac.ctypes, ints[0:].ctypes,
-              piv.ctypes, rhs.ctypes, ints[0:].ctypes, ints[2:].ctypes)  # fmt: skip
+        _solve(getrs, jac, piv, ints, rhs)
         for j in range(size):
             if not math.isfinite(rhs[j]):
                 return False
@@ -328,20 +439,16 @@ def velocity_collocation(
                     acc += rows[r, k] * moved[k, i]
                 worst = max(worst, abs(acc) / scale[r])
         if (worst <= 1e-3 * rtol and change <= 1e-9 * biggest) or change <= floor:
-            _end_acceleration(
-                mass, stiff, skew, trans, g0, coupling, dw_map, psi_map, dpsi_map, wq, ea, kga,
-                n, h, y0, v0, a, abar, rate, accel, stages, inverse, end,
-            )  # fmt: skip
+            _end_acceleration(model, free_hub, h, y0, v0, a, abar, rate, accel, torque, stages,
+                              inverse, end, getrf, getrs)  # fmt: skip
             return True
         ratio = change / last
         if ratio > 2.0 and last < math.inf:
             return False
         if ratio > refresh:
             counts[1] += 1
-            if not _refresh(
-                mass, skew, trans, dw_map, psi_map, dpsi_map, wq, bend, ea, kga, n, ys, rate,
-                accel, a, abar, h, k_t, jac, piv, ints, getrf,
-            ):  # fmt: skip
+            if not _refresh(model, free_hub, ys, vs, stages, rate, accel, a, abar, h, work, jac,
+                            piv, ints, getrf):  # fmt: skip
                 return False
         last = change
     return False

@@ -605,12 +605,27 @@ class ExactEquations(RitzEquations):
 
     @property
     def collocation_step(self) -> Any:
-        """The compiled Newton iteration of one implicit step (velocity drive, numba), or
+        """The compiled Newton iteration of one implicit step (numba, both drives), or
         ``None``: then :class:`~spinbeam.solvers.implicit.CollocationStepper` runs its own
         NumPy loop over :meth:`residual` and :meth:`tangents`."""
-        if self._kernels is None or self.free_hub:
+        if self._kernels is None:
             return None
         return self._collocation_step
+
+    def _kernel_model(self) -> tuple[Any, ...]:
+        """The matrices and quadrature data of :func:`spinbeam._exact_compiled.collocation`,
+        in its order."""
+        cached = self.__dict__.get("_model_tuple")
+        if cached is None:
+            m = self.exact
+            dw, psi, dpsi, wq, bend = self._kernel_data
+            cached = self._model_tuple = (
+                self._elastic_mass, self._elastic_stiffness, m.skew, m.translational,
+                m.first_moment, m.coupling, dw, psi, dpsi, wq, bend,
+                float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
+                np.ascontiguousarray(self.mass), float(self.mu),
+            )  # fmt: skip
+        return cached
 
     def _collocation_step(
         self,
@@ -625,20 +640,21 @@ class ExactEquations(RitzEquations):
         rtol: float,
         refresh: float,
     ) -> tuple[FloatArray | None, int, int, FloatArray]:
-        m = self.exact
-        dw, psi, dpsi, wq, bend = self._kernel_data
-        _, rate, accel = self._kinematics(times)
+        if self.free_hub:
+            rate = accel = np.zeros(times.size)
+            torque = np.asarray(self.maneuver.torque(times, self.mu), dtype=float)
+        else:
+            _, rate, accel = self._kinematics(times)
+            torque = np.zeros(times.size)
         stages = np.empty((y0.size, times.size))
         counts = np.zeros(2, dtype=np.int64)
         end = np.empty(y0.size)
-        ok = self._kernels.velocity_collocation(
-            self._elastic_mass, self._elastic_stiffness, m.skew, m.translational,
-            m.first_moment, m.coupling, dw, psi, dpsi, wq, bend,
-            float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
-            float(h), y0, v0, a0, tableau.c, tableau.a, tableau.abar,
+        ok = self._kernels.collocation(
+            self._kernel_model(), self.free_hub, float(h), y0, v0, a0,
+            tableau.c, tableau.a, tableau.abar,
             np.ascontiguousarray(rate, dtype=float), np.ascontiguousarray(accel, dtype=float),
-            rows, scale, float(rtol), float(refresh), stages, counts, self._inverse, end,
-            *self._kernels.lapack(),
+            np.ascontiguousarray(torque), rows, scale, float(rtol), float(refresh), stages,
+            counts, self._inverse, end, *self._kernels.lapack(),
         )  # fmt: skip
         return (stages if ok else None), int(counts[0]), int(counts[1]), end
 
