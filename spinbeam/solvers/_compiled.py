@@ -546,14 +546,15 @@ def _taylor_radii(top, fact):
 
 
 @numba.njit(cache=True)
-def _phis_short(z, top, terms, fact, out):
-    """φ_0(z) … φ_top(z) by a Taylor series of ``terms`` terms (|z| < _SMALL)."""
-    phi = complex(1.0 / fact[top + terms])
+def _phis_short(z, top, terms, inv_fact, out):
+    """φ_0(z) … φ_top(z) by a Taylor series of ``terms`` terms (|z| < _SMALL); ``inv_fact``
+    holds 1/k! (the same numbers as dividing here, without the divisions)."""
+    phi = complex(inv_fact[top + terms])
     for m in range(terms - 1, -1, -1):
-        phi = 1.0 / fact[top + m] + z * phi
+        phi = inv_fact[top + m] + z * phi
     out[top] = phi
     for j in range(top, 0, -1):
-        phi = 1.0 / fact[j - 1] + z * phi
+        phi = inv_fact[j - 1] + z * phi
         out[j - 1] = phi
 
 
@@ -591,8 +592,8 @@ def dense(
         c2[k] = 2.0 * zeta[k] * omega[k]
     vec = np.zeros((top + 1, 2 * n))
     spow = np.empty(top + 1)
-    inv_fact = np.empty(top + 2)
-    for j in range(top + 2):
+    inv_fact = np.empty(fact.size)
+    for j in range(fact.size):
         inv_fact[j] = 1.0 / fact[j]
     ecur = np.empty(n, np.complex128)
     estep = np.empty(n, np.complex128)
@@ -671,7 +672,7 @@ def dense(
                 terms = 1
                 while terms < _TERMS and radii[terms] < az:
                     terms += 1
-                _phis_short(z, need, terms, fact, work)
+                _phis_short(z, need, terms, inv_fact, work)
             else:
                 zinv = inv_s * lam_inv[k]
                 phi = ecur[k]
