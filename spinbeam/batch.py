@@ -155,7 +155,6 @@ class _SharedModels:
         self.models: dict[Any, Any] = {}
 
     def equations(self, case: Case) -> Any:
-        eom = None
         key: Any = (case.beam, case.hub, case.tip, case.model, case.control is None)
         try:
             first = self.models.get(key)
