@@ -202,7 +202,7 @@ def _tangents(model, free_hub, ys, vs, acc, rate, accel, m_j, k_t, c_t):
     """``(M_J, K_T, C_T)`` of every stage, each (s, d, d): the derivatives of
     :func:`_residual` with respect to ``ÿ``, ``y`` and ``ẏ``
     (:meth:`spinbeam.reissner.ExactEquations.tangents`)."""
-    mass, _stiff, skew, trans, g0, _c, dw, psi, dpsi, wq, bend, ea, kga, n, m0, _mu = model
+    mass, _stiff, skew, trans, g0, _c, dw, psi, dpsi, wq, bend, ea, kga, n, _m0, _mu = model
     ns = ys.shape[1]
     d = ys.shape[0]
     if not free_hub:
@@ -219,27 +219,22 @@ def _tangents(model, free_hub, ys, vs, acc, rate, accel, m_j, k_t, c_t):
         bend, skew, trans, dw, psi, dpsi, wq, ea, kga, n, ys[1:], vs[0], acc[0], elastic
     )
     g = np.empty(size)
-    se = np.empty(size)
+    _hub_mass(model, ys, m_j)
     for s in range(ns):
         theta_dot = vs[0, s]
         theta_ddot = acc[0, s]
-        delta = 0.0
         gdot = 0.0
         for i in range(size):
-            acc_se = 0.0
             te = 0.0
             s_ee = 0.0
             t_ed = 0.0
             s_ed = 0.0
             for j in range(size):
-                acc_se += skew[i, j] * ys[1 + j, s]
                 te += trans[i, j] * ys[1 + j, s]
                 s_ee += skew[i, j] * acc[1 + j, s]
                 t_ed += trans[i, j] * vs[1 + j, s]
                 s_ed += skew[i, j] * vs[1 + j, s]
-            se[i] = acc_se
             g[i] = g0[i] + te
-            delta += 2.0 * g0[i] * ys[1 + i, s] + ys[1 + i, s] * te
             gdot += g[i] * vs[1 + i, s]
             # the hub row's dependence on e (the mass matrix's own included)
             k_t[s, 0, 1 + i] = 2.0 * g[i] * theta_ddot - s_ee + 2.0 * theta_dot * t_ed
@@ -252,13 +247,29 @@ def _tangents(model, free_hub, ys, vs, acc, rate, accel, m_j, k_t, c_t):
             for j in range(size):
                 k_t[s, 1 + i, 1 + j] = elastic[s, i, j]
                 c_t[s, 1 + i, 1 + j] = 2.0 * theta_dot * skew[i, j]
+
+
+@numba.njit(cache=True)
+def _hub_mass(model, ys, m_j):
+    """``M_J`` of every column under the torque drive: ``M₀`` with ``δ(e)`` added to the hub
+    entry and ``S e`` to the hub row and column."""
+    _mass, _stiff, skew, trans, g0, _c, _dw, _psi, _dpsi, _wq, _b, _ea, _kga, _n, m0, _mu = model
+    d = ys.shape[0]
+    for s in range(ys.shape[1]):
         for p in range(d):
             for q in range(d):
                 m_j[s, p, q] = m0[p, q]
+        delta = 0.0
+        for i in range(d - 1):
+            se = 0.0
+            te = 0.0
+            for j in range(d - 1):
+                se += skew[i, j] * ys[1 + j, s]
+                te += trans[i, j] * ys[1 + j, s]
+            delta += 2.0 * g0[i] * ys[1 + i, s] + ys[1 + i, s] * te
+            m_j[s, 0, 1 + i] += se
+            m_j[s, 1 + i, 0] += se
         m_j[s, 0, 0] += delta
-        for i in range(size):
-            m_j[s, 0, 1 + i] += se[i]
-            m_j[s, 1 + i, 0] += se[i]
 
 
 @numba.njit(cache=True)
@@ -344,10 +355,8 @@ def _end_acceleration(
             end[i] = acc
         return
     m_j = np.empty((1, d, d))
-    k_t = np.empty((1, d, d))
-    c_t = np.empty((1, d, d))
-    _tangents(model, True, y1, v1, zero, rate[last:], accel[last:], m_j, k_t, c_t)
-    lu = m_j[0].copy()  # symmetric: its own transpose
+    _hub_mass(model, y1, m_j)
+    lu = m_j[0]  # symmetric: its own transpose
     piv = np.empty(d, dtype=np.int32)
     ints = np.zeros(4, dtype=np.int32)
     for k in range(d):

@@ -533,17 +533,9 @@ class ExactEquations(RitzEquations):
         )
 
     def _elastic_tangents(self, e: FloatArray, rate: FloatArray, accel: FloatArray) -> FloatArray:
-        """``∂f/∂e − θ̇² M_t + θ̈ S`` per column, (S, N, N) (numba kernel if there)."""
+        """``∂f/∂e − θ̇² M_t + θ̈ S`` per column, (S, N, N): the NumPy reference (the compiled
+        Newton iteration has its own, :func:`spinbeam._exact_compiled.velocity_tangents`)."""
         m = self.exact
-        if self._kernels is not None:
-            dw, psi, dpsi, wq, bend = self._kernel_data
-            out = np.empty((e.shape[1], e.shape[0], e.shape[0]))
-            self._kernels.velocity_tangents(
-                bend, m.skew, m.translational, dw, psi, dpsi, wq,
-                float(m.quadrature["ea"]), float(m.quadrature["kga"]), self._n,
-                e, rate, accel, out,
-            )  # fmt: skip
-            return out
         return (
             internal_tangents(m, e)
             + accel[:, None, None] * m.skew

@@ -237,7 +237,11 @@ def test_outputs_include_the_axial_tip_displacement_and_the_root_axial_force():
 @pytest.mark.parametrize("drive", ["velocity", "torque"])
 def test_the_compiled_kernels_compute_what_the_numpy_reference_computes(drive):
     """The numba residual, tangents and accelerations equal the NumPy ones to rounding (they
-    are the same formulas, loop by loop)."""
+    are the same formulas, loop by loop): the kernels of the compiled Newton iteration (the
+    whole residual and tangents, the free hub's row and column included) and the compiled
+    accelerations the signals use."""
+    from spinbeam import _exact_compiled as kernels_module
+
     case = load_config({**SLENDER, "model": {"variant": "exact", "terms": 6, "drive": drive}})
     eom = equations_of(case)
     if eom._kernels is None:
@@ -246,16 +250,12 @@ def test_the_compiled_kernels_compute_what_the_numpy_reference_computes(drive):
     d = eom.size
     y, v, a = rng.normal(size=(d, 3)) * 0.3, rng.normal(size=(d, 3)), rng.normal(size=(d, 3))
     t = np.array([0.02, 0.05, 0.08])
-    compiled = (eom.residual(t, y, v, a), eom.tangents(t, y, v, a), eom.accelerations(t, y, v))
+    compiled = (eom.residual(t, y, v, a), eom.accelerations(t, y, v))
     kernels, eom._kernels = eom._kernels, None
     try:
         reference = (eom.residual(t, y, v, a), eom.tangents(t, y, v, a), eom.accelerations(t, y, v))
     finally:
         eom._kernels = kernels
-    # the kernels of the compiled Newton iteration: the whole residual and tangents (the free
-    # hub's row and column included)
-    from spinbeam import _exact_compiled as kernels_module
-
     model = eom._kernel_model()
     rate = accel = np.zeros(3)
     if drive == "velocity":
@@ -267,10 +267,7 @@ def test_the_compiled_kernels_compute_what_the_numpy_reference_computes(drive):
     kernels_module._tangents(model, eom.free_hub, y, v, a, rate, accel, *tangents)
     for ours, ref in (
         (compiled[0], reference[0]),
-        (compiled[1][0], reference[1][0]),
-        (compiled[1][1], reference[1][1]),
-        (compiled[1][2], reference[1][2]),
-        (compiled[2], reference[2]),
+        (compiled[1], reference[2]),
         (residual, reference[0]),
         (tangents[0], reference[1][0]),
         (tangents[1], reference[1][1]),
