@@ -223,7 +223,8 @@ class RitzEquations:
         """The non-rotating clamped modes as columns of ``e``, each scaled to a largest
         deflection of +1 (the units of ``initial.modal_amplitudes``), and their ω (rad/s)."""
         m = self.matrices
-        modes = generalized_modes(m.stiffness, m.mass)
+        # the hub held: this run's own modes under the velocity drive
+        modes = generalized_modes(m.stiffness, m.mass) if self.free_hub else self.modes()
         x = np.linspace(0.0, m.beam.length, 401)
         w = m.deflection(x, modes.vectors.T)
         peak = w[np.arange(w.shape[0]), np.argmax(np.abs(w), axis=1)]
