@@ -17,7 +17,7 @@ measured against the exact frequency equation, within a factor of 3 from S = 35 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Any
 
 import numpy as np
@@ -65,15 +65,12 @@ class Modes:
             return np.concatenate([np.zeros(self.eigenvalues.size - inner.size), inner])
         if self.stiffness is None:
             return None
-        eps = np.finfo(float).eps
         change = np.zeros_like(self.eigenvalues)
-        for seed in (0, 1):
-            rng = np.random.default_rng(seed)
-            p = rng.uniform(-1.0, 1.0, self.stiffness.shape)
-            q = rng.uniform(-1.0, 1.0, self.mass.shape)
-            k = self.stiffness * (1.0 + 2.0 * eps * (p + p.T))
-            m = self.mass * (1.0 + 2.0 * eps * (q + q.T))
-            lam = scipy.linalg.eigh(k, m, eigvals_only=True)
+        for p, q in _rounding_patterns(self.stiffness.shape[0]):
+            k = self.stiffness * p
+            m = self.mass * q
+            # finite: these matrices passed the unperturbed solve
+            lam = scipy.linalg.eigh(k, m, eigvals_only=True, check_finite=False)
             with np.errstate(divide="ignore", invalid="ignore"):
                 change = np.maximum(change, np.abs(lam / self.eigenvalues - 1.0))
         return np.where(self.eigenvalues != 0.0, 3.0 * change, 0.0)
@@ -90,6 +87,24 @@ class Modes:
     def to_modal(self, y: FloatArray) -> FloatArray:
         """Modal coordinates ``Φᵀ M y`` of physical coordinates ``y``."""
         return self.vectors.T @ (self.mass @ y)
+
+
+@lru_cache(maxsize=8)
+def _rounding_patterns(size: int) -> tuple[tuple[FloatArray, FloatArray], ...]:
+    """The two fixed perturbations of :attr:`Modes.rounding` for ``size × size`` matrices:
+    factors ``1 + 2ε (P + Pᵀ)`` (stiffness) and ``1 + 2ε (Q + Qᵀ)`` (mass), P and Q uniform
+    on [−1, 1] from the seeds 0 and 1; made once per size."""
+    eps = np.finfo(float).eps
+    out = []
+    for seed in (0, 1):
+        rng = np.random.default_rng(seed)
+        p = rng.uniform(-1.0, 1.0, (size, size))
+        q = rng.uniform(-1.0, 1.0, (size, size))
+        pair = (1.0 + 2.0 * eps * (p + p.T), 1.0 + 2.0 * eps * (q + q.T))
+        for factor in pair:
+            factor.flags.writeable = False
+        out.append(pair)
+    return tuple(out)
 
 
 def generalized_modes(
