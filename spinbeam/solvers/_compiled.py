@@ -560,9 +560,23 @@ def _phis_short(z, top, terms, inv_fact, out):
 
 @numba.njit(cache=True)
 def dense(
-    omega, zeta, fvec, pdeg, top, rec_h, rec_u, rec_staged, rec_c, rec_tay, index, offset, out
+    omega,
+    zeta,
+    fvec,
+    pdeg,
+    top,
+    rec_h,
+    rec_u,
+    rec_staged,
+    rec_c,
+    rec_tay,
+    index,
+    offset,
+    out,
+    first,
 ):
-    """The state at each output: step index[p], offset[p] into it; out (2N, P).
+    """The state at each output: step index[p], offset[p] into it, written to column
+    ``first + p`` of out (2N, first + P).
 
     Per output and mode this is φ_0 … φ_need of sλ applied to vectors fixed per step:
     ``u(s) = φ_0 u_i + Σ_j s^j φ_j V_j`` with ``V_j`` the forcing's Taylor coefficients and
@@ -699,5 +713,5 @@ def dense(
                     wv = spow[j] * vec[j, n + k]
                 ox += aa * wx + bs * wv
                 ov += -bs * w2[k] * wx + (aa - c2[k] * bs) * wv
-            out[k, p] = ox
-            out[n + k, p] = ov
+            out[k, first + p] = ox
+            out[n + k, first + p] = ov

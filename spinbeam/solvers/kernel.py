@@ -181,12 +181,10 @@ def integrate_compiled(
         times = t_out[1:reached]
         index = np.minimum(np.searchsorted(ends, times, side="left"), steps - 1)
         offset = np.clip(times - rec_t[index], 0.0, rec_h[index])
-        out = np.empty((2 * n, times.size))
         k.dense(
             omega, zeta, fvec, pdeg, top, rec_h, rec_u, rec_staged, rec_c, rec_tay,
-            index, offset, out,
+            index, offset, states, 1,
         )  # fmt: skip
-        states[:, 1:] = out
     status, message = Status.OK, ""
     if code in (k.DIVERGED, k.NONFINITE):
         status = Status.DIVERGED
