@@ -505,6 +505,62 @@ class RitzEquations:
             rhs = rhs - self.damping @ yd
         return self._inverse @ rhs
 
+    def _modal_terms(self) -> tuple[FloatArray, FloatArray | None, FloatArray | None]:
+        """``Φᵀc`` (the hub-angle coupling in the modes; zeros for a free hub), ``Φₑᵀ K_c Φₑ``
+        and ``Φᵀ C Φ`` (``None`` if absent) in the modes of :meth:`modes`; computed once."""
+        cached = self.__dict__.get("_modal_terms_cache")
+        if cached is None or cached[0] is not self.modes():
+            phi = self.modes().vectors
+            phi_e = phi[self.offset :]
+            coupling = np.zeros(phi.shape[1]) if self.free_hub else phi.T @ self.matrices.coupling
+            kc = None if self.centrifugal is None else phi_e.T @ self.centrifugal @ phi_e
+            c = None if self.damping is None else phi.T @ self.damping @ phi
+            cached = self._modal_terms_cache = (self.modes(), (coupling, kc, c))
+        return cached[1]
+
+    def _modal_centrifugal(self, ctx: Context) -> FloatArray:
+        """``Φₑᵀ K_c e`` at every output (``K_c`` in the modes times the modal coordinates),
+        shared by the energy and the accelerations."""
+        out = ctx.products.get("modal_centrifugal")
+        if out is None:
+            assert ctx.modal is not None
+            kc = self._modal_terms()[1]
+            assert kc is not None
+            out = ctx.products["modal_centrifugal"] = kc @ ctx.modal[0]
+        return out
+
+    def modal_accelerations(self, ctx: Context) -> FloatArray | None:
+        """``ÿ`` at the outputs from the modal coordinates ``ctx.modal``:
+        ``ẍ = −Φᵀc θ̈_ref − ω² x − θ̇² Φᵀ K_c Φ x − Φᵀ C Φ ẋ`` and ``ÿ = Φ ẍ``, the same
+        equations as :meth:`accelerations` in the coordinates where mass and stiffness are
+        diagonal, as one product ``ÿ = −[ΦΩ², ΦK̃_c, ΦC̃, Φc̃] [x; θ̇² x; ẋ; θ̈_ref]``.
+        Only for the velocity drive without loads or a feedback law; ``None`` otherwise
+        (the caller then uses :meth:`accelerations`)."""
+        if ctx.modal is None or self.free_hub or self.loads is not None:
+            return None
+        if self.control is not None:
+            return None
+        x, xd = ctx.modal
+        coupling, kc, c = self._modal_terms()
+        phi = self.modes().vectors
+        cached = self.__dict__.get("_modal_acceleration_matrix")
+        if cached is None or cached[0] is not self.modes():
+            parts = [phi * self.modes().eigenvalues]
+            if kc is not None:
+                parts.append(phi @ kc)
+            if c is not None:
+                parts.append(phi @ c)
+            parts.append((phi @ coupling)[:, None])
+            cached = self._modal_acceleration_matrix = (self.modes(), -np.hstack(parts))
+        rate, accel = self._rate_accel(ctx.t)
+        stack = [x]
+        if kc is not None:
+            stack.append(x * rate**2)
+        if c is not None:
+            stack.append(xd)
+        stack.append(accel[None, :])
+        return np.asarray(cached[1] @ np.vstack(stack))
+
     def hub_motion(
         self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray | None
     ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
@@ -545,6 +601,17 @@ class RitzEquations:
         """The Jacobi integral ``h`` (J) of the module docstring, per output time."""
         m = self.matrices
         e, ed, rate = ctx.e, ctx.e_dot, ctx.theta_dot
+        if ctx.modal is not None and not self._pd:
+            # in the modes (without the PD law's k_p) ẏᵀM₀ẏ = |ẋ|² and yᵀK₀y = Σ ω² x²;
+            # under the velocity drive the hub's rate adds its own kinetic terms
+            x, xd = ctx.modal
+            lam = self.modes().eigenvalues
+            h = 0.5 * np.einsum("ij,ij->j", xd, xd) + 0.5 * np.einsum("i,ij,ij->j", lam, x, x)
+            if not self.free_hub:
+                h += 0.5 * self.mu * rate**2 + rate * (self._modal_terms()[0] @ xd)
+            if self.centrifugal is not None:
+                h -= 0.5 * rate**2 * np.einsum("ij,ij->j", x, self._modal_centrifugal(ctx))
+            return np.asarray(h)
         h = (
             0.5 * self.mu * rate**2
             + rate * (m.coupling @ ed)

@@ -101,6 +101,11 @@ class Context:
     The accelerations may be given as arrays or as ``accelerations``, a function returning
     ``(theta_ddot, e_ddot)`` that is called the first time either is read (a run that
     reports only displacement signals never solves for them).
+
+    ``modal`` holds the integrator's own coordinates, ``(x, x_dot)`` with ``y = Φ x`` in the
+    modes ``eom.modes()``, when it integrated in them: the equations may then compute the
+    energy and the accelerations from them (diagonal mass and stiffness) instead of from
+    ``y``. ``products`` keeps intermediate products two signals share (``K_c e``, say).
     """
 
     t: FloatArray
@@ -113,7 +118,9 @@ class Context:
     theta_ddot_given: FloatArray | None = None
     e_ddot_given: FloatArray | None = None
     accelerations: Callable[[], tuple[FloatArray, FloatArray]] | None = None
+    modal: tuple[FloatArray, FloatArray] | None = None
     cache: dict[str, FloatArray | None] = field(default_factory=dict)
+    products: dict[str, FloatArray] = field(default_factory=dict)
 
     def _solve(self) -> None:
         if self.theta_ddot_given is None or self.e_ddot_given is None:

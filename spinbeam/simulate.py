@@ -46,6 +46,15 @@ from spinbeam.solvers import (
 __all__ = ["CheckReport", "check", "run", "simulate"]
 
 
+def _physical(vectors: np.ndarray, x: np.ndarray, eom: Any) -> np.ndarray:
+    """``Φ x`` (coordinates as rows); when the elastic coordinates are all of them (the
+    velocity drive) made as a (time, coordinate) array, the layout of the result's
+    coordinates, which then need no transposed copy."""
+    if getattr(eom, "offset", 0) == 0:
+        return np.asarray((x.T @ vectors.T).T)
+    return np.asarray(vectors @ x)
+
+
 def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
     sim = case.simulation
     problem, modes, osc = eom.modal_problem(float(t_out[-1]))
@@ -57,8 +66,9 @@ def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
             u = osc.transform @ u
         return {
             "t": t_out[: u.shape[1]].copy(),
-            "y": modes.vectors @ u[:n],
-            "yd": modes.vectors @ u[n:],
+            "y": _physical(modes.vectors, u[:n], eom),
+            "yd": _physical(modes.vectors, u[n:], eom),
+            "modal": (modes, u[:n], u[n:]),
             "status": fast.status,
             "message": fast.message,
             "t_stop": fast.t_stop,
@@ -107,6 +117,7 @@ def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
         "t": t_out[:reached].copy(),
         "y": y,
         "yd": yd,
+        "modal": (modes, u[:n], u[n:]),
         "status": sol.status[0],
         "message": sol.message[0],
         "t_stop": float(sol.t_stop[0]),
@@ -176,6 +187,15 @@ def _instability(case: Case, eom: Any, t: np.ndarray, rate: np.ndarray) -> tuple
         return "ok", "", ""
     fastest = float(np.max(np.abs(rate)))
     m = eom.matrices
+    if "_critical_rate" not in getattr(eom, "__dict__", {}):
+        # not known yet: a Cholesky factor of K + θ̇²_max K_c (one 10th of the eigenvalue
+        # solve) shows that the run stayed below it (the rates where the matrix is
+        # positive definite are an interval from 0 that reaches up to the critical rate)
+        try:
+            np.linalg.cholesky(m.stiffness + fastest**2 * eom.centrifugal)
+            return "ok", "", ""
+        except np.linalg.LinAlgError:
+            pass
     critical = eom.critical_rate() if hasattr(eom, "critical_rate") else variant.critical_rate(m)
     if not fastest > critical:
         return "ok", "", ""
@@ -226,10 +246,20 @@ def finish(
     t, y, yd = out["t"], out["y"], out["yd"]
     matrices = eom.matrices
     theta, rate, _ = eom.hub_motion(t, y, yd, None)
+    # the integrator's modal coordinates, if it integrated in the modes of these equations
+    modal = out.get("modal")
+    if modal is not None and not (hasattr(eom, "modes") and modal[0] is eom.modes()):
+        modal = None
 
     def accelerations() -> tuple[Any, Any]:
         """θ̈ and ë, solved for only when a signal asks."""
-        ydd = eom.accelerations(t, y, yd) if t.size else np.zeros_like(y)
+        ydd = None
+        if not t.size:
+            ydd = np.zeros_like(y)
+        elif ctx.modal is not None:
+            ydd = eom.modal_accelerations(ctx)
+        if ydd is None:
+            ydd = eom.accelerations(t, y, yd)
         return eom.hub_motion(t, y, yd, ydd)[2], eom.elastic(ydd)
 
     ctx = Context(
@@ -241,6 +271,7 @@ def finish(
         rows=matrices.rows,
         eom=eom,
         accelerations=accelerations,
+        modal=None if modal is None else (modal[1], modal[2]),
     )
     if signals is None:
         values = ctx.all()
@@ -281,8 +312,9 @@ def finish(
     return SimulationResult(
         t=t,
         signals=values,
-        coordinates=ctx.e.T.copy(),
-        coordinate_rates=ctx.e_dot.T.copy(),
+        # (time, coordinate) arrays: the integrator's own when it made them in this layout
+        coordinates=np.ascontiguousarray(ctx.e.T),
+        coordinate_rates=np.ascontiguousarray(ctx.e_dot.T),
         case=case,
         matrices=matrices,
         linear_modes=eom.modes() if hasattr(eom, "modes") else None,

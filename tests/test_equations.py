@@ -97,3 +97,62 @@ def test_variants_differ_only_where_their_objects_say():
     m = paper.equations(case).matrices
     assert np.array_equal(full.centrifugal(m), paper.centrifugal(m))
     assert not np.any(linear.centrifugal(m))
+
+
+@pytest.mark.parametrize("damped", [False, True])
+@pytest.mark.parametrize("variant", ["linear", "softening", "paper", "full"])
+@pytest.mark.parametrize("drive", ["torque", "velocity"])
+def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, damped):
+    """The energy and the accelerations computed in the integrator's modes (diagonal mass
+    and stiffness) are those of the physical equations, to rounding."""
+    from dataclasses import replace
+
+    from spinbeam.damping import Damping
+    from spinbeam.signals import Context
+
+    case = preset("paper-hL0.05").with_model(terms=5, variant=variant, drive=drive)
+    if damped:
+        case = replace(case, damping=Damping(modal=(0.02,)))
+    eom = VARIANTS.get(variant).equations(case)
+    modes = eom.modes()
+    n = modes.vectors.shape[1]
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 0.12, 40)
+    x = rng.normal(size=(n, t.size)) * 1e-3
+    xd = rng.normal(size=(n, t.size)) * 1e-1
+    y, yd = modes.vectors @ x, modes.vectors @ xd
+    theta, rate, _ = eom.hub_motion(t, y, yd, None)
+
+    def context(modal):
+        return Context(t=t, theta=theta, theta_dot=rate, e=eom.elastic(y),
+                       e_dot=eom.elastic(yd), rows=eom.matrices.rows, eom=eom,
+                       modal=modal)  # fmt: skip
+
+    physical, modal = context(None), context((x, xd))
+    h_physical, h_modal = eom.energy(physical), eom.energy(modal)
+    assert np.abs(h_modal - h_physical).max() <= 1e-11 * np.abs(h_physical).max()
+    ydd = eom.modal_accelerations(modal)
+    if drive == "torque":  # the free hub's equation is nonlinear: the physical route
+        assert ydd is None
+        return
+    expected = eom.accelerations(t, y, yd)
+    assert np.abs(ydd - expected).max() <= 1e-11 * np.abs(expected).max()
+    assert eom.modal_accelerations(physical) is None  # no modal states: the caller's route
+
+
+def test_a_velocity_drive_run_computes_its_signals_from_its_modes(monkeypatch):
+    """The compiled and NumPy ETD paths hand their modal coordinates to the signals."""
+    import spinbeam
+    from spinbeam.equations import RitzEquations
+
+    calls = []
+    original = RitzEquations.modal_accelerations
+
+    def spy(self, ctx):
+        calls.append(ctx.modal is not None)
+        return original(self, ctx)
+
+    monkeypatch.setattr(RitzEquations, "modal_accelerations", spy)
+    config = {"preset": "paper-hL0.10", "model": {"terms": 6}, "simulation": {"dt": 1e-3}}
+    spinbeam.run(config)
+    assert calls == [True]

@@ -60,6 +60,31 @@ def test_spinning_above_the_critical_rate_is_not_a_quiet_zero():
     assert spinbeam.run(config).ok
 
 
+@pytest.mark.parametrize("rate", [250.0, 299.0, 299.2, 350.0])
+def test_the_instability_check_reaches_the_same_verdict_with_or_without_the_critical_rate(rate):
+    # the check first tries a Cholesky factor of K + θ̇²_max K_c (positive definite exactly
+    # below the critical rate, 299.1 rad/s here) and solves for the critical rate only when
+    # that fails; with the rate already known (a batch shares it) it compares directly
+    from spinbeam.simulate import _instability, equations_of
+
+    case = spinbeam.load_config(
+        {
+            "preset": "paper-hL0.10",
+            "model": {"variant": "softening"},
+            "maneuver": {"profile": "constant", "rate": rate},
+            "simulation": {"t_end": 0.05, "dt": 1e-3},
+        }
+    )
+    t = case.simulation.output_times()
+    rates = np.full(t.shape, rate)
+    fresh, known = equations_of(case), equations_of(case)
+    known.critical_rate()
+    verdict = _instability(case, fresh, t, rates)
+    assert verdict == _instability(case, known, t, rates)
+    assert (verdict[0] == "ok" and not verdict[2]) == (rate < known.critical_rate())
+    assert "_critical_rate" not in fresh.__dict__ or rate > known.critical_rate()
+
+
 SLENDER_FULL = {
     "preset": "paper-hL0.10",
     "beam": {"height": 0.00725},
