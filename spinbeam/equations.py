@@ -529,6 +529,30 @@ class RitzEquations:
             out = ctx.products["modal_centrifugal"] = kc @ ctx.modal[0]
         return out
 
+    @property
+    def _modal_route(self) -> bool:
+        """The accelerations have the closed modal form of :meth:`modal_accelerations`: the
+        velocity drive without loads or a feedback law."""
+        return not self.free_hub and self.loads is None and self.control is None
+
+    def _coupling_acceleration(self, ctx: Context) -> FloatArray:
+        """``cᵀë`` at the outputs (the beam's share of the hub torque). From ``ë`` once it is
+        solved for; before, with the modal coordinates and the closed form of
+        :meth:`modal_accelerations`, by rows: ``cᵀΦẍ = c̃ᵀẍ = −(c̃∘ω²)ᵀx − θ̇² (K̃_c c̃)ᵀx
+        − |c̃|² θ̈_ref − (C̃ c̃)ᵀẋ`` with ``c̃ = Φᵀc`` (products with one row per output,
+        without ``ë``)."""
+        if ctx.e_ddot_given is not None or ctx.modal is None or not self._modal_route:
+            return np.asarray(self.matrices.coupling @ ctx.e_ddot)
+        x, xd = ctx.modal
+        coupling, kc, c = self._modal_terms()
+        rate, accel = self._rate_accel(ctx.t)
+        out = -((coupling * self.modes().eigenvalues) @ x) - (coupling @ coupling) * accel
+        if kc is not None:
+            out -= rate**2 * ((kc @ coupling) @ x)
+        if c is not None:
+            out -= (c @ coupling) @ xd
+        return np.asarray(out)
+
     def modal_accelerations(self, ctx: Context) -> FloatArray | None:
         """``ÿ`` at the outputs from the modal coordinates ``ctx.modal``:
         ``ẍ = −Φᵀc θ̈_ref − ω² x − θ̇² Φᵀ K_c Φ x − Φᵀ C Φ ẋ`` and ``ÿ = Φ ẍ``, the same
@@ -536,9 +560,7 @@ class RitzEquations:
         diagonal, as one product ``ÿ = −[ΦΩ², ΦK̃_c, ΦC̃, Φc̃] [x; θ̇² x; ẋ; θ̈_ref]``.
         Only for the velocity drive without loads or a feedback law; ``None`` otherwise
         (the caller then uses :meth:`accelerations`)."""
-        if ctx.modal is None or self.free_hub or self.loads is not None:
-            return None
-        if self.control is not None:
+        if ctx.modal is None or not self._modal_route:
             return None
         x, xd = ctx.modal
         coupling, kc, c = self._modal_terms()
@@ -587,7 +609,7 @@ class RitzEquations:
                 yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
                 return self.control_torque(ctx.t, y, yd)
             return np.asarray(self.maneuver.torque(ctx.t, self.mu), dtype=float)
-        torque = self.mu * ctx.theta_ddot + self.matrices.coupling @ ctx.e_ddot
+        torque = self.mu * ctx.theta_ddot + self._coupling_acceleration(ctx)
         if self.hub_inertia and self.centrifugal is not None:
             ae = -self.centrifugal @ ctx.e
             s = np.sum(ctx.e * ae, axis=0)
@@ -606,7 +628,7 @@ class RitzEquations:
             # under the velocity drive the hub's rate adds its own kinetic terms
             x, xd = ctx.modal
             lam = self.modes().eigenvalues
-            h = 0.5 * np.einsum("ij,ij->j", xd, xd) + 0.5 * np.einsum("i,ij,ij->j", lam, x, x)
+            h = 0.5 * np.einsum("ij,ij->j", xd, xd) + 0.5 * (lam @ (x * x))
             if not self.free_hub:
                 h += 0.5 * self.mu * rate**2 + rate * (self._modal_terms()[0] @ xd)
             if self.centrifugal is not None:

@@ -99,8 +99,10 @@ class Context:
     Signals computed once are kept, so one signal may use another (``ctx.get("hub_torque")``).
 
     The accelerations may be given as arrays or as ``accelerations``, a function returning
-    ``(theta_ddot, e_ddot)`` that is called the first time either is read (a run that
-    reports only displacement signals never solves for them).
+    ``(theta_ddot, e_ddot)`` that is called the first time one that is not given is read (a
+    run that reports only displacement signals never solves for them; under the velocity
+    drive θ̈ is the maneuver's, given, and the hub torque needs only ``c·ë``, which the
+    equations may take from the modal coordinates without solving for ``ë``).
 
     ``modal`` holds the integrator's own coordinates, ``(x, x_dot)`` with ``y = Φ x`` in the
     modes ``eom.modes()``, when it integrated in them: the equations may then compute the
@@ -123,19 +125,22 @@ class Context:
     products: dict[str, FloatArray] = field(default_factory=dict)
 
     def _solve(self) -> None:
-        if self.theta_ddot_given is None or self.e_ddot_given is None:
-            assert self.accelerations is not None, "Context needs accelerations"
-            self.theta_ddot_given, self.e_ddot_given = self.accelerations()
+        assert self.accelerations is not None, "Context needs accelerations"
+        theta_ddot, self.e_ddot_given = self.accelerations()
+        if self.theta_ddot_given is None:
+            self.theta_ddot_given = theta_ddot
 
     @property
     def theta_ddot(self) -> FloatArray:
-        self._solve()
+        if self.theta_ddot_given is None:  # a free hub's: solved with ë
+            self._solve()
         assert self.theta_ddot_given is not None
         return self.theta_ddot_given
 
     @property
     def e_ddot(self) -> FloatArray:
-        self._solve()
+        if self.e_ddot_given is None:
+            self._solve()
         assert self.e_ddot_given is not None
         return self.e_ddot_given
 

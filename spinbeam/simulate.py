@@ -245,7 +245,7 @@ def finish(
     (all, or only ``signals``), the divergence message and the validity warnings."""
     t, y, yd = out["t"], out["y"], out["yd"]
     matrices = eom.matrices
-    theta, rate, _ = eom.hub_motion(t, y, yd, None)
+    theta, rate, prescribed = eom.hub_motion(t, y, yd, None)  # θ̈: None for a free hub
     # the integrator's modal coordinates, if it integrated in the modes of these equations
     modal = out.get("modal")
     if modal is not None and not (hasattr(eom, "modes") and modal[0] is eom.modes()):
@@ -270,6 +270,7 @@ def finish(
         e_dot=eom.elastic(yd),
         rows=matrices.rows,
         eom=eom,
+        theta_ddot_given=prescribed,
         accelerations=accelerations,
         modal=None if modal is None else (modal[1], modal[2]),
     )

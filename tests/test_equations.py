@@ -138,21 +138,24 @@ def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, 
     expected = eom.accelerations(t, y, yd)
     assert np.abs(ydd - expected).max() <= 1e-11 * np.abs(expected).max()
     assert eom.modal_accelerations(physical) is None  # no modal states: the caller's route
+    row = eom.matrices.coupling @ expected
+    assert np.abs(eom._coupling_acceleration(modal) - row).max() <= 1e-11 * np.abs(row).max()
 
 
-def test_a_velocity_drive_run_computes_its_signals_from_its_modes(monkeypatch):
-    """The compiled and NumPy ETD paths hand their modal coordinates to the signals."""
+def test_a_velocity_drive_run_takes_its_hub_torque_from_its_modes(monkeypatch):
+    """Under the velocity drive the hub torque needs only cᵀë: a run (compiled or NumPy
+    ETD path) takes it from its modal coordinates by rows and never solves for ë, and it
+    is the torque of the physical accelerations."""
     import spinbeam
     from spinbeam.equations import RitzEquations
 
-    calls = []
-    original = RitzEquations.modal_accelerations
-
-    def spy(self, ctx):
-        calls.append(ctx.modal is not None)
-        return original(self, ctx)
-
-    monkeypatch.setattr(RitzEquations, "modal_accelerations", spy)
     config = {"preset": "paper-hL0.10", "model": {"terms": 6}, "simulation": {"dt": 1e-3}}
-    spinbeam.run(config)
-    assert calls == [True]
+    with monkeypatch.context() as patch:
+        for name in ("accelerations", "modal_accelerations"):
+            patch.setattr(RitzEquations, name, lambda *a, n=name: pytest.fail(f"{n} called"))
+        r = spinbeam.run(config)
+    eom = VARIANTS.get("paper").equations(r.case)
+    y, yd = r.coordinates.T, r.coordinate_rates.T
+    ydd = eom.accelerations(r.t, y, yd)
+    torque = eom.mu * r.theta_ddot + eom.matrices.coupling @ ydd
+    assert np.abs(r.hub_torque - torque).max() <= 1e-10 * np.abs(torque).max()

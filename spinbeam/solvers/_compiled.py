@@ -649,22 +649,24 @@ def dense(
                         weight = 2.0 / (h * h)
                     for q in range(2 * n):
                         vec[j, q] += weight * rec_c[i, j - 1, q]
-        # e^{sλ} for every mode
+        # e^{sλ} for every mode: exact at a step's first output (and every 256th), then
+        # advanced by e^{λδ} while the spacing δ stays; δ and e^{λδ} carry over to the next
+        # step (the outputs are usually equally spaced across steps)
         spacing = s - prev_s
-        if i == prev_step and run >= 2 and run % 256 != 0 and abs(spacing - delta) <= 1e-9 * delta:
+        same = delta > 0.0 and abs(spacing - delta) <= 1e-9 * delta
+        if i == prev_step and run >= 1 and run % 256 != 0 and same:
             for k in range(n):
                 ecur[k] = ecur[k] * estep[k]
             run += 1
         else:
             if i == prev_step and run >= 1 and spacing > 0.0:
-                if run == 1 or abs(spacing - delta) > 1e-9 * delta:
+                if not same:
                     delta = spacing
                     for k in range(n):
                         estep[k] = np.exp(delta * lam[k])
                 run += 1
             else:
                 run = 1
-                delta = 0.0
             for k in range(n):
                 ecur[k] = np.exp(s * lam[k])
         prev_step = i
@@ -673,6 +675,21 @@ def dense(
         for j in range(need + 1):
             spow[j] = power
             power *= s
+        if need == 0:
+            # the free response φ_0(sA) u_i alone (no forcing in this step): e^{sλ} as
+            # a I + b sA on each oscillator block, from the advanced exponential
+            for k in range(n):
+                f_0 = ecur[k]
+                if lam[k].imag != 0.0 and s != 0.0:
+                    bs = f_0.imag * im_inv[k]
+                else:
+                    bs = s
+                aa = f_0.real - bs * lam[k].real
+                wx = rec_u[i, k]
+                wv = rec_u[i, n + k]
+                out[k, first + p] = aa * wx + bs * wv
+                out[n + k, first + p] = -bs * w2[k] * wx + (aa - c2[k] * bs) * wv
+            continue
         inv_s = 1.0 / s if s > 0.0 else 0.0
         for k in range(n):
             z = s * lam[k]
