@@ -38,6 +38,25 @@ def test_compiled_and_reference_paths_agree(monkeypatch, variant, drive):
         assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max(), name
 
 
+@pytest.mark.parametrize("drive", ["torque", "velocity"])
+def test_compiled_dense_output_agrees_where_high_modes_decay_within_a_step(monkeypatch, drive):
+    # stiffness-proportional damping leaves the highest modes barely underdamped: their
+    # e^{sλ} decays by more than e^30 over a step, which the dense output computes afresh
+    # instead of carrying it across the step (and a coarse output grid of uneven spacing
+    # relative to the steps)
+    config = {
+        "preset": "paper-hL0.05",
+        "model": {"drive": drive, "variant": "paper", "terms": 6},
+        "damping": {"rayleigh": {"mass": 0.0, "stiffness": 4.0e-6}},
+        "simulation": {"t_end": 0.2, "dt": 3e-4},
+    }
+    reference, compiled = _both(monkeypatch, config)
+    assert compiled.stats["method"] == "etd (compiled)"
+    for name in ("tip_deflection", "theta_dot", "root_moment", "energy"):
+        a, b = getattr(reference, name), getattr(compiled, name)
+        assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max(), name
+
+
 def test_compiled_path_reports_divergence_like_the_reference(monkeypatch):
     config = {"preset": "spin-up", "model": {"variant": "softening"}}
     with pytest.warns(spinbeam.SimulationWarning):

@@ -565,6 +565,7 @@ def dense(
     fvec,
     pdeg,
     top,
+    rec_t,
     rec_h,
     rec_u,
     rec_staged,
@@ -611,6 +612,8 @@ def dense(
         inv_fact[j] = 1.0 / fact[j]
     ecur = np.empty(n, np.complex128)
     estep = np.empty(n, np.complex128)
+    eback = np.zeros(n, np.complex128)
+    back_length = -1.0
     prev_step = -1
     prev_s = 0.0
     delta = 0.0
@@ -649,18 +652,39 @@ def dense(
                         weight = 2.0 / (h * h)
                     for q in range(2 * n):
                         vec[j, q] += weight * rec_c[i, j - 1, q]
-        # e^{sλ} for every mode: exact at a step's first output (and every 256th), then
-        # advanced by e^{λδ} while the spacing δ stays; δ and e^{λδ} carry over to the next
-        # step (the outputs are usually equally spaced across steps)
+        # e^{sλ} for every mode: exact at the first output, then advanced by e^{λδ} while
+        # the spacing δ stays, and into the next step by e^{λδ} e^{−λh} (h: the step's
+        # length; e^{−λh} is made once per length, and the steps mostly repeat theirs);
+        # exact again every 256 outputs, and for a mode whose decay over h is large
         spacing = s - prev_s
-        same = delta > 0.0 and abs(spacing - delta) <= 1e-9 * delta
-        if i == prev_step and run >= 1 and run % 256 != 0 and same:
-            for k in range(n):
-                ecur[k] = ecur[k] * estep[k]
+        advanced = False
+        if run >= 1 and run % 256 != 0 and delta > 0.0:
+            if i == prev_step:
+                if abs(spacing - delta) <= 1e-9 * delta:
+                    for k in range(n):
+                        ecur[k] = ecur[k] * estep[k]
+                    advanced = True
+            elif i == prev_step + 1:
+                length = rec_t[i] - rec_t[prev_step]
+                if abs(s + length - prev_s - delta) <= 1e-9 * delta:
+                    if length != back_length:
+                        back_length = length
+                        for k in range(n):
+                            if -lam[k].real * length <= 30.0:
+                                eback[k] = np.exp(-length * lam[k])
+                            else:
+                                eback[k] = 0.0  # marks: exact
+                    for k in range(n):
+                        if eback[k] != 0.0:
+                            ecur[k] = ecur[k] * estep[k] * eback[k]
+                        else:
+                            ecur[k] = np.exp(s * lam[k])
+                    advanced = True
+        if advanced:
             run += 1
         else:
             if i == prev_step and run >= 1 and spacing > 0.0:
-                if not same:
+                if not (delta > 0.0 and abs(spacing - delta) <= 1e-9 * delta):
                     delta = spacing
                     for k in range(n):
                         estep[k] = np.exp(delta * lam[k])

@@ -182,7 +182,7 @@ def integrate_compiled(
         index = np.minimum(np.searchsorted(ends, times, side="left"), steps - 1)
         offset = np.clip(times - rec_t[index], 0.0, rec_h[index])
         k.dense(
-            omega, zeta, fvec, pdeg, top, rec_h, rec_u, rec_staged, rec_c, rec_tay,
+            omega, zeta, fvec, pdeg, top, rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay,
             index, offset, states, 1,
         )  # fmt: skip
     status, message = Status.OK, ""
