@@ -553,6 +553,24 @@ class RitzEquations:
             out -= (c @ coupling) @ xd
         return np.asarray(out)
 
+    def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
+        """A free hub's θ̈ at the outputs without the beam's accelerations: the first row of
+        ``ÿ = M₀⁻¹ (f − K₀ y − C₀ ẏ)``, i.e. ``(M₀⁻¹)₀₀ M − θ̇² ((M₀⁻¹)₀ₑ K_c)·e − ((M₀⁻¹)₀
+        K₀)·y − ((M₀⁻¹)₀ C₀)·ẏ``, products with one row per output. ``None`` where that
+        row is not the whole story (the velocity drive, loads, a feedback law, the hub
+        equation of the deformation-dependent inertia): the caller then solves for ``ÿ``."""
+        if not self.free_hub or self.loads is not None or self.control is not None:
+            return None
+        if self.hub_inertia and self.centrifugal is not None:
+            return None
+        first = self._inverse[0]
+        out = first[0] * self.hub_forcing(t) - (first @ self.stiffness) @ y
+        if self.centrifugal is not None:
+            out -= yd[0] ** 2 * ((first[1:] @ self.centrifugal) @ y[1:])
+        if self.damping is not None:
+            out -= (first @ self.damping) @ yd
+        return np.asarray(out)
+
     def modal_accelerations(self, ctx: Context) -> FloatArray | None:
         """``ÿ`` at the outputs from the modal coordinates ``ctx.modal``:
         ``ẍ = −Φᵀc θ̈_ref − ω² x − θ̇² Φᵀ K_c Φ x − Φᵀ C Φ ẋ`` and ``ÿ = Φ ẍ``, the same

@@ -657,6 +657,11 @@ class ExactEquations(RitzEquations):
         out = self.tangents(np.array([t]), y[:, None], yd[:, None], ydd[:, None])
         return out[0][0], out[1][0], out[2][0]
 
+    def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
+        """``None``: the exact beam's hub equation couples θ̈ to the beam's accelerations
+        through its deformed inertia, so θ̈ comes with ``ÿ``."""
+        return None
+
     def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         """``ÿ`` from the equations of motion; under the velocity drive, whose mass is
         constant, ``ÿ = −M⁻¹ r(t, y, ẏ, 0)`` from :meth:`residual`."""

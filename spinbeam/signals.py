@@ -102,7 +102,9 @@ class Context:
     ``(theta_ddot, e_ddot)`` that is called the first time one that is not given is read (a
     run that reports only displacement signals never solves for them; under the velocity
     drive θ̈ is the maneuver's, given, and the hub torque needs only ``c·ë``, which the
-    equations may take from the modal coordinates without solving for ``ë``).
+    equations may take from the modal coordinates without solving for ``ë``; a free hub's
+    θ̈ may come from ``hub_acceleration``, a function returning it without ``ë`` or
+    ``None``).
 
     ``modal`` holds the integrator's own coordinates, ``(x, x_dot)`` with ``y = Φ x`` in the
     modes ``eom.modes()``, when it integrated in them: the equations may then compute the
@@ -120,6 +122,7 @@ class Context:
     theta_ddot_given: FloatArray | None = None
     e_ddot_given: FloatArray | None = None
     accelerations: Callable[[], tuple[FloatArray, FloatArray]] | None = None
+    hub_acceleration: Callable[[], FloatArray | None] | None = None
     modal: tuple[FloatArray, FloatArray] | None = None
     cache: dict[str, FloatArray | None] = field(default_factory=dict)
     products: dict[str, FloatArray] = field(default_factory=dict)
@@ -132,7 +135,9 @@ class Context:
 
     @property
     def theta_ddot(self) -> FloatArray:
-        if self.theta_ddot_given is None:  # a free hub's: solved with ë
+        if self.theta_ddot_given is None and self.hub_acceleration is not None:
+            self.theta_ddot_given = self.hub_acceleration()  # a free hub's, without ë
+        if self.theta_ddot_given is None:  # solved with ë
             self._solve()
         assert self.theta_ddot_given is not None
         return self.theta_ddot_given

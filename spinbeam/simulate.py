@@ -272,6 +272,11 @@ def finish(
         eom=eom,
         theta_ddot_given=prescribed,
         accelerations=accelerations,
+        hub_acceleration=(
+            (lambda: eom.hub_acceleration(t, y, yd) if t.size else None)
+            if prescribed is None and hasattr(eom, "hub_acceleration")
+            else None
+        ),
         modal=None if modal is None else (modal[1], modal[2]),
     )
     if signals is None:

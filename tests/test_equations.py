@@ -134,6 +134,12 @@ def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, 
     ydd = eom.modal_accelerations(modal)
     if drive == "torque":  # the free hub's equation is nonlinear: the physical route
         assert ydd is None
+        theta_ddot = eom.accelerations(t, y, yd)[0]
+        row = eom.hub_acceleration(t, y, yd)
+        if variant == "full":  # the deformation-dependent inertia: θ̈ comes with ÿ
+            assert row is None
+        else:
+            assert np.abs(row - theta_ddot).max() <= 1e-11 * np.abs(theta_ddot).max()
         return
     expected = eom.accelerations(t, y, yd)
     assert np.abs(ydd - expected).max() <= 1e-11 * np.abs(expected).max()
@@ -142,20 +148,33 @@ def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, 
     assert np.abs(eom._coupling_acceleration(modal) - row).max() <= 1e-11 * np.abs(row).max()
 
 
-def test_a_velocity_drive_run_takes_its_hub_torque_from_its_modes(monkeypatch):
-    """Under the velocity drive the hub torque needs only cᵀë: a run (compiled or NumPy
-    ETD path) takes it from its modal coordinates by rows and never solves for ë, and it
-    is the torque of the physical accelerations."""
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+def test_a_run_reports_the_hub_signals_without_solving_for_the_beam_accelerations(
+    monkeypatch, drive
+):
+    """Under the velocity drive the hub torque needs only cᵀë, which a run (compiled or
+    NumPy ETD path) takes from its modal coordinates by rows; under the torque drive θ̈ is
+    one row of M₀⁻¹(f − K₀y). Neither solves for ë, and both equal the signals of the
+    physical accelerations."""
     import spinbeam
     from spinbeam.equations import RitzEquations
 
-    config = {"preset": "paper-hL0.10", "model": {"terms": 6}, "simulation": {"dt": 1e-3}}
+    config = {
+        "preset": "paper-hL0.10",
+        "model": {"terms": 6, "drive": drive},
+        "simulation": {"dt": 2e-4},
+    }
     with monkeypatch.context() as patch:
         for name in ("accelerations", "modal_accelerations"):
             patch.setattr(RitzEquations, name, lambda *a, n=name: pytest.fail(f"{n} called"))
         r = spinbeam.run(config)
     eom = VARIANTS.get("paper").equations(r.case)
     y, yd = r.coordinates.T, r.coordinate_rates.T
+    if drive == "torque":
+        y = np.vstack([r.theta, y])
+        yd = np.vstack([r.theta_dot, yd])
     ydd = eom.accelerations(r.t, y, yd)
-    torque = eom.mu * r.theta_ddot + eom.matrices.coupling @ ydd
-    assert np.abs(r.hub_torque - torque).max() <= 1e-10 * np.abs(torque).max()
+    theta_ddot = ydd[0] if drive == "torque" else r.theta_ddot
+    torque = eom.mu * theta_ddot + eom.matrices.coupling @ ydd[eom.offset :]
+    assert np.abs(r.theta_ddot - theta_ddot).max() <= 1e-9 * np.abs(theta_ddot).max()
+    assert np.abs(r.hub_torque - torque).max() <= 1e-9 * np.abs(torque).max()
