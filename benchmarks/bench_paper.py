@@ -8,7 +8,7 @@ Each case simulates 0.5 s with 5001 output points and the default discretisation
 accuracy (rtol = 1e-6). Reported per case:
 
 * ``run`` — ``spinbeam.run`` end to end (config, matrices, integration, every signal), best
-  of five; with numba installed it uses the compiled fast path;
+  and median of twenty; with numba installed it uses the compiled fast path;
 * ``v0.1`` — the previous integrator (ETDRK4 landing a step on every output time;
   ``benchmarks/baseline_v01.py``), integration only, best of three;
 * ``Radau`` — SciPy's Radau on the full first-order system, its tolerance tightened from 1e-3
@@ -47,13 +47,18 @@ class _OutOfTime(Exception):
     pass
 
 
-def best(fn, repeats):
+def timed(fn, repeats):
     times, value = [], None
     for _ in range(repeats):
         start = time.perf_counter()
         value = fn()
         times.append(time.perf_counter() - start)
-    return min(times), value
+    return sorted(times), value
+
+
+def best(fn, repeats):
+    times, value = timed(fn, repeats)
+    return times[0], value
 
 
 def radau(case, rtol, budget):
@@ -94,7 +99,8 @@ def main() -> None:
     args = parser.parse_args()
     print(f"compiled fast path: {'yes (numba)' if kernel.available() else 'no (NumPy reference)'}")
     head = (
-        f"{'case':<32} {'run (ms)':>9} {'error':>8} {'v0.1 (ms)':>10} {'error':>8} {'v0.1/run':>9}"
+        f"{'case':<32} {'run (ms)':>9} {'median':>7} {'error':>8} {'v0.1 (ms)':>10} {'error':>8} "
+        f"{'v0.1/run':>9}"
     )
     if args.radau:
         head += f" {'Radau (s)':>10} {'error':>8} {'Radau/run':>10}"
@@ -103,14 +109,16 @@ def main() -> None:
     for preset, drive, variant in CASES:
         config = {"preset": preset, "model": {"drive": drive, "variant": variant}}
         case = spinbeam.load_config(config)
-        seconds, result = best(lambda c=config: spinbeam.run(c), 5)
+        times, result = timed(lambda c=config: spinbeam.run(c), 20)
+        seconds, median = times[0], times[len(times) // 2]
         ref = spinbeam.run({**config, "simulation": {"rtol": 1e-11}}).tip_deflection
         peak = np.abs(ref).max()
         error = np.abs(result.tip_deflection - ref).max() / peak
         old, (tip, _stats) = best(lambda c=case: baseline_v01.run(c), 3)
         old_error = np.abs(tip - ref).max() / peak
         line = (
-            f"{preset + ' ' + drive + ' ' + variant:<32} {1e3 * seconds:>9.1f} {error:>8.1e} "
+            f"{preset + ' ' + drive + ' ' + variant:<32} {1e3 * seconds:>9.1f} "
+            f"{1e3 * median:>7.1f} {error:>8.1e} "
             f"{1e3 * old:>10.1f} {old_error:>8.1e} {old / seconds:>8.0f}×"
         )
         if args.radau:

@@ -19,6 +19,7 @@ import shutil
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import spinbeam
@@ -72,8 +73,10 @@ def main() -> None:
     indices = list(loaded.indices())
     sample = rng.sample(indices, min(args.sample, len(indices)))
     start = time.perf_counter()
-    for index in sample:
-        spinbeam.run(loaded.case(index))
+    with warnings.catch_warnings():  # the sweep records them per case; so does the loop
+        warnings.simplefilter("ignore")
+        for index in sample:
+            spinbeam.run(loaded.case(index))
     loop_seconds = time.perf_counter() - start
     loop_rate = len(sample) / loop_seconds
     old_sample = sample[: max(1, len(sample) // 6)]

@@ -520,7 +520,7 @@ class RitzEquations:
 
     def _modal_centrifugal(self, ctx: Context) -> FloatArray:
         """``Φₑᵀ K_c e`` at every output (``K_c`` in the modes times the modal coordinates),
-        shared by the energy and the accelerations."""
+        for the energy; kept in ``ctx.products`` for any other signal that needs it."""
         out = ctx.products.get("modal_centrifugal")
         if out is None:
             assert ctx.modal is not None
