@@ -560,22 +560,9 @@ def _phis_short(z, top, terms, inv_fact, out):
 
 @numba.njit(cache=True)
 def dense(
-    omega,
-    zeta,
-    fvec,
-    pdeg,
-    top,
-    rec_t,
-    rec_h,
-    rec_u,
-    rec_staged,
-    rec_c,
-    rec_tay,
-    index,
-    offset,
-    out,
-    first,
-):
+    omega, zeta, fvec, pdeg, top, rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay,
+    index, offset, out, first,
+):  # fmt: skip
     """The state at each output: step index[p], offset[p] into it, written to column
     ``first + p`` of out (2N, first + P).
 
