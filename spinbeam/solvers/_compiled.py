@@ -98,26 +98,38 @@ def _apply_v(co, j, c2, g, out, scale):
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _apply_forcing(co, w2, c2, fvec, tay, pdeg, size, out):
-    """out += Q = Σ_f Σ_m tay[f, m] size^(m+1) φ_{m+1}(sA) fvec_f, one pass per term."""
+def _forcing_vectors(co, w2, c2, fvec, pdeg, out):
+    """out[f, m] = φ_{m+1}(sA) fvec_f for every forcing f and Taylor term m: fixed per step
+    size, so made once per cached size."""
     n = w2.size
     for f in range(fvec.shape[0]):
-        for k in range(n):
-            x = fvec[f, k]
-            v = fvec[f, n + k]
-            accx = 0.0
-            accv = 0.0
-            power = size
-            for m in range(pdeg[f] + 1):
-                c = tay[f, m] * power
-                power *= size
-                if c != 0.0:
-                    a = co[m + 1, k, 0]
-                    bs = co[m + 1, k, 1]
-                    accx += c * (a * x + bs * v)
-                    accv += c * (-bs * w2[k] * x + (a - c2[k] * bs) * v)
-            out[k] += accx
-            out[n + k] += accv
+        for m in range(pdeg[f] + 1):
+            for k in range(n):
+                x = fvec[f, k]
+                v = fvec[f, n + k]
+                a = co[m + 1, k, 0]
+                bs = co[m + 1, k, 1]
+                out[f, m, k] = a * x + bs * v
+                out[f, m, n + k] = -bs * w2[k] * x + (a - c2[k] * bs) * v
+
+
+@numba.njit(cache=True, fastmath=_FAST)
+def _apply_forcing(vectors, tay, pdeg, size, out, acc):
+    """out += Q = Σ_f Σ_m tay[f, m] size^(m+1) φ_{m+1}(sA) fvec_f, with the vectors of
+    :func:`_forcing_vectors`."""
+    d = out.size
+    for f in range(vectors.shape[0]):
+        for i in range(d):
+            acc[i] = 0.0
+        power = size
+        for m in range(pdeg[f] + 1):
+            c = tay[f, m] * power
+            power *= size
+            if c != 0.0:
+                for i in range(d):
+                    acc[i] += c * vectors[f, m, i]
+        for i in range(d):
+            out[i] += acc[i]
 
 
 @numba.njit(cache=True)
@@ -284,6 +296,10 @@ def advance(
     cache_half = np.empty((cap_cache, top + 1, n, 2))
     cache_full = np.empty((cap_cache, top + 1, n, 2))
     cache_comb = np.empty((cap_cache, 4, n, 2))
+    width = max(top, 1)
+    cache_fhalf = np.empty((cap_cache, max(nf, 1), width, d))  # read where written
+    cache_ffull = np.empty((cap_cache, max(nf, 1), width, d))
+    forcing_sum = np.zeros(d)
     cache_n = np.zeros(1, np.int64)
     cache_next = 0
     u = u0.copy()
@@ -332,9 +348,13 @@ def advance(
             _blocks(lam, 0.5 * size, top, fact, cache_half[slot], work)
             _blocks(lam, size, top, fact, cache_full[slot], work)
             _combine(cache_full[slot], c2, cache_comb[slot])
+            _forcing_vectors(cache_half[slot], w2, c2, fvec, pdeg, cache_fhalf[slot])
+            _forcing_vectors(cache_full[slot], w2, c2, fvec, pdeg, cache_ffull[slot])
         half = cache_half[slot]
         fullc = cache_full[slot]
         comb = cache_comb[slot]
+        fhalf = cache_fhalf[slot]
+        ffull = cache_ffull[slot]
         for f in range(nf):
             _poly(pbreaks[f], ptable[f], t, pdeg[f], tmp1)
             for m in range(pdeg[f] + 1):
@@ -343,7 +363,7 @@ def advance(
         for i in range(d):
             full_u[i] = 0.0
         _apply(fullc, 0, w2, c2, u, full_u, 1.0)
-        _apply_forcing(fullc, w2, c2, fvec, tay, pdeg, size, full_u)
+        _apply_forcing(ffull, tay, pdeg, size, full_u, forcing_sum)
         staged = not exact
         if staged:
             hh = 0.5 * size
@@ -351,7 +371,7 @@ def advance(
             for i in range(d):
                 half_u[i] = 0.0
             _apply(half, 0, w2, c2, u, half_u, 1.0)
-            _apply_forcing(half, w2, c2, fvec, tay, pdeg, hh, half_u)
+            _apply_forcing(fhalf, tay, pdeg, hh, half_u, forcing_sum)
             # the stages (the remainder acts on the velocities only: r = [0; g])
             _remainder(
                 t,
@@ -428,7 +448,7 @@ def advance(
             for i in range(n):
                 g[i] = 2.0 * gb[i] - gu[i]
             _apply(half, 0, w2, c2, a, c, 1.0)
-            _apply_forcing(half, w2, c2, fvec, tay_mid, pdeg, hh, c)
+            _apply_forcing(fhalf, tay_mid, pdeg, hh, c, forcing_sum)
             _apply_v(half, 1, c2, g, c, hh)
             _remainder(
                 t + size,
