@@ -3,6 +3,8 @@ same numbers to rounding, the same statuses. (Skipped where numba is not install
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -55,6 +57,36 @@ def test_compiled_dense_output_agrees_where_high_modes_decay_within_a_step(monke
     for name in ("tip_deflection", "theta_dot", "root_moment", "energy"):
         a, b = getattr(reference, name), getattr(compiled, name)
         assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max(), name
+
+
+@pytest.mark.parametrize("drive", ["torque", "velocity"])
+def test_a_full_step_record_grows_and_the_run_goes_on_unchanged(monkeypatch, drive):
+    # with room for 8 steps the record fills many times (the paper cases take 180 to 2700
+    # steps); each time it grows and the kernel goes on from the step that did not fit
+    # (it does not start over), so the run is the one with ample room, bit for bit
+    from spinbeam.solvers import _compiled
+
+    config = {"preset": "paper-hL0.10", "model": {"drive": drive}}
+    ample = spinbeam.run(config)
+    calls = []  # (steps recorded when the call starts, steps recorded when it returns)
+    advance = _compiled.advance
+
+    def counted(*args):
+        start = int(args[-2][4])
+        out = advance(*args)
+        calls.append((start, int(out[1])))
+        return out
+
+    monkeypatch.setattr(kernel, "RECORD_ROWS", 8)
+    monkeypatch.setattr(_compiled, "advance", counted)
+    small = spinbeam.run(config)
+    assert len(calls) >= 4  # it did fill up
+    assert calls[0][0] == 0
+    assert all(later[0] == earlier[1] for earlier, later in itertools.pairwise(calls))
+    assert small.stats["steps"] == ample.stats["steps"]
+    assert small.stats["rejected"] == ample.stats["rejected"]
+    for name in ("tip_deflection", "theta_dot", "hub_torque", "energy"):
+        assert np.array_equal(getattr(small, name), getattr(ample, name)), name
 
 
 def test_compiled_path_reports_divergence_like_the_reference(monkeypatch):

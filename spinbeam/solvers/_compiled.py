@@ -278,9 +278,17 @@ def advance(
     rec_staged,
     rec_c,
     rec_tay,
+    resume,
+    u_resume,
 ):
     """Integrate one case from 0 through ``stops`` (the last is t_end); record every
-    accepted step. Returns (status, steps, rejected, t reached)."""
+    accepted step. Returns (status, steps, rejected, t reached).
+
+    When the record is full (status FULL) the state before the step that did not fit goes
+    to ``resume`` (t, h, the two peak norms, steps, rejected, the next stop, and 1) and
+    ``u_resume``; called again with these (``u0 = u_resume``) and a larger record holding
+    the rows so far, it goes on exactly as if the record had been large enough. ``resume``
+    all zeros is a fresh start."""
     n = omega.size
     d = 2 * n
     nf = fvec.shape[0]
@@ -303,13 +311,22 @@ def advance(
     cache_n = np.zeros(1, np.int64)
     cache_next = 0
     u = u0.copy()
-    t = 0.0
-    h = math.exp(math.floor(math.log(min(h0, hmax)) / _LADDER) * _LADDER)
     hmax = math.exp(math.floor(math.log(hmax) / _LADDER) * _LADDER)
-    pk_el, pk_rig = _norms(u, wel, wrig)
-    steps = 0
-    rejected = 0
-    istop = 0
+    if resume[7] == 0.0:  # a fresh start at t = 0 from u0
+        t = 0.0
+        h = math.exp(math.floor(math.log(min(h0, hmax)) / _LADDER) * _LADDER)
+        pk_el, pk_rig = _norms(u, wel, wrig)
+        steps = 0
+        rejected = 0
+        istop = 0
+    else:  # where a full record stopped: u0 is the state there
+        t = resume[0]
+        h = resume[1]
+        pk_el = resume[2]
+        pk_rig = resume[3]
+        steps = int(resume[4])
+        rejected = int(resume[5])
+        istop = int(resume[6])
     nstops = stops.size
     t_end = stops[nstops - 1]
     tay = np.zeros((nf, 8))
@@ -505,7 +522,17 @@ def advance(
             return NONFINITE, steps, rejected, t
         accept = finite and (ratio <= 1.0 or forced)
         if accept:
-            if steps >= rec_t.size:
+            if steps >= rec_t.size:  # the state before this step, to go on from
+                resume[0] = t
+                resume[1] = h
+                resume[2] = pk_el
+                resume[3] = pk_rig
+                resume[4] = steps
+                resume[5] = rejected
+                resume[6] = istop
+                resume[7] = 1.0
+                for i in range(d):
+                    u_resume[i] = u[i]
                 return FULL, steps, rejected, t
             rec_t[steps] = t
             rec_h[steps] = size

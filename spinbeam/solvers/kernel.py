@@ -77,6 +77,17 @@ def _table(poly: Any) -> tuple[FloatArray, FloatArray]:
     return np.ascontiguousarray(poly.breaks[0]), np.ascontiguousarray(poly.table[0])
 
 
+#: Rows of the step record a staged problem starts with (it grows fourfold when full).
+RECORD_ROWS = 4096
+
+
+def _grown(record: np.ndarray, capacity: int) -> np.ndarray:
+    """``record`` (rows: steps) in an array of ``capacity`` rows, the new rows zero."""
+    out = np.zeros((capacity, *record.shape[1:]), dtype=record.dtype)
+    out[: record.shape[0]] = record
+    return out
+
+
 def integrate_compiled(
     problem: ModalProblem,
     t_out: FloatArray,
@@ -149,26 +160,34 @@ def integrate_compiled(
     if not math.isfinite(hmax):
         hmax = max(t_end, 1.0)
     top = max(3, degree + 1)
-    # one record per accepted step: exact problems take one step per stop; a full record
-    # (rare: > 4096 steps) reruns the case with four times the room. Only rec_staged needs
-    # clearing: the kernels read rec_c and rec_tay only where advance wrote them.
-    capacity = len(stops) + 8 if r is None else 4096
+    # one record per accepted step: exact problems take one step per stop. A full record is
+    # grown fourfold, its rows kept, and the kernel goes on from where it stopped. Only
+    # rec_staged needs clearing: the kernels read rec_c and rec_tay only where advance
+    # wrote them.
+    capacity = len(stops) + 8 if r is None else RECORD_ROWS
+    rec_t = np.empty(capacity)
+    rec_h = np.empty(capacity)
+    rec_u = np.empty((capacity, 2 * n))
+    rec_staged = np.zeros(capacity, dtype=np.bool_)
+    rec_c = np.empty((capacity, 3, 2 * n))
+    rec_tay = np.empty((capacity, max(nf_used, 1), 8))
+    resume = np.zeros(8)
+    u_resume = np.empty(2 * n)
+    start_u = u0
     while True:
-        rec_t = np.empty(capacity)
-        rec_h = np.empty(capacity)
-        rec_u = np.empty((capacity, 2 * n))
-        rec_staged = np.zeros(capacity, dtype=np.bool_)
-        rec_c = np.empty((capacity, 3, 2 * n))
-        rec_tay = np.empty((capacity, max(nf_used, 1), 8))
         code, steps, rejected, t_reached = k.advance(
-            omega, zeta, wel, wrig, u0, fvec, pbreaks, ptable, pdeg,
+            omega, zeta, wel, wrig, start_u, fvec, pbreaks, ptable, pdeg,
             free_hub, has_rate, full, kc, ainv, lam2, hub, hub_norm, cdiag, rb, rt, qb, qt,
             zero_after, stop_array, mon, limit, rtol, floor, max_steps, h0, hmax, top,
-            rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay,
+            rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay, resume, u_resume,
         )  # fmt: skip
         if code != k.FULL:
             break
         capacity *= 4
+        rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay = (
+            _grown(a, capacity) for a in (rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay)
+        )
+        start_u = u_resume.copy()
     steps = int(steps)
     reached = int(np.searchsorted(t_out, t_reached, side="right"))
     states = np.empty((2 * n, reached))
