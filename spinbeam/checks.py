@@ -30,6 +30,7 @@ spinbeam.errors.ConfigError: spring.stiffness: expected a finite number > 0 (N/m
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -84,26 +85,30 @@ def check_number(
     ``1/MAX_MAGNITUDE`` to ``MAX_MAGNITUDE`` are refused (beyond them the derived quantities
     would overflow or underflow).
     """
-    what = _number_text(minimum, strict, unit)
-    if maximum is not None:
-        what = what.replace("a finite number", "a number", 1).replace(
-            f" {minimum:g}", f" {minimum:g} and <= {maximum:g}", 1
-        )
+
+    def what() -> str:  # the expectation, worded only for an error
+        text = _number_text(minimum, strict, unit)
+        if maximum is not None:
+            text = text.replace("a finite number", "a number", 1).replace(
+                f" {minimum:g}", f" {minimum:g} and <= {maximum:g}", 1
+            )
+        return text
+
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(key, what, value)
+        raise ConfigError(key, what(), value)
     try:
         number = float(value)
     except OverflowError:  # an int too large for a float
-        raise ConfigError(key, what + f" of magnitude at most {MAX_MAGNITUDE:g}", value) from None
+        raise ConfigError(key, what() + f" of magnitude at most {MAX_MAGNITUDE:g}", value) from None
     if not math.isfinite(number):
-        raise ConfigError(key, what, value)
+        raise ConfigError(key, what(), value)
     if (strict and not number > minimum) or (not strict and not number >= minimum):
-        raise ConfigError(key, what, value)
+        raise ConfigError(key, what(), value)
     if maximum is not None and number > maximum:
-        raise ConfigError(key, what, value)
+        raise ConfigError(key, what(), value)
     if abs(number) > MAX_MAGNITUDE or (number != 0.0 and abs(number) < 1.0 / MAX_MAGNITUDE):
         raise ConfigError(
-            key, what + f" of magnitude from {1 / MAX_MAGNITUDE:g} to {MAX_MAGNITUDE:g}", value
+            key, what() + f" of magnitude from {1 / MAX_MAGNITUDE:g} to {MAX_MAGNITUDE:g}", value
         )
     return number
 
@@ -311,12 +316,18 @@ def param(
 
 def params(cls: Any) -> dict[str, tuple[dataclasses.Field[Any], Param]]:
     """The configurable fields of dataclass ``cls``: name → (field, Param), in order."""
-    out = {}
+    return dict(_params(cls))
+
+
+@functools.cache
+def _params(cls: type) -> tuple[tuple[str, tuple[dataclasses.Field[Any], Param]], ...]:
+    """:func:`params`, made once per class (a dataclass's fields do not change)."""
+    out = []
     for f in dataclasses.fields(cls):
         p = f.metadata.get(PARAM)
         if p is not None and p.config:
-            out[f.name] = (f, p)
-    return out
+            out.append((f.name, (f, p)))
+    return tuple(out)
 
 
 def validate_fields(obj: Any, section: str) -> None:
@@ -325,9 +336,13 @@ def validate_fields(obj: Any, section: str) -> None:
     Values are normalised (ints to floats for numbers, lists to tuples); a failing field
     raises a ConfigError named ``section.field``.
     """
-    for f in dataclasses.fields(obj):
-        p = f.metadata.get(PARAM)
-        if p is None:
-            continue
+    cls: type = obj.__class__
+    for f, p in _checked_fields(cls):
         value = p.check(f"{section}.{f.name}" if section else f.name, getattr(obj, f.name))
         object.__setattr__(obj, f.name, value)
+
+
+@functools.cache
+def _checked_fields(cls: type) -> tuple[tuple[dataclasses.Field[Any], Param], ...]:
+    """The fields of dataclass ``cls`` that carry a :class:`Param`, made once per class."""
+    return tuple((f, f.metadata[PARAM]) for f in dataclasses.fields(cls) if PARAM in f.metadata)
