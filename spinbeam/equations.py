@@ -183,6 +183,22 @@ class RitzEquations:
             cached = self._critical_rate = float(self.variant.critical_rate(self.matrices))
         return cached
 
+    def below_critical_rate(self, rate: float) -> bool:
+        """``|rate|`` is at most the critical rate: compared with it once it is known, else
+        shown by a Cholesky factor of ``K + θ̇² K_c`` (a tenth of the eigenvalue solve; the
+        rates where that matrix is positive definite are an interval from 0 that reaches up
+        to the critical rate)."""
+        if self.centrifugal is None:
+            return True
+        known = self.__dict__.get("_critical_rate")
+        if known is not None:
+            return not abs(rate) > known
+        try:
+            np.linalg.cholesky(self.matrices.stiffness + rate**2 * self.centrifugal)
+        except np.linalg.LinAlgError:
+            return False
+        return True
+
     def share_model(self, other: RitzEquations) -> None:
         """Take ``other``'s modes and critical rate, computed once for both: ``other`` must
         be the equations of a case with the same matrices object, drive and feedback law
@@ -518,30 +534,14 @@ class RitzEquations:
             cached = self._modal_terms_cache = (self.modes(), (coupling, kc, c))
         return cached[1]
 
-    def _modal_centrifugal(self, ctx: Context) -> FloatArray:
-        """``Φₑᵀ K_c e`` at every output (``K_c`` in the modes times the modal coordinates),
-        for the energy; kept in ``ctx.products`` for any other signal that needs it."""
-        out = ctx.products.get("modal_centrifugal")
-        if out is None:
-            assert ctx.modal is not None
-            kc = self._modal_terms()[1]
-            assert kc is not None
-            out = ctx.products["modal_centrifugal"] = kc @ ctx.modal[0]
-        return out
-
-    @property
-    def _modal_route(self) -> bool:
-        """The accelerations have the closed modal form of :meth:`modal_accelerations`: the
-        velocity drive without loads or a feedback law."""
-        return not self.free_hub and self.loads is None and self.control is None
-
     def _coupling_acceleration(self, ctx: Context) -> FloatArray:
         """``cᵀë`` at the outputs (the beam's share of the hub torque). From ``ë`` once it is
-        solved for; before, with the modal coordinates and the closed form of
-        :meth:`modal_accelerations`, by rows: ``cᵀΦẍ = c̃ᵀẍ = −(c̃∘ω²)ᵀx − θ̇² (K̃_c c̃)ᵀx
-        − |c̃|² θ̈_ref − (C̃ c̃)ᵀẋ`` with ``c̃ = Φᵀc`` (products with one row per output,
-        without ``ë``)."""
-        if ctx.e_ddot_given is not None or ctx.modal is None or not self._modal_route:
+        solved for; before, under the velocity drive without loads or a feedback law, from
+        the modal coordinates, where ``ẍ = −ω²x − θ̇² K̃_c x − C̃ẋ − c̃ θ̈_ref``, by rows:
+        ``cᵀΦẍ = c̃ᵀẍ = −(c̃∘ω²)ᵀx − θ̇² (K̃_c c̃)ᵀx − |c̃|² θ̈_ref − (C̃ c̃)ᵀẋ`` with
+        ``c̃ = Φᵀc`` (products with one row per output, without ``ë``)."""
+        modal_form = not self.free_hub and self.loads is None and self.control is None
+        if ctx.e_ddot_given is not None or ctx.modal is None or not modal_form:
             return np.asarray(self.matrices.coupling @ ctx.e_ddot)
         x, xd = ctx.modal
         coupling, kc, c = self._modal_terms()
@@ -570,36 +570,6 @@ class RitzEquations:
         if self.damping is not None:
             out -= (first @ self.damping) @ yd
         return np.asarray(out)
-
-    def modal_accelerations(self, ctx: Context) -> FloatArray | None:
-        """``ÿ`` at the outputs from the modal coordinates ``ctx.modal``:
-        ``ẍ = −Φᵀc θ̈_ref − ω² x − θ̇² Φᵀ K_c Φ x − Φᵀ C Φ ẋ`` and ``ÿ = Φ ẍ``, the same
-        equations as :meth:`accelerations` in the coordinates where mass and stiffness are
-        diagonal, as one product ``ÿ = −[ΦΩ², ΦK̃_c, ΦC̃, Φc̃] [x; θ̇² x; ẋ; θ̈_ref]``.
-        Only for the velocity drive without loads or a feedback law; ``None`` otherwise
-        (the caller then uses :meth:`accelerations`)."""
-        if ctx.modal is None or not self._modal_route:
-            return None
-        x, xd = ctx.modal
-        coupling, kc, c = self._modal_terms()
-        phi = self.modes().vectors
-        cached = self.__dict__.get("_modal_acceleration_matrix")
-        if cached is None or cached[0] is not self.modes():
-            parts = [phi * self.modes().eigenvalues]
-            if kc is not None:
-                parts.append(phi @ kc)
-            if c is not None:
-                parts.append(phi @ c)
-            parts.append((phi @ coupling)[:, None])
-            cached = self._modal_acceleration_matrix = (self.modes(), -np.hstack(parts))
-        rate, accel = self._rate_accel(ctx.t)
-        stack = [x]
-        if kc is not None:
-            stack.append(x * rate**2)
-        if c is not None:
-            stack.append(xd)
-        stack.append(accel[None, :])
-        return np.asarray(cached[1] @ np.vstack(stack))
 
     def hub_motion(
         self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray | None
@@ -649,8 +619,9 @@ class RitzEquations:
             h = 0.5 * np.einsum("ij,ij->j", xd, xd) + 0.5 * (lam @ (x * x))
             if not self.free_hub:
                 h += 0.5 * self.mu * rate**2 + rate * (self._modal_terms()[0] @ xd)
-            if self.centrifugal is not None:
-                h -= 0.5 * rate**2 * np.einsum("ij,ij->j", x, self._modal_centrifugal(ctx))
+            kc = self._modal_terms()[1]
+            if kc is not None:
+                h -= 0.5 * rate**2 * np.einsum("ij,ij->j", x, kc @ x)
             return np.asarray(h)
         h = (
             0.5 * self.mu * rate**2

@@ -108,8 +108,7 @@ class Context:
 
     ``modal`` holds the integrator's own coordinates, ``(x, x_dot)`` with ``y = Φ x`` in the
     modes ``eom.modes()``, when it integrated in them: the equations may then compute the
-    energy and the accelerations from them (diagonal mass and stiffness) instead of from
-    ``y``. ``products`` keeps intermediate products two signals share (``K_c e``, say).
+    energy and the hub torque from them (diagonal mass and stiffness) instead of from ``y``.
     """
 
     t: FloatArray
@@ -125,7 +124,6 @@ class Context:
     hub_acceleration: Callable[[], FloatArray | None] | None = None
     modal: tuple[FloatArray, FloatArray] | None = None
     cache: dict[str, FloatArray | None] = field(default_factory=dict)
-    products: dict[str, FloatArray] = field(default_factory=dict)
 
     def _solve(self) -> None:
         assert self.accelerations is not None, "Context needs accelerations"

@@ -187,15 +187,9 @@ def _instability(case: Case, eom: Any, t: np.ndarray, rate: np.ndarray) -> tuple
         return "ok", "", ""
     fastest = float(np.max(np.abs(rate)))
     m = eom.matrices
-    if "_critical_rate" not in getattr(eom, "__dict__", {}):
-        # not known yet: a Cholesky factor of K + θ̇²_max K_c (one 10th of the eigenvalue
-        # solve) shows that the run stayed below it (the rates where the matrix is
-        # positive definite are an interval from 0 that reaches up to the critical rate)
-        try:
-            np.linalg.cholesky(m.stiffness + fastest**2 * eom.centrifugal)
-            return "ok", "", ""
-        except np.linalg.LinAlgError:
-            pass
+    below = getattr(eom, "below_critical_rate", None)
+    if below is not None and below(fastest):
+        return "ok", "", ""
     critical = eom.critical_rate() if hasattr(eom, "critical_rate") else variant.critical_rate(m)
     if not fastest > critical:
         return "ok", "", ""
@@ -253,13 +247,7 @@ def finish(
 
     def accelerations() -> tuple[Any, Any]:
         """θ̈ and ë, solved for only when a signal asks."""
-        ydd = None
-        if not t.size:
-            ydd = np.zeros_like(y)
-        elif ctx.modal is not None:
-            ydd = eom.modal_accelerations(ctx)
-        if ydd is None:
-            ydd = eom.accelerations(t, y, yd)
+        ydd = eom.accelerations(t, y, yd) if t.size else np.zeros_like(y)
         return eom.hub_motion(t, y, yd, ydd)[2], eom.elastic(ydd)
 
     ctx = Context(

@@ -103,8 +103,9 @@ def test_variants_differ_only_where_their_objects_say():
 @pytest.mark.parametrize("variant", ["linear", "softening", "paper", "full"])
 @pytest.mark.parametrize("drive", ["torque", "velocity"])
 def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, damped):
-    """The energy and the accelerations computed in the integrator's modes (diagonal mass
-    and stiffness) are those of the physical equations, to rounding."""
+    """The energy, the velocity drive's cᵀë and the free hub's θ̈, computed without solving
+    for ë (in the integrator's modes, where mass and stiffness are diagonal, or by rows), are
+    those of the physical equations, to rounding."""
     from dataclasses import replace
 
     from spinbeam.damping import Damping
@@ -131,9 +132,7 @@ def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, 
     physical, modal = context(None), context((x, xd))
     h_physical, h_modal = eom.energy(physical), eom.energy(modal)
     assert np.abs(h_modal - h_physical).max() <= 1e-11 * np.abs(h_physical).max()
-    ydd = eom.modal_accelerations(modal)
-    if drive == "torque":  # the free hub's equation is nonlinear: the physical route
-        assert ydd is None
+    if drive == "torque":
         theta_ddot = eom.accelerations(t, y, yd)[0]
         row = eom.hub_acceleration(t, y, yd)
         if variant == "full":  # the deformation-dependent inertia: θ̈ comes with ÿ
@@ -141,10 +140,7 @@ def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, 
         else:
             assert np.abs(row - theta_ddot).max() <= 1e-11 * np.abs(theta_ddot).max()
         return
-    expected = eom.accelerations(t, y, yd)
-    assert np.abs(ydd - expected).max() <= 1e-11 * np.abs(expected).max()
-    assert eom.modal_accelerations(physical) is None  # no modal states: the caller's route
-    row = eom.matrices.coupling @ expected
+    row = eom.matrices.coupling @ eom.accelerations(t, y, yd)
     assert np.abs(eom._coupling_acceleration(modal) - row).max() <= 1e-11 * np.abs(row).max()
 
 
@@ -165,8 +161,7 @@ def test_a_run_reports_the_hub_signals_without_solving_for_the_beam_acceleration
         "simulation": {"dt": 2e-4},
     }
     with monkeypatch.context() as patch:
-        for name in ("accelerations", "modal_accelerations"):
-            patch.setattr(RitzEquations, name, lambda *a, n=name: pytest.fail(f"{n} called"))
+        patch.setattr(RitzEquations, "accelerations", lambda *a: pytest.fail("ë solved for"))
         r = spinbeam.run(config)
     eom = VARIANTS.get("paper").equations(r.case)
     y, yd = r.coordinates.T, r.coordinate_rates.T
