@@ -751,10 +751,8 @@ def dense(
         inv_s = 1.0 / s if s > 0.0 else 0.0
         for k in range(n):
             z = s * lam[k]
-            az = abs(z) if need > 0 else 0.0  # (a square root: only where the φ_j need it)
-            if need == 0:
-                work[0] = ecur[k]
-            elif az == 0.0:
+            az = abs(z)
+            if az == 0.0:
                 for j in range(need + 1):
                     work[j] = inv_fact[j]
             elif az < _SMALL:
