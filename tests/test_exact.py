@@ -70,14 +70,18 @@ def test_timoshenko_tip_body_table(mass, inertia, expected):
 @pytest.mark.parametrize("height", [0.0725, 0.00725])
 def test_no_root_is_missed_up_to_thirty_modes(height):
     # every exact frequency lies at or below the fine Ritz one (Rayleigh bound), and the
-    # Ritz frequencies converge onto them: a missed root would shift the pairing.
+    # Ritz frequencies converge onto them: a missed root would shift the pairing. The bound
+    # holds to rounding: with 60 terms the mass matrix's condition number is about 4e13 and
+    # the Ritz frequencies move by a few 1e-9 with the LAPACK build (numpy 2.4.6 with scipy
+    # 1.17.1 put the third one 1.6e-9 below the exact root), so 1e-8 is the margin; a missed
+    # root would be off by a whole mode spacing.
     case = preset("paper-hL0.10")
     beam, tip = paper_beam(height)
     exact = clamped_frequencies(beam, tip, 30)
     m = assemble(beam, case.hub, tip, case.with_model(terms=60).model)
     ritz = np.sqrt(eigh(m.stiffness, m.mass, eigvals_only=True))[:30]
     assert np.all(np.diff(exact) > 0)
-    assert np.all(exact <= ritz * (1 + 1e-9))
+    assert np.all(exact <= ritz * (1 + 1e-8))
     assert ritz[:20] == pytest.approx(exact[:20], rel=1e-6)
 
 

@@ -137,10 +137,21 @@ def test_points_of_the_stored_maps_are_what_spinbeam_computes_today(
     w1tc = float(stored["omega1_tc"].values[w1tc_index])
     config = next(c for n, c, _ in docs.BEAMS if n == name)
     fresh = stiffening_map(config, rate_ratios=[ratio], omega1_tc=[w1tc], workers=0).dataset
-    for var in ("relative_difference_during", "relative_difference_after", "peak_after_paper"):
+    # Regenerated with `python docs/stiffening.py`. The tolerances are the integration's, not
+    # rounding's: a new LAPACK moves ω₁ of the slender beam by 5e-8 (and with it every
+    # maneuver time of its map), and rounding can tip a step decision at rtol = 1e-6, which
+    # moves a peak by up to ~1e-6 of the run's largest (numpy 2.4.6 / scipy 1.17.1 against the
+    # maps of the builds before: 3e-6 of an "after" peak, 2.7e-6 in its relative difference).
+    assert stored.attrs["omega1_rad_s"] == pytest.approx(fresh.attrs["omega1_rad_s"], rel=1e-7)
+    peaks = ("peak_during_paper", "peak_after_linear", "peak_after_paper", "max_tip_over_length")
+    for var in peaks:
         a = float(stored[var].sel(drive=drive).values[ratio_index, w1tc_index])
         b = float(fresh[var].sel(drive=drive).values[0, 0])
-        assert a == pytest.approx(b, rel=1e-9, abs=1e-15), (name, var)
+        assert a == pytest.approx(b, rel=1e-5), (name, var)
+    for var in ("relative_difference_during", "relative_difference_after"):
+        a = float(stored[var].sel(drive=drive).values[ratio_index, w1tc_index])
+        b = float(fresh[var].sel(drive=drive).values[0, 0])
+        assert a == pytest.approx(b, abs=2e-5), (name, var)  # stiffening effects of 1e-4 to 1e-2
 
 
 def test_the_page_is_written_from_the_stored_maps():

@@ -54,6 +54,12 @@ def test_rows_cite_their_source_and_exact_tables_are_tight():
     )
 
 
+#: A section's last line: how many rows, and the largest |difference| / tolerance among them.
+_SUMMARY = re.compile(
+    r"All (\d+) rows within tolerance \(largest difference (\d+\.\d+) of its tolerance\)\."
+)
+
+
 def _numbers(text):
     return [float(x) for x in re.findall(r"\| (-?\d+\.?\d*(?:e[-+]?\d+)?) \|", text)]
 
@@ -79,6 +85,12 @@ def test_committed_gallery_is_current(tmp_path):
                 assert all(
                     abs(p - q) <= 1e-5 * max(1e-3, abs(q)) for p, q in zip(x, y, strict=True)
                 ), (old, new)
+                continue
+            summary = _SUMMARY.fullmatch(new)
+            if summary:  # a ratio of two table cells: it moves with their last digits
+                former = _SUMMARY.fullmatch(old)
+                assert former and former[1] == summary[1], (old, new)
+                assert float(former[2]) <= 1.0 and float(summary[2]) <= 1.0, (old, new)
                 continue
             x, y = _numbers(old), _numbers(new)
             assert len(x) == len(y) and x, (old, new)
