@@ -145,9 +145,11 @@ def test_rayleigh_damping_with_overdamped_shear_modes_matches_radau():
     modal = natural_frequencies(case)
     assert np.max(modal.damping_ratios) > 1.0  # some modes are overdamped
     etd = spinbeam.run(case)
-    radau = spinbeam.run(case.with_simulation(method="radau", rtol=1e-9))
+    # Radau at rtol = 1e-7 is within 3e-10 of the peak of an ETD run at rtol = 1e-11, and
+    # takes 9 s (7500 steps) where rtol = 1e-9 took 113 s for an accuracy this check cannot use
+    radau = spinbeam.run(case.with_simulation(method="radau", rtol=1e-7))
     peak = np.abs(radau.tip_deflection).max()
-    assert np.abs(etd.tip_deflection - radau.tip_deflection).max() < 1e-5 * peak
+    assert np.abs(etd.tip_deflection - radau.tip_deflection).max() < 1e-7 * peak  # 2.6e-9
     assert _imbalance(etd) < 2e-5  # Simpson's rule of the fast decays on the output grid
 
 

@@ -117,12 +117,14 @@ def configs(draw):
             table[name] = value
     if draw(st.integers(0, 4)) == 4:  # (hypothesis favours 0)
         config[draw(st.sampled_from(["beam", "sim", "extra"]))] = draw(HOSTILE)
-    # keep runs short: a small span and step budget unless the example set them itself
+    # keep runs short: a small span and step budget unless the example set them itself (the
+    # examples that reach the budget are Radau on a full paper case and spin-ups at rtol =
+    # 1e-13; they end "failed" either way, in 2000 steps instead of 20 000: 2 s, not 20)
     sim = config.setdefault("simulation", {})
     if isinstance(sim, dict):
         sim.setdefault("t_end", 0.02)
         sim.setdefault("dt", 1e-3)
-        sim.setdefault("max_steps", 20_000)
+        sim.setdefault("max_steps", 2_000)
     return config
 
 
