@@ -7,7 +7,9 @@ The study: both drives × the linear and paper variants × section heights (h/L 
 0.1) × maneuver times (0.05 to 0.5 s) of the paper's quintic rest-to-rest maneuver, 0.5 s
 simulated, 5001 outputs, default accuracy. The loop baseline runs ``spinbeam.run`` on a
 random sample of the same cases on one core (and the v0.1 integrator on a smaller sample);
-cases/s is printed for each, and the ratios.
+cases/s is printed for each, and the ratios; and the share of the loop's time spent in the
+time integration proper (the compiled kernels), which bounds what any engine that integrates
+each case with those kernels can gain over the loop.
 """
 
 from __future__ import annotations
@@ -72,13 +74,28 @@ def main() -> None:
     rng = random.Random(1)
     indices = list(loaded.indices())
     sample = rng.sample(indices, min(args.sample, len(indices)))
+    spent = [0.0]  # seconds inside the time integration proper (the compiled kernels)
+    integrate = kernel.integrate_compiled
+
+    def timed(*args, **kwargs):
+        begin = time.perf_counter()
+        try:
+            return integrate(*args, **kwargs)
+        finally:
+            spent[0] += time.perf_counter() - begin
+
+    kernel.integrate_compiled = timed
     start = time.perf_counter()
-    with warnings.catch_warnings():  # the sweep records them per case; so does the loop
-        warnings.simplefilter("ignore")
-        for index in sample:
-            spinbeam.run(loaded.case(index))
+    try:
+        with warnings.catch_warnings():  # the sweep records them per case; so does the loop
+            warnings.simplefilter("ignore")
+            for index in sample:
+                spinbeam.run(loaded.case(index))
+    finally:
+        kernel.integrate_compiled = integrate
     loop_seconds = time.perf_counter() - start
     loop_rate = len(sample) / loop_seconds
+    share = spent[0] / loop_seconds
     old_sample = sample[: max(1, len(sample) // 6)]
     start = time.perf_counter()
     for index in old_sample:
@@ -90,6 +107,11 @@ def main() -> None:
     )
     print(f"sweep / run loop: {sweep_rate / loop_rate:.1f}×; sweep / v0.1 loop: "
           f"{sweep_rate / old_rate:.0f}×")  # fmt: skip
+    # the ceiling of the first ratio: an engine that integrates each case with the same
+    # kernels (same steps, same outputs) and did nothing else would still pay this share
+    print(f"time integration in the run loop: {share:.0%} of its time, so an engine "
+          f"integrating each case with the same kernels on {args.workers} cores is at most "
+          f"{args.workers / share:.1f}× the loop")  # fmt: skip
 
 
 if __name__ == "__main__":
