@@ -173,3 +173,23 @@ def test_a_run_reports_the_hub_signals_without_solving_for_the_beam_acceleration
     torque = eom.mu * theta_ddot + eom.matrices.coupling @ ydd[eom.offset :]
     assert np.abs(r.theta_ddot - theta_ddot).max() <= 1e-9 * np.abs(theta_ddot).max()
     assert np.abs(r.hub_torque - torque).max() <= 1e-9 * np.abs(torque).max()
+
+
+@pytest.mark.parametrize("size", [3, 4, 5, 6, 7, 100, 101, 5001])
+def test_the_work_integral_is_scipys_cumulative_simpson_bit_for_bit(size):
+    # signals.cumulative integrates the powers (hub, loads, damping) on every run; on the
+    # equally spaced output grid it has its own copy of SciPy's rule, which must be the same
+    # numbers, odd and even point counts alike
+    from scipy.integrate import cumulative_simpson
+
+    from spinbeam.signals import cumulative
+
+    rng = np.random.default_rng(size)
+    power = rng.standard_normal(size) * 10.0 ** rng.uniform(-6, 6, size)
+    t = np.linspace(0.0, 0.5, size)
+    expected = cumulative_simpson(power, dx=float(np.diff(t)[0]), initial=0.0)
+    assert np.array_equal(cumulative(t, power), expected)
+    uneven = np.cumsum(rng.uniform(0.5, 1.5, size))  # other grids are SciPy's own
+    assert np.array_equal(
+        cumulative(uneven, power), cumulative_simpson(power, x=uneven, initial=0.0)
+    )
