@@ -187,7 +187,7 @@ def _simpson_equal(power: FloatArray, h: float) -> FloatArray:
     """SciPy's ``cumulative_simpson(power, dx=h, initial=0)``, bit for bit, in a third of its
     time (it is on every run's path): the integral over each interval from the parabola
     through it and its neighbour, the next one for even intervals and the previous one for
-    odd ones and the last, then their running sum (``tests/test_outputs.py`` pins the two)."""
+    odd ones and the last, then their running sum (``tests/test_equations.py`` pins the two)."""
     f1, f2, f3 = power[:-2:2], power[1:-1:2], power[2::2]
     d = h / 3
     sub = np.empty(power.size - 1)

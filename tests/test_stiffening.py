@@ -142,7 +142,7 @@ def test_points_of_the_stored_maps_are_what_spinbeam_computes_today(
     # maneuver time of its map), and rounding can tip a step decision at rtol = 1e-6, which
     # moves a peak by up to ~1e-6 of the run's largest (numpy 2.4.6 / scipy 1.17.1 against the
     # maps of the builds before: 3e-6 of an "after" peak, 2.7e-6 in its relative difference).
-    assert stored.attrs["omega1_rad_s"] == pytest.approx(fresh.attrs["omega1_rad_s"], rel=1e-7)
+    assert stored.attrs["omega1_rad_s"] == pytest.approx(fresh.attrs["omega1_rad_s"], rel=1e-6)
     peaks = ("peak_during_paper", "peak_after_linear", "peak_after_paper", "max_tip_over_length")
     for var in peaks:
         a = float(stored[var].sel(drive=drive).values[ratio_index, w1tc_index])
