@@ -117,14 +117,16 @@ def configs(draw):
             table[name] = value
     if draw(st.integers(0, 4)) == 4:  # (hypothesis favours 0)
         config[draw(st.sampled_from(["beam", "sim", "extra"]))] = draw(HOSTILE)
-    # keep runs short: a small span and step budget unless the example set them itself (the
-    # examples that reach the budget are Radau on a full paper case and spin-ups at rtol =
-    # 1e-13; they end "failed" either way, in 2000 steps instead of 20 000: 2 s, not 20)
+    # keep runs short: a small span and step budget unless the example set them itself. The
+    # slowest examples (Radau on a full paper case, spin-ups at rtol = 1e-13) run into any
+    # budget and end "failed"; 10 000 steps takes them half the time of 20 000, and every
+    # example ends as it did with 20 000 (spin-ups that end "ok" take up to 8552 attempts, so
+    # 2000 would turn 24 of them into "failed" and skip the checks of an ok result)
     sim = config.setdefault("simulation", {})
     if isinstance(sim, dict):
         sim.setdefault("t_end", 0.02)
         sim.setdefault("dt", 1e-3)
-        sim.setdefault("max_steps", 2_000)
+        sim.setdefault("max_steps", 10_000)
     return config
 
 
