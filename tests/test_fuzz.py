@@ -119,14 +119,15 @@ def configs(draw):
         config[draw(st.sampled_from(["beam", "sim", "extra"]))] = draw(HOSTILE)
     # keep runs short: a small span and step budget unless the example set them itself. The
     # slowest examples (Radau on a full paper case, spin-ups at rtol = 1e-13) run into any
-    # budget and end "failed"; 10 000 steps takes them half the time of 20 000, and every
-    # example ends as it did with 20 000 (spin-ups that end "ok" take up to 8552 attempts, so
-    # 2000 would turn 24 of them into "failed" and skip the checks of an ok result)
+    # budget and end "failed"; the budget is as small as leaves every example's outcome what
+    # it is with 20 000 steps (compared example by example): 10 000 (spin-ups that end "ok"
+    # take up to 8552 attempts), and 2000 for Radau (about a millisecond a step; the one
+    # example it finishes takes 631 steps)
     sim = config.setdefault("simulation", {})
     if isinstance(sim, dict):
         sim.setdefault("t_end", 0.02)
         sim.setdefault("dt", 1e-3)
-        sim.setdefault("max_steps", 10_000)
+        sim.setdefault("max_steps", 2_000 if sim.get("method") == "radau" else 10_000)
     return config
 
 
