@@ -220,3 +220,31 @@ def test_a_failed_case_is_recorded_and_counted(tmp_path, cli):
     failed = spinbeam.open_sweep(tmp_path / "s.zarr").failed()
     assert set(failed["model.variant"]) == {"softening"}
     assert all("first bending frequency" in m for m in failed["message"])
+
+
+def test_an_invalid_combination_is_recorded_wherever_it_falls_in_the_order(tmp_path, cli):
+    # the output step 1 ms is longer than t_end = 0.5 ms: that case is invalid, whether it is
+    # the study's first case or not; a study with no valid case at all is refused
+    def study(t_end):
+        return {
+            "base": "paper-hL0.10",
+            "set": {"model.terms": 4, "simulation.dt": 1e-3},
+            "axes": {"simulation.t_end": t_end, "model.variant": ["linear", "paper"]},
+        }
+
+    for order in ([5e-4, 0.01], [0.01, 5e-4]):
+        ds = spinbeam.sweep(study(order), workers=0, progress=None).dataset
+        status = ds["status"].sel({"simulation.t_end": 5e-4}).values.tolist()
+        assert status == ["invalid", "invalid"], order
+        message = str(ds["message"].sel({"simulation.t_end": 5e-4}).values[0])
+        assert message.startswith("simulation.dt: expected an output step no larger than t_end")
+        assert ds["status"].sel({"simulation.t_end": 0.01}).values.tolist() == ["ok", "ok"]
+    path = tmp_path / "none.toml"
+    path.write_text(
+        'base = "paper-hL0.10"\n[set]\n"simulation.dt" = 1e-3\n'
+        '[axes]\n"simulation.t_end" = [2e-4, 5e-4]\n'
+    )
+    r = cli("sweep", path, "--out", tmp_path / "none.zarr", "--workers", "0")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "simulation.dt: expected an output step no larger than t_end = 0.0002 s" in r.stderr
+    assert not (tmp_path / "none.zarr").exists()

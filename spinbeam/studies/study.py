@@ -46,6 +46,9 @@ __all__ = ["MAX_CASES", "Study", "load_study"]
 
 #: Largest study accepted (cases); raise it with ``Study(..., max_cases=...)`` / ``--max-cases``.
 MAX_CASES = 1_000_000
+#: How many cases, in C order, are tried for a valid one before a study whose first cases
+#: are all invalid combinations is refused (at about 0.3 ms a case, a few seconds at most).
+SCAN_CASES = 10_000
 _TOP = ("base", "set", "axes", "simulation", "output")
 #: Config keys that cannot be axes, and what to do instead.
 _FIXED_KEYS = {
@@ -152,6 +155,7 @@ class Study:
     max_cases: int = MAX_CASES
     base_is_file: bool = False
     _keys: dict[str, Param] = field(default_factory=dict, repr=False)
+    _first_valid: Case | None = field(default=None, repr=False, compare=False)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -211,9 +215,23 @@ class Study:
         return itertools.product(*(range(n) for n in self.shape)) if self.axes else iter([()])
 
     def base_case(self) -> Case:
-        """The first case: the base, the fixed keys and the first value of every axis (so
-        that an axis may carry a key the base needs, e.g. ``control.kp`` of a PD law)."""
-        return self.case(tuple(0 for _ in self.axes))
+        """The first valid case in C order: the base and the fixed keys with a value of every
+        axis (so that an axis may carry a key the base needs, e.g. ``control.kp`` of a PD
+        law). Cases before it are invalid combinations, recorded as such when the study runs;
+        if none of the first :data:`SCAN_CASES` is valid, the first case's ConfigError."""
+        if self._first_valid is not None:
+            return self._first_valid
+        first: ConfigError | None = None
+        for index in itertools.islice(self.indices(), SCAN_CASES):
+            try:
+                found = self.case(index)
+            except ConfigError as exc:
+                first = first or exc
+                continue
+            self._first_valid = found
+            return found
+        assert first is not None  # a study has at least one case
+        raise first
 
 
 def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_CASES) -> Study:
@@ -316,7 +334,7 @@ def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_C
             f"a study of at most {max_cases} cases (raise the limit with --max-cases)",
             f"{study.size} cases",
         )
-    study.base_case()  # the base, the fixed keys and the axes' first values: a valid case
+    study.base_case()  # the base and the fixed keys make a valid case with some axis values
     if histories:
         steps = study.base_case().simulation.output_times().size
         if study.size * steps > 5e9:
