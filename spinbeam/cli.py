@@ -650,7 +650,7 @@ def _grid(text: str) -> list[float]:
 
 def _stiffening(args: argparse.Namespace) -> int:
     out = _check_folder(args.out, "--out", args)
-    source: Any = args.config if args.config is not None else args.preset
+    source: Any = args.config if args.config is not None else {"preset": args.preset}
     result = stiffening_map(
         source,
         rate_ratios=args.rate_ratio,

@@ -105,6 +105,10 @@ def test_the_command(cli, tmp_path):
         "0:1:3",
     )
     assert r.returncode == 2 and "--rate-ratio" in r.stderr
+    r = cli("stiffening-map", "--preset", "paper-hL0.5", "--out", tmp_path / "p")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "preset: expected one of 'paper-hL0.10'" in r.stderr and "got 'paper-hL0.5'" in r.stderr
+    assert not (tmp_path / "p").exists()
 
 
 # ---------------------------------------------------------------- the stored maps of the docs
