@@ -41,6 +41,7 @@ from spinbeam.plotting import figure, save_figure
 from spinbeam.presets import preset_names
 from spinbeam.provenance import record, to_json
 from spinbeam.studies.engine import default_workers, map_batches
+from spinbeam.studies.store import to_netcdf
 from spinbeam.summary import peak
 from spinbeam.version import __version__
 
@@ -234,7 +235,7 @@ class StiffeningMap:
         data.attrs["config"] = to_json(info.get("config", {}))
 
         def write(tmp: Path) -> None:
-            data.to_netcdf(tmp / names[0], engine="h5netcdf")
+            to_netcdf(data, tmp / names[0])
             self.plot(tmp / names[1])
             (tmp / names[2]).write_text(self.table() + "\n", encoding="utf-8")
 

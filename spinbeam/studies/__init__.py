@@ -37,7 +37,7 @@ from spinbeam.io import atomic_write
 from spinbeam.plotting import new_axes
 from spinbeam.solvers import kernel
 from spinbeam.studies.engine import default_workers, run_tasks
-from spinbeam.studies.store import StoreWriter
+from spinbeam.studies.store import StoreWriter, to_netcdf
 from spinbeam.studies.study import MAX_CASES, Study, load_study
 
 if TYPE_CHECKING:
@@ -337,7 +337,7 @@ def sweep(
     if netcdf is not None:
         _require("h5netcdf")
         loaded = dataset.load()
-        atomic_write(Path(netcdf), lambda tmp: loaded.to_netcdf(tmp, engine="h5netcdf"))
+        atomic_write(Path(netcdf), lambda tmp: to_netcdf(loaded, tmp))
     if temporary:
         dataset = dataset.load()
         shutil.rmtree(scratch, ignore_errors=True)

@@ -37,7 +37,7 @@ from spinbeam.signals import SIGNALS
 from spinbeam.studies.study import Study
 from spinbeam.version import __version__
 
-__all__ = ["Chunk", "StoreWriter", "chunks_of", "units_of_key"]
+__all__ = ["Chunk", "StoreWriter", "chunks_of", "to_netcdf", "units_of_key"]
 
 DONE = ".spinbeam-done"
 
@@ -249,6 +249,17 @@ class StoreWriter:
             group = zarr.open_group(str(self.path), mode="r+", zarr_format=2)
             group.attrs["end_time"] = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
             zarr.consolidate_metadata(str(self.path))
+
+
+def to_netcdf(dataset: Any, path: str | Path) -> None:
+    """Write ``dataset`` as netCDF-4 (h5netcdf engine). Text held as Python objects (the
+    statuses, messages and string axes) is written as NumPy Unicode: xarray 2025.1 to 2025.3
+    (within the ``sweep`` extra's bounds) refuse object text for netCDF."""
+    out = dataset.copy()
+    for name in list(out.variables):
+        if out.variables[name].dtype == object:
+            out[name] = out.variables[name].astype(str)
+    out.to_netcdf(path, engine="h5netcdf")
 
 
 def empty_arrays(study: Study, chunk: Chunk, steps: int | None) -> dict[str, Any]:
