@@ -23,7 +23,11 @@ def test_the_paper_beams_with_each_family(family, n, tol, height):
     # the paper's beams to the digits printed (and far beyond). Rounding limits the agreement: at
     # slenderness S ≈ 700 the shear and bending stiffnesses differ by 1e5 and the Ritz
     # eigenvalues carry ~1e-8 relative error (the exact solver agrees with 50-digit
-    # arithmetic to 4e-12); monomials lose more to their conditioning.
+    # arithmetic to 4e-12); monomials lose more to their conditioning. How much depends on
+    # the LAPACK build: at h = 0.003625 (S ≈ 700) 12 Legendre terms give 7e-8 with
+    # numpy 1.24 / scipy 1.12 (the oldest releases spinbeam supports), below 3e-8 with 2.x.
+    if height < 0.005:
+        tol = max(tol, 1e-7)
     exact = clamped_frequencies(*paper_beam(height), 3)
     assert _ritz(height, family, n)[:3] == pytest.approx(exact, rel=tol)
 

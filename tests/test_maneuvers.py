@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid
 
 from spinbeam import ConfigError, ConstantRate, FunctionManeuver, Quintic, SpinUp, Table
 
@@ -16,7 +17,7 @@ def test_quintic_reproduces_the_papers_rates():
     t = np.linspace(0.0, 0.1, 200001)
     _, rate, accel = q.kinematics(t)
     assert rate.max() == pytest.approx(29.45, abs=0.005)
-    assert np.trapezoid(rate, t) / 0.1 == pytest.approx(15.71, abs=0.005)
+    assert trapezoid(rate, t) / 0.1 == pytest.approx(15.71, abs=0.005)
     assert np.abs(accel).max() == pytest.approx(906.9, abs=0.05)
     assert q.kinematics(0.3)[0] == pytest.approx(math.pi / 2)
     assert q.kinematics(0.3)[1] == 0.0 and q.kinematics(0.3)[2] == 0.0
