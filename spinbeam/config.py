@@ -207,25 +207,26 @@ def _maneuver(raw: Mapping[str, Any], context: dict[str, Any]) -> Any:
     return cls.from_config(values, context)
 
 
-def read_toml(source: str | Path) -> tuple[dict[str, Any], Path]:
-    """The data of a TOML file and its folder; every failure is a ConfigError on ``--config``."""
+def read_toml(source: str | Path, key: str = "--config") -> tuple[dict[str, Any], Path]:
+    """The data of a TOML file and its folder; a file that cannot be read is a ConfigError on
+    ``key`` (the option or argument that named it), one that is not TOML on its path."""
     path = Path(source)
     try:
         info = os.stat(path)
     except FileNotFoundError:
-        raise ConfigError("--config", "an existing TOML file", str(path)) from None
+        raise ConfigError(key, "an existing TOML file", str(path)) from None
     except OSError as exc:
-        raise ConfigError("--config", "a readable TOML file", f"{path}: {exc.strerror}") from None
+        raise ConfigError(key, "a readable TOML file", f"{path}: {exc.strerror}") from None
     if not stat.S_ISREG(info.st_mode):
-        raise ConfigError("--config", "a regular file (not a folder, pipe or device)", str(path))
+        raise ConfigError(key, "a regular file (not a folder, pipe or device)", str(path))
     if info.st_size > MAX_CONFIG_BYTES:
         raise ConfigError(
-            "--config", f"a TOML file of at most {MAX_CONFIG_BYTES} bytes", f"{info.st_size} bytes"
+            key, f"a TOML file of at most {MAX_CONFIG_BYTES} bytes", f"{info.st_size} bytes"
         )
     try:
         raw = path.read_bytes()
     except OSError as exc:
-        raise ConfigError("--config", "a readable TOML file", f"{path}: {exc.strerror}") from None
+        raise ConfigError(key, "a readable TOML file", f"{path}: {exc.strerror}") from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

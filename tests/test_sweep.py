@@ -125,6 +125,17 @@ def test_bad_study_files_exit_2_naming_the_key_and_write_nothing(cli, tmp_path, 
     assert not out.exists()
 
 
+def test_a_study_file_that_cannot_be_read_is_named_as_the_study(cli, tmp_path):
+    for path, expected in (
+        (tmp_path / "missing.toml", "study: expected an existing TOML file"),
+        (tmp_path, "study: expected a regular file"),
+    ):
+        r = cli("sweep", path, "--out", tmp_path / "out.zarr", "--workers", "0")
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+        assert expected in r.stderr, r.stderr
+        assert not (tmp_path / "out.zarr").exists()
+
+
 def test_a_changed_study_is_refused_unless_forced(cli, study, tmp_path):
     out = tmp_path / "s.zarr"
     assert cli("sweep", study, "--out", out, "--workers", "0", "--quiet").returncode == 0

@@ -240,7 +240,7 @@ def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_C
     text = ""
     if isinstance(source, str | Path):
         path = Path(source)
-        data, folder = read_toml(path)
+        data, folder = read_toml(path, key="study")
         text = path.read_text(encoding="utf-8")
     elif isinstance(source, Mapping):
         data = dict(source)
