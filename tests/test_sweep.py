@@ -136,6 +136,23 @@ def test_a_study_file_that_cannot_be_read_is_named_as_the_study(cli, tmp_path):
         assert not (tmp_path / "out.zarr").exists()
 
 
+def test_a_bad_scheduler_or_a_failed_start_leaves_no_store(cli, study, tmp_path, monkeypatch):
+    out = tmp_path / "out.zarr"
+    r = cli("sweep", study, "--out", out, "--scheduler", "bogus")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "--scheduler: expected 'local' or an address such as tcp://HOST:PORT" in r.stderr
+    assert not out.exists()
+
+    # a scheduler that does not answer fails only on connecting, after the store was made
+    def unreachable(*args, **kwargs):
+        raise spinbeam.ConfigError("--scheduler", "a reachable dask scheduler", "tcp://x:1")
+
+    monkeypatch.setattr("spinbeam.studies.run_tasks", unreachable)
+    r = cli("sweep", study, "--out", out, "--scheduler", "tcp://x:1")
+    assert r.returncode == 2 and "a reachable dask scheduler" in r.stderr
+    assert not out.exists()
+
+
 def test_a_changed_study_is_refused_unless_forced(cli, study, tmp_path):
     out = tmp_path / "s.zarr"
     assert cli("sweep", study, "--out", out, "--workers", "0", "--quiet").returncode == 0

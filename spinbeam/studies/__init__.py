@@ -36,7 +36,7 @@ from spinbeam.errors import ConfigError
 from spinbeam.io import atomic_write
 from spinbeam.plotting import new_axes
 from spinbeam.solvers import kernel
-from spinbeam.studies.engine import default_workers, run_tasks
+from spinbeam.studies.engine import check_scheduler, default_workers, run_tasks
 from spinbeam.studies.store import StoreWriter, to_netcdf
 from spinbeam.studies.study import MAX_CASES, Study, load_study
 
@@ -283,6 +283,7 @@ def sweep(
     _require("xarray", "zarr")
     if scheduler is not None:
         _require("dask", "distributed")
+        check_scheduler(scheduler)
     if isinstance(task_size, bool) or not isinstance(task_size, int) or task_size < 1:
         raise ConfigError("task_size", "a whole number of cases of at least 1", task_size)
     if workers is not None and (
@@ -308,6 +309,7 @@ def sweep(
         "task_size": task_size,
     }
     writer = StoreWriter(path, parsed, task_size=task_size, settings=settings)
+    fresh = force or not path.exists()  # a store this call creates (or starts afresh)
     todo = writer.open(force=force)
     total = parsed.size
     already = total - sum(c.size for c in todo)
@@ -328,6 +330,10 @@ def sweep(
             workers=default_workers() if workers is None else workers,
             scheduler=scheduler,
         )
+    except BaseException:
+        if fresh and computed == 0:  # e.g. a scheduler that does not answer: leave nothing
+            shutil.rmtree(path, ignore_errors=True)
+        raise
     finally:
         reporter.close()
     writer.finish()

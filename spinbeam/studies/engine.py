@@ -29,7 +29,14 @@ from spinbeam.errors import ConfigError, SpinbeamError
 from spinbeam.studies.store import Chunk, empty_arrays, fill
 from spinbeam.studies.study import Study
 
-__all__ = ["ONE_THREAD", "compute_batch", "compute_chunk", "map_batches", "run_tasks"]
+__all__ = [
+    "ONE_THREAD",
+    "check_scheduler",
+    "compute_batch",
+    "compute_chunk",
+    "map_batches",
+    "run_tasks",
+]
 
 #: Environment that keeps numerical libraries to one thread per worker process (results must
 #: not depend on how a library splits a sum between threads).
@@ -196,6 +203,17 @@ def _run_pool(fn: Any, jobs: list[Any], done: Any, *, workers: int) -> None:
                     pending[pool.submit(fn, *args)] = nxt
 
 
+def check_scheduler(scheduler: str | None) -> None:
+    """Refuse a ``scheduler`` that is neither ``None``, ``"local"`` nor a scheduler address
+    (checked before anything is written; whether it answers is known only on connecting)."""
+    if scheduler is None or scheduler == "local":
+        return
+    if not isinstance(scheduler, str) or not scheduler.startswith(
+        ("tcp://", "tls://", "inproc://")
+    ):
+        raise ConfigError("--scheduler", "'local' or an address such as tcp://HOST:PORT", scheduler)
+
+
 def _run_dask(fn: Any, jobs: list[Any], done: Any, *, workers: int, scheduler: str) -> None:
     try:
         from dask.distributed import Client, LocalCluster, as_completed  # optional
@@ -216,10 +234,7 @@ def _run_dask(fn: Any, jobs: list[Any], done: Any, *, workers: int, scheduler: s
             )
             client = Client(cluster)
         else:
-            if not scheduler.startswith(("tcp://", "tls://", "inproc://")):
-                raise ConfigError(
-                    "--scheduler", "'local' or an address such as tcp://HOST:PORT", scheduler
-                )
+            check_scheduler(scheduler)
             try:
                 client = Client(scheduler, timeout=30)
             except OSError as exc:
