@@ -153,6 +153,26 @@ def test_a_bad_scheduler_or_a_failed_start_leaves_no_store(cli, study, tmp_path,
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    "argument, value, expected",
+    [
+        ("progress", 3, "progress: expected a function progress(done, total), or None"),
+        ("quiet", "yes", "quiet: expected True or False"),
+        ("force", 1, "force: expected True or False"),
+        ("workers", True, "workers: expected a whole number of worker processes"),
+        ("task_size", 0, "task_size: expected a whole number of cases of at least 1"),
+    ],
+)
+def test_bad_arguments_of_the_api_are_named_before_anything_runs(
+    study, tmp_path, argument, value, expected
+):
+    out = tmp_path / "out.zarr"
+    with pytest.raises(spinbeam.ConfigError) as error:
+        spinbeam.sweep(study, out, **{argument: value})
+    assert str(error.value).startswith(expected)
+    assert not out.exists()
+
+
 def test_a_changed_study_is_refused_unless_forced(cli, study, tmp_path):
     out = tmp_path / "s.zarr"
     assert cli("sweep", study, "--out", out, "--workers", "0", "--quiet").returncode == 0

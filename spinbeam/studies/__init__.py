@@ -284,6 +284,11 @@ def sweep(
     if scheduler is not None:
         _require("dask", "distributed")
         check_scheduler(scheduler)
+    for name, flag in (("force", force), ("quiet", quiet)):
+        if not isinstance(flag, bool):
+            raise ConfigError(name, "True or False", flag)
+    if progress is not None and not callable(progress):
+        raise ConfigError("progress", "a function progress(done, total), or None", progress)
     if isinstance(task_size, bool) or not isinstance(task_size, int) or task_size < 1:
         raise ConfigError("task_size", "a whole number of cases of at least 1", task_size)
     if workers is not None and (
