@@ -274,8 +274,23 @@ def stiffening_map(
     """Compute the stiffening map of a beam (see the module docstring)."""
     import xarray as xr  # optional
 
-    ratios = np.asarray(rate_ratios, dtype=float)
-    times = np.asarray(omega1_tc, dtype=float)
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
+    ):
+        raise ConfigError(
+            "workers", "a whole number of worker processes (0: in this process)", workers
+        )
+    if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
+        raise ConfigError("batch", "a whole number of cases of at least 1", batch)
+    grids = []
+    for name, given in (("rate_ratio", rate_ratios), ("omega1_tc", omega1_tc)):
+        try:
+            grids.append(np.asarray(given, dtype=float))
+        except (TypeError, ValueError):
+            raise ConfigError(
+                f"--{name.replace('_', '-')}", "one or more positive numbers", given
+            ) from None
+    ratios, times = grids
     for name, values in (("rate_ratio", ratios), ("omega1_tc", times)):
         if (
             values.ndim != 1
@@ -284,10 +299,10 @@ def stiffening_map(
             or np.any(values <= 0)
         ):
             raise ConfigError(
-                f"--{name.replace('_', '-')}", "one or more positive numbers", list(values)
+                f"--{name.replace('_', '-')}", "one or more positive numbers", values.tolist()
             )
         if values.size > 1 and np.any(np.diff(values) <= 0):
-            raise ConfigError(f"--{name.replace('_', '-')}", "increasing values", list(values))
+            raise ConfigError(f"--{name.replace('_', '-')}", "increasing values", values.tolist())
     case = _base(config)
     omega1 = float(natural_frequencies(case, count=1).frequencies[0])
     base = case_to_dict(case)

@@ -179,3 +179,22 @@ def test_a_small_difference_is_resolved_at_the_default_tolerance():
     b = float(tight["relative_difference_after"].sel(drive="torque").values[0, 0])
     assert b == pytest.approx(-0.003517, rel=1e-3)
     assert a == pytest.approx(b, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    "argument, value, expected",
+    [
+        ("workers", -1, "workers: expected a whole number of worker processes"),
+        ("workers", "2", "workers: expected a whole number of worker processes"),
+        ("batch", 0, "batch: expected a whole number of cases of at least 1"),
+        ("rate_ratios", "0.1", "--rate-ratio: expected one or more positive numbers"),
+        ("rate_ratios", ["a"], "--rate-ratio: expected one or more positive numbers"),
+        ("omega1_tc", [30.0, 3.0], "--omega1-tc: expected increasing values"),
+    ],
+)
+def test_bad_arguments_of_the_api_are_named(argument, value, expected):
+    # checked before the first frequency is computed: a ConfigError naming the argument
+    kwargs = {"rate_ratios": [0.1], "omega1_tc": [3.0], argument: value}
+    with pytest.raises(spinbeam.ConfigError) as error:
+        stiffening_map("paper-hL0.10", **kwargs)
+    assert str(error.value).startswith(expected)
