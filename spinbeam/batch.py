@@ -40,6 +40,7 @@ from spinbeam.errors import ConfigError, SpinbeamError
 from spinbeam.inputs import Case
 from spinbeam.registry import VARIANTS
 from spinbeam.results import SimulationResult
+from spinbeam.signals import check_signal_names
 from spinbeam.simulate import at_outputs, equations_of, finish, peak_grid, run_case
 from spinbeam.solvers import (
     ETDRK4,
@@ -255,7 +256,11 @@ def run_batch(
     progress
         Called with the number of cases just finished.
     """
-    histories = tuple(histories)
+    histories = check_signal_names(histories, "histories")
+    if not isinstance(keep_results, bool):
+        raise ConfigError("keep_results", "True or False", keep_results)
+    if progress is not None and not callable(progress):
+        raise ConfigError("progress", "a function progress(cases_done), or None", progress)
     with np.errstate(all="ignore"):  # non-finite states become a status, not numpy noise
         return _run_batch(cases, histories, keep_results, progress)
 

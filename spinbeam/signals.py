@@ -23,14 +23,25 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import difflib
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SIGNALS", "Context", "Signal", "cumulative", "register", "signal_names"]
+from spinbeam.errors import ConfigError
+
+__all__ = [
+    "SIGNALS",
+    "Context",
+    "Signal",
+    "check_signal_names",
+    "cumulative",
+    "register",
+    "signal_names",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -87,6 +98,19 @@ def register(signal: Signal) -> Signal:
 def signal_names() -> tuple[str, ...]:
     """Every registered signal name, in column order."""
     return tuple(SIGNALS)
+
+
+def check_signal_names(names: Any, key: str) -> tuple[str, ...]:
+    """``names`` as a tuple, or a ConfigError on ``key``: not a list of registered signal
+    names (with the closest name for a misspelt one)."""
+    if isinstance(names, str) or not isinstance(names, Sequence):
+        raise ConfigError(key, "a list of signal names", names)
+    for name in names:
+        if name not in SIGNALS:
+            close = difflib.get_close_matches(str(name), list(SIGNALS), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ConfigError(key, "signal names" + hint, name)
+    return tuple(names)
 
 
 @dataclass

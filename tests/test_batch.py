@@ -92,3 +92,18 @@ def test_cases_of_one_model_share_its_modes_and_give_the_numbers_of_their_single
         summary = spinbeam.run(config).summary()
         summary.pop("status")
         assert {k: outcome.values[k] for k in summary} == summary
+
+
+@pytest.mark.parametrize(
+    "argument, value, expected",
+    [
+        ("histories", ["tip_deflexion"], "histories: expected signal names (did you mean"),
+        ("histories", "tip_deflection", "histories: expected a list of signal names"),
+        ("progress", 3, "progress: expected a function progress(cases_done), or None"),
+        ("keep_results", "yes", "keep_results: expected True or False"),
+    ],
+)
+def test_bad_arguments_are_named_before_any_case_runs(argument, value, expected):
+    with pytest.raises(spinbeam.ConfigError) as error:
+        run_batch([{"preset": "paper-hL0.10"}], **{argument: value})
+    assert str(error.value).startswith(expected)

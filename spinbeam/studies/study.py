@@ -40,7 +40,7 @@ from spinbeam.config import dotted_keys, load_config, nest, read_toml
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Case
 from spinbeam.presets import preset_names
-from spinbeam.signals import SIGNALS
+from spinbeam.signals import check_signal_names
 
 __all__ = ["MAX_CASES", "Study", "load_study"]
 
@@ -303,14 +303,7 @@ def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_C
     for name in output:
         if name != "histories":
             raise ConfigError(f"output.{name}", "the key histories")
-    histories = output.get("histories", [])
-    if isinstance(histories, str) or not isinstance(histories, Sequence):
-        raise ConfigError("output.histories", "a list of signal names", histories)
-    for name in histories:
-        if name not in SIGNALS:
-            close = difflib.get_close_matches(str(name), list(SIGNALS), n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise ConfigError("output.histories", "signal names" + hint, name)
+    histories = check_signal_names(output.get("histories", []), "output.histories")
     if histories and any(k in axes for k in ("simulation.t_end", "simulation.dt")):
         raise ConfigError(
             "output.histories",
