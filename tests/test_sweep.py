@@ -92,6 +92,19 @@ def test_plots_and_opening_again(study, tmp_path):
     assert ax.collections
     with pytest.raises(spinbeam.ConfigError, match=r"model\.variant: expected a value chosen"):
         again.plot(x="maneuver.duration", **{"beam.height": 0.0725})
+    # a string axis: its values at 0, 1, ... as tick labels, on a line and on a heat map
+    fixed = {"beam.height": 0.0725, "maneuver.duration": again.dataset["maneuver.duration"][0]}
+    ax = again.plot(x="model.variant", **fixed)
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["linear", "paper"]
+    ax = again.plot(x="maneuver.duration", y="model.variant", **{"beam.height": 0.0725})
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["linear", "paper"]
+    # wrong choices are named: a value not on its axis, y equal to x, a text variable
+    with pytest.raises(spinbeam.ConfigError, match=r"model\.variant: expected one of the axis's"):
+        again.plot(x="maneuver.duration", **{"beam.height": 0.0725, "model.variant": "papr"})
+    with pytest.raises(spinbeam.ConfigError, match=r"y: expected an axis of the study other"):
+        again.plot(x="maneuver.duration", y="maneuver.duration", **{"model.variant": "paper"})
+    with pytest.raises(spinbeam.ConfigError, match=r"var: expected one of peak_tip_deflection"):
+        again.plot(x="maneuver.duration", var="status", **{"beam.height": 0.0725})
     assert "SweepResult" in repr(again) and "ok 12" in repr(again)
 
 

@@ -116,17 +116,25 @@ class SweepResult:
         The other axes must be fixed by ``select`` (``**{"model.variant": "paper"}``) unless
         they have one value. Returns the axes.
         """
-        if var not in self.dataset:
+        if var not in SUMMARY_UNITS or var not in self.dataset:
             raise ConfigError("var", "one of " + ", ".join(SUMMARY_UNITS), var)
         data = self.dataset[var]
         for name, value in select.items():
             if name not in data.dims:
                 raise ConfigError(name, "an axis of the study: " + ", ".join(self.axes))
-            data = data.sel({name: value})
+            try:
+                data = data.sel({name: value})
+            except (KeyError, TypeError, ValueError):
+                values = ", ".join(str(v) for v in self.dataset[name].values.tolist())
+                raise ConfigError(name, f"one of the axis's values ({values})", value) from None
         left = [str(d) for d in data.dims if data.sizes[d] > 1]
         x = x or (left[0] if left else None)
         if x is None or x not in data.dims:
             raise ConfigError("x", "an axis of the study: " + ", ".join(map(str, data.dims)), x)
+        if y is not None and (y not in data.dims or y == x):
+            raise ConfigError(
+                "y", "an axis of the study other than x: " + ", ".join(map(str, data.dims)), y
+            )
         others = [d for d in left if d not in (x, y)]
         if others:
             raise ConfigError(
@@ -137,23 +145,21 @@ class SweepResult:
         label = f"{var} ({unit})" if unit else var
         if y is None:
             series = data.squeeze(drop=True)
-            ax.plot(np.asarray(series[x].values), np.asarray(series.values), "o-", ms=3)
+            xs, xlabels = _positions(series[x].values)
+            ax.plot(xs, np.asarray(series.values, dtype=float), "o-", ms=3)
             ax.set_xlabel(x)
             ax.set_ylabel(label)
-            if _log_spaced(np.asarray(series[x].values, dtype=float)):
-                ax.set_xscale("log")
+            _scale(ax.xaxis, ax.set_xscale, xs, xlabels)
         else:
             grid = data.squeeze(drop=True).transpose(y, x)
-            xs = np.asarray(grid[x].values, dtype=float)
-            ys = np.asarray(grid[y].values, dtype=float)
+            xs, xlabels = _positions(grid[x].values)
+            ys, ylabels = _positions(grid[y].values)
             mesh = ax.pcolormesh(xs, ys, np.asarray(grid.values, dtype=float), shading="nearest")
             ax.figure.colorbar(mesh, ax=ax, label=label)
             ax.set_xlabel(x)
             ax.set_ylabel(y)
-            if _log_spaced(xs):
-                ax.set_xscale("log")
-            if _log_spaced(ys):
-                ax.set_yscale("log")
+            _scale(ax.xaxis, ax.set_xscale, xs, xlabels)
+            _scale(ax.yaxis, ax.set_yscale, ys, ylabels)
         return ax
 
     def _repr_html_(self) -> str:
@@ -163,6 +169,24 @@ class SweepResult:
         counts = ", ".join(f"{k} {v}" for k, v in sorted(self.counts().items()))
         shape = " × ".join(f"{d} ({self.dataset.sizes[d]})" for d in self.axes) or "one case"
         return f"<SweepResult {shape}: {counts}>"
+
+
+def _positions(values: np.ndarray) -> tuple[np.ndarray, list[str] | None]:
+    """Where an axis's values go on a plot: the numbers themselves, or for a string (or
+    boolean) axis 0, 1, 2, ... with the values as tick labels."""
+    if values.dtype.kind in "biuf":
+        if values.dtype.kind == "b":
+            return np.arange(values.size, dtype=float), [str(bool(v)) for v in values]
+        return np.asarray(values, dtype=float), None
+    return np.arange(values.size, dtype=float), [str(v) for v in values]
+
+
+def _scale(axis: Any, set_scale: Callable[[str], Any], values: np.ndarray, labels: Any) -> None:
+    """Label the ticks of a string axis; log scale for a log-spaced numeric one."""
+    if labels is not None:
+        axis.set_ticks(values, labels)
+    elif _log_spaced(values):
+        set_scale("log")
 
 
 def _log_spaced(values: np.ndarray) -> bool:
