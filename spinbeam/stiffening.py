@@ -40,7 +40,7 @@ from spinbeam.modal import natural_frequencies
 from spinbeam.plotting import figure, save_figure
 from spinbeam.presets import preset_names
 from spinbeam.provenance import record, to_json
-from spinbeam.studies.engine import default_workers, map_batches
+from spinbeam.studies.engine import check_workers, default_workers, map_batches
 from spinbeam.studies.store import to_netcdf
 from spinbeam.summary import peak
 from spinbeam.version import __version__
@@ -274,12 +274,7 @@ def stiffening_map(
     """Compute the stiffening map of a beam (see the module docstring)."""
     import xarray as xr  # optional
 
-    if workers is not None and (
-        isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
-    ):
-        raise ConfigError(
-            "workers", "a whole number of worker processes (0: in this process)", workers
-        )
+    check_workers(workers)
     if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
         raise ConfigError("batch", "a whole number of cases of at least 1", batch)
     grids = []

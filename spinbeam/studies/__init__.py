@@ -36,7 +36,7 @@ from spinbeam.errors import ConfigError
 from spinbeam.io import atomic_write
 from spinbeam.plotting import new_axes
 from spinbeam.solvers import kernel
-from spinbeam.studies.engine import check_scheduler, default_workers, run_tasks
+from spinbeam.studies.engine import check_scheduler, check_workers, default_workers, run_tasks
 from spinbeam.studies.store import StoreWriter, to_netcdf
 from spinbeam.studies.study import MAX_CASES, Study, load_study
 
@@ -315,12 +315,7 @@ def sweep(
         raise ConfigError("progress", "a function progress(done, total), or None", progress)
     if isinstance(task_size, bool) or not isinstance(task_size, int) or task_size < 1:
         raise ConfigError("task_size", "a whole number of cases of at least 1", task_size)
-    if workers is not None and (
-        isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
-    ):
-        raise ConfigError(
-            "workers", "a whole number of worker processes (0: in this process)", workers
-        )
+    check_workers(workers)
     parsed = study if isinstance(study, Study) else load_study(study, max_cases=max_cases)
     start = time.perf_counter()
     temporary = out is None

@@ -32,6 +32,7 @@ from spinbeam.studies.study import Study
 __all__ = [
     "ONE_THREAD",
     "check_scheduler",
+    "check_workers",
     "compute_batch",
     "compute_chunk",
     "map_batches",
@@ -201,6 +202,16 @@ def _run_pool(fn: Any, jobs: list[Any], done: Any, *, workers: int) -> None:
                 if queue:
                     nxt, args = queue.pop(0)
                     pending[pool.submit(fn, *args)] = nxt
+
+
+def check_workers(workers: int | None) -> None:
+    """Refuse a worker count that is not ``None`` (every core) or a whole number ≥ 0."""
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
+    ):
+        raise ConfigError(
+            "workers", "a whole number of worker processes (0: in this process)", workers
+        )
 
 
 def check_scheduler(scheduler: str | None) -> None:
