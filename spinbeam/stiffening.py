@@ -76,6 +76,19 @@ def _base(config: str | Path | Mapping[str, Any] | Case) -> Case:
     return load_config(config)
 
 
+def _grid(given: Any, key: str) -> np.ndarray:
+    """``given`` as an increasing 1-D array of positive numbers, or a ConfigError on ``key``."""
+    try:
+        values = np.asarray(given, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(key, "one or more positive numbers", given) from None
+    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values) & (values > 0)):
+        raise ConfigError(key, "one or more positive numbers", values.tolist())
+    if np.any(np.diff(values) <= 0):
+        raise ConfigError(key, "increasing values", values.tolist())
+    return values
+
+
 def _case_config(
     base: dict[str, Any], drive: str, variant: str, omega1: float, ratio: float, w1tc: float
 ) -> dict[str, Any]:
@@ -277,27 +290,8 @@ def stiffening_map(
     check_workers(workers)
     if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
         raise ConfigError("batch", "a whole number of cases of at least 1", batch)
-    grids = []
-    for name, given in (("rate_ratio", rate_ratios), ("omega1_tc", omega1_tc)):
-        try:
-            grids.append(np.asarray(given, dtype=float))
-        except (TypeError, ValueError):
-            raise ConfigError(
-                f"--{name.replace('_', '-')}", "one or more positive numbers", given
-            ) from None
-    ratios, times = grids
-    for name, values in (("rate_ratio", ratios), ("omega1_tc", times)):
-        if (
-            values.ndim != 1
-            or values.size == 0
-            or not np.all(np.isfinite(values))
-            or np.any(values <= 0)
-        ):
-            raise ConfigError(
-                f"--{name.replace('_', '-')}", "one or more positive numbers", values.tolist()
-            )
-        if values.size > 1 and np.any(np.diff(values) <= 0):
-            raise ConfigError(f"--{name.replace('_', '-')}", "increasing values", values.tolist())
+    ratios = _grid(rate_ratios, "--rate-ratio")
+    times = _grid(omega1_tc, "--omega1-tc")
     case = _base(config)
     omega1 = float(natural_frequencies(case, count=1).frequencies[0])
     base = case_to_dict(case)

@@ -149,7 +149,7 @@ class SweepResult:
             ax.plot(xs, np.asarray(series.values, dtype=float), "o-", ms=3)
             ax.set_xlabel(x)
             ax.set_ylabel(label)
-            _scale(ax.xaxis, ax.set_xscale, xs, xlabels)
+            _scale(ax, "x", xs, xlabels)
         else:
             grid = data.squeeze(drop=True).transpose(y, x)
             xs, xlabels = _positions(grid[x].values)
@@ -158,8 +158,8 @@ class SweepResult:
             ax.figure.colorbar(mesh, ax=ax, label=label)
             ax.set_xlabel(x)
             ax.set_ylabel(y)
-            _scale(ax.xaxis, ax.set_xscale, xs, xlabels)
-            _scale(ax.yaxis, ax.set_yscale, ys, ylabels)
+            _scale(ax, "x", xs, xlabels)
+            _scale(ax, "y", ys, ylabels)
         return ax
 
     def _repr_html_(self) -> str:
@@ -174,19 +174,17 @@ class SweepResult:
 def _positions(values: np.ndarray) -> tuple[np.ndarray, list[str] | None]:
     """Where an axis's values go on a plot: the numbers themselves, or for a string (or
     boolean) axis 0, 1, 2, ... with the values as tick labels."""
-    if values.dtype.kind in "biuf":
-        if values.dtype.kind == "b":
-            return np.arange(values.size, dtype=float), [str(bool(v)) for v in values]
+    if values.dtype.kind in "iuf":
         return np.asarray(values, dtype=float), None
-    return np.arange(values.size, dtype=float), [str(v) for v in values]
+    return np.arange(values.size, dtype=float), [str(v) for v in values.tolist()]
 
 
-def _scale(axis: Any, set_scale: Callable[[str], Any], values: np.ndarray, labels: Any) -> None:
+def _scale(ax: Any, which: str, values: np.ndarray, labels: list[str] | None) -> None:
     """Label the ticks of a string axis; log scale for a log-spaced numeric one."""
     if labels is not None:
-        axis.set_ticks(values, labels)
+        getattr(ax, f"set_{which}ticks")(values, labels)
     elif _log_spaced(values):
-        set_scale("log")
+        getattr(ax, f"set_{which}scale")("log")
 
 
 def _log_spaced(values: np.ndarray) -> bool:
