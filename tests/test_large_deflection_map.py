@@ -7,7 +7,7 @@ import math
 import sys
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, assert_printed_equal
 
 from spinbeam.inputs import SimulationOptions
 
@@ -23,7 +23,12 @@ _spec.loader.exec_module(ld)
 def test_the_page_is_written_from_the_stored_map():
     rows = ld.load()
     assert len(rows) == len(ld.SLENDERNESS) * len(ld.RATES)
-    assert (ROOT / "docs" / "large-deflection.md").read_text(encoding="utf-8") == ld.page(rows)
+    # the page's fits are computed from the stored map: compared at their printed digits
+    committed = (ROOT / "docs" / "large-deflection.md").read_text(encoding="utf-8")
+    old, new = committed.splitlines(), ld.page(rows).splitlines()
+    assert len(old) == len(new)
+    for a, b in zip(old, new, strict=True):
+        assert_printed_equal(a, b)
 
 
 def test_the_default_warning_limit_is_the_measured_threshold_rounded_down():

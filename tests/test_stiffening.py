@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from conftest import assert_printed_equal
 
 import spinbeam
 from spinbeam.stiffening import stiffening_map
@@ -162,7 +163,10 @@ def test_the_page_is_written_from_the_stored_maps():
     # python docs/stiffening.py --page regenerates it; python docs/stiffening.py the maps too
     docs = _stiffening_docs()
     committed = (DOCS / "stiffening.md").read_text(encoding="utf-8")
-    assert docs.page() + "\n" == committed
+    old, new = committed.splitlines(), (docs.page() + "\n").splitlines()
+    assert len(old) == len(new)
+    for a, b in zip(old, new, strict=True):  # its fits: compared at their printed digits
+        assert_printed_equal(a, b)
 
 
 def test_a_small_difference_is_resolved_at_the_default_tolerance():

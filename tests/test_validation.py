@@ -14,7 +14,7 @@ import re
 import sys
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, assert_printed_equal
 
 _spec = importlib.util.spec_from_file_location("validation", ROOT / "docs" / "validation.py")
 validation = importlib.util.module_from_spec(_spec)
@@ -60,14 +60,12 @@ _SUMMARY = re.compile(
 )
 
 
-def _numbers(text):
-    return [float(x) for x in re.findall(r"\| (-?\d+\.?\d*(?:e[-+]?\d+)?) \|", text)]
-
-
 @pytest.mark.slow
 def test_committed_gallery_is_current(tmp_path):
     # docs/validation.md is generated, not typed: regenerate with
-    # `python docs/validation.py` and commit the result
+    # `python docs/validation.py` and commit the result. Its numbers are compared at the
+    # precision they are printed (one unit in the last digit: a new LAPACK or OpenBLAS build
+    # moves a value by 1e-9 and a printed -7.05e-05 turns from -7.1e-05 into -7.0e-05)
     committed = (ROOT / "docs" / "validation.md").read_text(encoding="utf-8")
     fresh = validation.build_gallery(tmp_path, figures=False)
     strip = lambda s: [x for x in s.splitlines() if x.strip() and not x.startswith("![")]  # noqa: E731
@@ -78,26 +76,12 @@ def test_committed_gallery_is_current(tmp_path):
         # the large-deflection section's implicit Newton iteration makes step decisions that
         # rounding can tip: its numbers are compared to 1e-5 (its peaks are converged to 1e-4)
         loose = loose or (old.startswith("## ") and "Large deflection" in old)
-        if old != new:  # allow last-digit rounding differences between machines
-            if loose:
-                x, y = _all_numbers(old), _all_numbers(new)
-                assert len(x) == len(y), (old, new)
-                assert all(
-                    abs(p - q) <= 1e-5 * max(1e-3, abs(q)) for p, q in zip(x, y, strict=True)
-                ), (old, new)
-                continue
-            summary = _SUMMARY.fullmatch(new)
-            if summary:  # a ratio of two table cells: it moves with their last digits
-                former = _SUMMARY.fullmatch(old)
-                assert former and former[1] == summary[1], (old, new)
-                assert float(former[2]) <= 1.0 and float(summary[2]) <= 1.0, (old, new)
-                continue
-            x, y = _numbers(old), _numbers(new)
-            assert len(x) == len(y) and x, (old, new)
-            assert all(
-                abs(p - q) <= 1e-8 * max(1.0, abs(q)) + 1e-12 for p, q in zip(x, y, strict=True)
-            ), (old, new)
-
-
-def _all_numbers(text):
-    return [float(x) for x in re.findall(r"-?\d+\.?\d*(?:e[-+]?\d+)?", text)]
+        summary = _SUMMARY.fullmatch(new)
+        if summary and old != new:  # a ratio of two table cells: it moves with their digits
+            former = _SUMMARY.fullmatch(old)
+            assert former and former[1] == summary[1], (old, new)
+            assert float(former[2]) <= 1.0 and float(summary[2]) <= 1.0, (old, new)
+            continue
+        # a difference column carries the rounding of the value it is taken from: 1e-8 of
+        # the value (the exact tables' tolerance is 5e-8) on top of the last printed digit
+        assert_printed_equal(old, new, relative=1e-5 if loose else 0.0, absolute=1e-8)
