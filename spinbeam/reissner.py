@@ -338,6 +338,11 @@ def _compiled_kernels() -> Any:
         return None
     from spinbeam import _exact_compiled  # optional
 
+    kernel.announce_compilation(
+        (_exact_compiled.collocation, _exact_compiled.velocity_residual),
+        "the geometrically exact beam's kernels",
+        _exact_compiled.COMPILE_SECONDS,
+    )
     return _exact_compiled
 
 

@@ -1,9 +1,13 @@
 """The compiled fast path computes what the NumPy reference computes: the same steps, the
-same numbers to rounding, the same statuses. (Skipped where numba is not installed.)"""
+same numbers to rounding, the same statuses; numba is a core dependency, and its first
+compilation is announced in one line."""
 
 from __future__ import annotations
 
 import itertools
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -11,7 +15,53 @@ import pytest
 import spinbeam
 from spinbeam.solvers import kernel
 
-pytestmark = pytest.mark.skipif(not kernel.available(), reason="numba is not installed")
+pytestmark = pytest.mark.skipif(not kernel.available(), reason="SPINBEAM_COMPILED=0")
+
+
+def test_numba_is_a_core_dependency():
+    import tomllib
+
+    from conftest import ROOT
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    assert any(d.startswith("numba>=") for d in project["dependencies"])
+
+
+def test_the_first_compilation_is_announced_once_and_a_cached_one_not(tmp_path):
+    # a cached numba function in a module of its own, with an empty numba cache: the first
+    # process compiles it (one line on stderr), the second loads it from the cache (silent)
+    (tmp_path / "tiny.py").write_text(
+        textwrap.dedent(
+            """
+            import numba
+
+            @numba.njit(cache=True)
+            def twice(x):
+                return 2.0 * x
+            """
+        )
+    )
+    script = textwrap.dedent(
+        """
+        import tiny
+        from spinbeam.solvers import kernel
+        for _ in range(2):
+            kernel.announce_compilation((tiny.twice,), "the tiny kernel", 1.0)
+        print(kernel.cold((tiny.twice,)), tiny.twice(1.5))
+        print(kernel.cold((tiny.twice,)))
+        """
+    )
+    env = {"PYTHONPATH": str(tmp_path), "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PATH": ""}
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True
+        )
+        for _ in range(2)
+    ]
+    first, second = runs
+    assert first.stderr.count("spinbeam: compiling the tiny kernel, once, about 1 s") == 1
+    assert first.stdout.split() == ["True", "3.0", "False"]
+    assert second.stderr == "" and second.stdout.split() == ["False", "3.0", "False"]
 
 
 def _both(monkeypatch, config):

@@ -6,8 +6,9 @@ the reference: general (batches, any remainder, non-classical damping, sampled f
 Radau) and readable. For the common case (one case, the Ritz remainder, classical or no
 damping, a maneuver whose forcing is piecewise polynomial) their per-step cost is dominated
 by the overhead of many small NumPy calls, so the same algorithm is also compiled. It is used
-automatically when numba is installed (``pip install "spinbeam[fast]"``) and the problem is
-one it handles; set the environment variable ``SPINBEAM_COMPILED=0`` to use the reference
+automatically (numba is a core dependency) when the problem is one it handles; the first use
+on a fresh install announces the compilation in one line on stderr (about 20 s, once: numba
+caches the kernels); set the environment variable ``SPINBEAM_COMPILED=0`` to use the reference
 instead. ``tests/test_kernel.py`` checks that both give the same numbers (to rounding).
 """
 
@@ -17,6 +18,7 @@ import importlib.util
 import math
 import os
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,7 +29,13 @@ from spinbeam.solvers.driver import Status
 from spinbeam.solvers.etd import ETDRK4, first_step, max_step
 from spinbeam.solvers.problem import ModalProblem
 
-__all__ = ["CompiledSolution", "available", "integrate_compiled", "supports"]
+__all__ = [
+    "CompiledSolution",
+    "announce_compilation",
+    "available",
+    "integrate_compiled",
+    "supports",
+]
 
 FloatArray = NDArray[np.float64]
 _MAX_DEGREE = 7
@@ -38,6 +46,47 @@ def available() -> bool:
     if os.environ.get("SPINBEAM_COMPILED", "1").strip() in ("0", "no", "false", "off"):
         return False
     return importlib.util.find_spec("numba") is not None
+
+
+#: What has been announced as compiling in this process (a module name each).
+_ANNOUNCED: set[str] = set()
+
+
+def cold(kernels: Sequence[Any]) -> bool:
+    """Whether calling the numba functions ``kernels`` will compile one of them: it is
+    neither compiled in this process nor in numba's cache (a fresh install, a new numba, or
+    changed source). ``False`` when it cannot be told."""
+    for dispatcher in kernels:
+        if getattr(dispatcher, "signatures", None):
+            continue  # compiled (or loaded) in this process
+        try:  # numba's cache index: {} when the cache is missing or stale
+            if not dispatcher._cache._cache_file._load_index():
+                return True
+        except Exception:  # not a cached numba function, or another numba: say nothing
+            return False
+    return False
+
+
+def announce_compilation(kernels: Sequence[Any], what: str, seconds: float) -> None:
+    """Print one line on stderr, once per process and ``what``, before the entry points
+    ``kernels`` compile (see :func:`cold`): ``what`` is compiled, once, in about
+    ``seconds``."""
+    if what in _ANNOUNCED:
+        return
+    _ANNOUNCED.add(what)
+    if cold(kernels):
+        import sys  # start-up
+
+        print(
+            f"spinbeam: compiling {what}, once, about {seconds:.0f} s (numba caches them for "
+            "later runs)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
+#: Measured time to compile the integrator's kernels from a cold cache (2-core host, s).
+COMPILE_SECONDS = 20.0
 
 
 def supports(problem: ModalProblem) -> bool:
@@ -99,6 +148,7 @@ def integrate_compiled(
     """Integrate a one-case problem (see :func:`supports`) over the output times ``t_out``."""
     from spinbeam.solvers import _compiled as k  # optional (numba)
 
+    announce_compilation((k.advance, k.dense), "the integrator's kernels", COMPILE_SECONDS)
     start = time.perf_counter()
     reference = ETDRK4(problem)  # for its error weights and the first step size
     n = problem.modes
