@@ -20,7 +20,10 @@ maneuver and of the dominant residual frequency are written.
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -33,6 +36,7 @@ from spinbeam.io import write_csv, write_table, write_text
 from spinbeam.maneuvers import Quintic
 from spinbeam.matrices import rigid_inertia
 from spinbeam.plotting import (
+    Trace,
     figure,
     mark_maneuver_end,
     plot_comparison_panels,
@@ -135,6 +139,7 @@ def reproduce(
     log: Callable[[str], None] | None = print,
     image_format: str = "png",
     dpi: int = 150,
+    workers: int | None = None,
 ) -> list[PaperFigure]:
     """Write Figs. 2–9 (image + CSV), ``summary.txt``, ``summary.csv`` and ``captions.md``
     to ``out_dir``.
@@ -153,7 +158,19 @@ def reproduce(
         Where to print the tables (``None``: silent).
     image_format, dpi
         ``"png"``, ``"pdf"`` or ``"svg"``, and the resolution of raster images.
+    workers
+        Processes that draw the figures (default: up to two, as the cores allow; ``1``
+        draws them in this process). The simulations run in this process.
+
+    Returns
+    -------
+    list of PaperFigure
+        The figures, in order, with the files written and the statistics printed.
     """
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
+        raise ConfigError("workers", "a whole number of processes of at least 1", workers)
     if image_format not in ("png", "pdf", "svg"):
         raise ConfigError("--format", "one of 'png', 'pdf', 'svg'", image_format)
     out = Path(out_dir)
@@ -185,12 +202,11 @@ def reproduce(
     # Figs. 2 and 3: the profiles
     cases = {0.0725: base, 0.03625: preset("paper-hL0.05")}
     mu = {h: rigid_inertia(c.beam, c.hub, c.tip) for h, c in cases.items()}
+    jobs: list[tuple[Callable[..., Path], dict[str, Any]]] = []
     for number, quantity, title in (
         (2, "theta_dot", "Prescribed hub velocity"),
         (3, "theta_ddot", "Prescribed hub acceleration"),
     ):
-        fig, ax = figure()
-        plot_profile(maneuver, t, quantity, ax=ax, color="C0")
         mean_rate = maneuver.angle / maneuver.duration
         caption = (
             f"quintic rest-to-rest, θ_f = π/2 in t_c = {maneuver.duration:g} s: "
@@ -204,17 +220,13 @@ def reproduce(
             )
             for h, v in mu.items():
                 data[f"torque_h{h:g}"] = v * data[quantity]
-            ax.set_xlim(0.0, 2.0 * maneuver.duration)
-            torque_axis = ax.twinx()
-            low, high = ax.get_ylim()
-            torque_axis.set_ylim(low * mu[0.0725], high * mu[0.0725])
-            torque_axis.set_ylabel("torque M = μθ̈ (N m), h = 0.0725 m")
-        ax.set_xlim(0.0, float(t[-1]))  # the same time span as every figure
-        mark_maneuver_end(ax, maneuver.duration)
-        ax.set_title(f"Fig. {number}. {title}", fontsize="medium")
         png, data_csv = out / f"fig{number}.{image_format}", out / f"fig{number}.csv"
         info = record(base, what=f"Fig. {number}: {caption}")
-        save_figure(fig, png, dpi=dpi, provenance=info)
+        jobs.append(
+            (_draw_profile, {"number": number, "title": title, "maneuver": maneuver, "t": t,
+                             "quantity": quantity, "torque_inertia": mu[0.0725], "path": png,
+                             "dpi": dpi, "provenance": info})
+        )  # fmt: skip
         write_csv(data_csv, data, provenance=info)
         figures.append(PaperFigure(number, title, caption, png, data_csv))
         if log:
@@ -242,14 +254,6 @@ def reproduce(
                 "(the paper's nonlinear model); panels: the signal, the difference paper − "
                 "linear, and the residual after t_c on its own scale"
             )
-            from matplotlib.figure import Figure  # optional
-
-            fig = Figure(figsize=(6.4, 6.6), layout="constrained")
-            plot_comparison_panels(results, signal, fig)
-            fig.suptitle(
-                f"Fig. {number}. {what}, prescribed {drive}; {_caption(height)}",
-                fontsize="small",
-            )
             png, data_csv = out / f"fig{number}.{image_format}", out / f"fig{number}.csv"
             first = next(iter(results.values()))
             info = record(
@@ -259,7 +263,13 @@ def reproduce(
                 note="the config is that of the first variant; the others differ only in "
                 "model.variant",
             )
-            save_figure(fig, png, dpi=dpi, provenance=info)
+            jobs.append(
+                (_draw_comparison, {
+                    "traces": {k: Trace.of(r, signal) for k, r in results.items()},
+                    "signal": signal, "path": png, "dpi": dpi, "provenance": info,
+                    "title": f"Fig. {number}. {what}, prescribed {drive}; {_caption(height)}",
+                })
+            )  # fmt: skip
             columns: dict[str, Any] = {"t": first.t}
             for variant, label in MODELS.items():
                 columns[f"{signal}_{variant}"] = getattr(results[label], signal)
@@ -269,6 +279,7 @@ def reproduce(
             if log:
                 log(entry.table() + "\n")
 
+    _draw_all(jobs, workers)
     text = (
         "\n\n".join(f.table() if f.rows else f"Fig. {f.number}: {f.caption}" for f in figures)
         + "\n"
@@ -287,3 +298,60 @@ def reproduce(
     )
     write_table(out / "summary.csv", rows, provenance=info)
     return figures
+
+
+def _draw_profile(
+    number: int,
+    title: str,
+    maneuver: Quintic,
+    t: np.ndarray,
+    quantity: str,
+    torque_inertia: float,
+    path: Path,
+    dpi: int,
+    provenance: dict[str, Any],
+) -> Path:
+    """Fig. 2 or 3: the prescribed hub velocity or acceleration (with the torque axis)."""
+    fig, ax = figure()
+    plot_profile(maneuver, t, quantity, ax=ax, color="C0")
+    if number == 3:
+        torque_axis = ax.twinx()
+        low, high = ax.get_ylim()
+        torque_axis.set_ylim(low * torque_inertia, high * torque_inertia)
+        torque_axis.set_ylabel("torque M = μθ̈ (N m), h = 0.0725 m")
+    ax.set_xlim(0.0, float(t[-1]))  # the same time span as every figure
+    mark_maneuver_end(ax, maneuver.duration)
+    ax.set_title(f"Fig. {number}. {title}", fontsize="medium")
+    return save_figure(fig, path, dpi=dpi, provenance=provenance)
+
+
+def _draw_comparison(
+    traces: dict[str, Trace],
+    signal: str,
+    title: str,
+    path: Path,
+    dpi: int,
+    provenance: dict[str, Any],
+) -> Path:
+    """Figs. 4-9: the two models' signal, their difference and the residual, in panels."""
+    from matplotlib.figure import Figure  # optional
+
+    fig = Figure(figsize=(6.4, 6.6), layout="constrained")
+    plot_comparison_panels(traces, signal, fig)
+    fig.suptitle(title, fontsize="small")
+    return save_figure(fig, path, dpi=dpi, provenance=provenance)
+
+
+def _draw_all(jobs: list[tuple[Callable[..., Path], dict[str, Any]]], workers: int | None) -> None:
+    """Draw the figures, in parallel processes when more than one core is there (drawing
+    and encoding an image takes longer than its simulations)."""
+    count = min(2, os.cpu_count() or 1, len(jobs)) if workers is None else min(workers, len(jobs))
+    if count <= 1:
+        for draw, kwargs in jobs:
+            draw(**kwargs)
+        return
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else None)
+    with ProcessPoolExecutor(count, mp_context=context) as pool:
+        for done in [pool.submit(draw, **kwargs) for draw, kwargs in jobs]:
+            done.result()

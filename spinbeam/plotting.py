@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -26,6 +27,7 @@ if TYPE_CHECKING:
     from spinbeam.results import SimulationResult
 
 __all__ = [
+    "Trace",
     "figure",
     "mark_maneuver_end",
     "new_axes",
@@ -36,7 +38,53 @@ __all__ = [
     "plot_shapes",
     "plot_signal",
     "save_figure",
+    "thin",
 ]
+
+#: Pixel columns per inch of figure width that :func:`thin` keeps a minimum and a maximum
+#: for (a 300 dpi image; the default figures are saved at 130-150 dpi).
+THIN_PER_INCH = 300
+
+
+def thin(t: np.ndarray, y: np.ndarray, columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, y)`` reduced to what ``columns`` pixel columns can show: in each of
+    ``columns`` equal runs of samples, the first sample, the smallest and the largest, in time
+    order (every peak and trough is kept, so the drawn envelope is the data's). Arrays of up
+    to ``4 columns`` samples, and any with a non-finite value, are returned as they are.
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 100_001)
+    >>> ts, ys = thin(t, np.sin(40.0 * t), 500)
+    >>> ts.size <= 1500, float(ys.max()) == float(np.sin(40.0 * t).max())
+    (True, True)
+    """
+    n = y.size
+    if n <= 4 * columns or t.size != n or not np.all(np.isfinite(y)):
+        return t, y
+    edges = np.linspace(0, n, columns + 1).astype(np.intp)
+    starts = edges[:-1]
+    lows = np.minimum.reduceat(y, starts)
+    highs = np.maximum.reduceat(y, starts)
+    keep = np.zeros(n, dtype=bool)
+    keep[starts] = True
+    keep[-1] = True
+    # the index of each run's minimum and maximum: the first sample equal to it in the run
+    run = np.repeat(np.arange(columns), np.diff(edges))
+    for extreme in (lows, highs):
+        hit = np.flatnonzero(y == extreme[run])
+        first = np.unique(run[hit], return_index=True)[1]
+        keep[hit[first]] = True
+    return t[keep], y[keep]
+
+
+def _columns(ax: Any) -> int:
+    """The pixel columns of ``ax``'s figure at :data:`THIN_PER_INCH`."""
+    return max(int(ax.figure.get_figwidth() * THIN_PER_INCH), 100)
+
+
+def _line(ax: Any, t: np.ndarray, y: np.ndarray, **kwargs: Any) -> Any:
+    """``ax.plot(t, y)`` with the data thinned to the figure's resolution."""
+    return ax.plot(*thin(np.asarray(t), np.asarray(y), _columns(ax)), **kwargs)
 
 
 def _scale(signal: str) -> tuple[float, str]:
@@ -111,7 +159,7 @@ def plot_signal(
         raise ConfigError("signal", "one of " + ", ".join(result.signals), signal)
     ax = new_axes(ax)
     factor = _scale(signal)[0]
-    ax.plot(result.t, np.asarray(result.signals[signal]) * factor, **kwargs)
+    _line(ax, result.t, np.asarray(result.signals[signal]) * factor, **kwargs)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(_ylabel(signal))
     end = result.maneuver_end
@@ -152,8 +200,31 @@ def mark_maneuver_end(ax: matplotlib.axes.Axes, end: float | None, label: bool =
         )  # fmt: skip
 
 
+@dataclass(frozen=True)
+class Trace:
+    """One signal of one run, as a plot needs it (plain arrays: it pickles cheaply, so that
+    figures can be drawn in other processes): times, values (SI), the maneuver's end, and
+    the frequency of the mode that rings most after it (rad/s; NaN if none)."""
+
+    t: np.ndarray
+    values: np.ndarray
+    maneuver_end: float | None = None
+    ringing: float = float("nan")
+
+    @classmethod
+    def of(cls, result: SimulationResult, signal: str) -> Trace:
+        """The trace of ``signal`` in ``result``."""
+        modes = result.residual(1)
+        return cls(
+            np.asarray(result.t),
+            np.asarray(result.signals[signal]),
+            result.maneuver_end,
+            modes[0].frequency_rad_s if modes else float("nan"),
+        )
+
+
 def plot_comparison_panels(
-    results: Mapping[str, SimulationResult],
+    results: Mapping[str, SimulationResult | Trace],
     signal: str = "tip_deflection",
     fig: matplotlib.figure.Figure | None = None,
     *,
@@ -162,33 +233,35 @@ def plot_comparison_panels(
     """Two results compared so that their difference shows: the signal (top), the
     difference second − first (middle), and the residual after the maneuver zoomed to its
     own scale (bottom). The maneuver's end t_c is marked and labelled; the legend sits
-    above the panels, off the data. Returns the three axes."""
+    above the panels, off the data. ``results`` are results or their :class:`Trace` of
+    ``signal``. Returns the three axes."""
     from matplotlib.figure import Figure  # optional
 
     if fig is None:
         fig = Figure(figsize=(6.4, 6.4), layout="constrained")
+    traces = {k: v if isinstance(v, Trace) else Trace.of(v, signal) for k, v in results.items()}
     top, middle, bottom = fig.subplots(3, 1, gridspec_kw={"height_ratios": [2.0, 1.2, 1.2]})
     factor, unit = _scale(signal)
-    labels = list(results)
-    first = results[labels[0]]
+    labels = list(traces)
+    first = traces[labels[0]]
     end = first.maneuver_end
     styles = [{"color": "C0", "lw": 1.6}, {"color": "C3", "lw": 1.0, "ls": "--"}]
     span = t_max if t_max is not None else (float(first.t[-1]) if first.t.size else 1.0)
     for k, label in enumerate(labels):
-        r = results[label]
-        top.plot(r.t, np.asarray(r.signals[signal]) * factor, label=label, **styles[k % 2])
+        r = traces[label]
+        _line(top, r.t, r.values * factor, label=label, **styles[k % 2])
     top.set_ylabel(_ylabel(signal))
     if len(labels) > 1:
-        other = results[labels[1]]
+        other = traces[labels[1]]
         n = min(first.t.size, other.t.size)
-        diff = np.asarray(other.signals[signal])[:n] - np.asarray(first.signals[signal])[:n]
-        middle.plot(first.t[:n], diff * factor, color="k", lw=0.9)
+        diff = other.values[:n] - first.values[:n]
+        _line(middle, first.t[:n], diff * factor, color="k", lw=0.9)
         middle.set_ylabel(f"{labels[1]} − {labels[0]}\n({unit})", fontsize="small")
     after = first.t > (end if end is not None else 0.0)
     for k, label in enumerate(labels):
-        r = results[label]
+        r = traces[label]
         mask = r.t > (end if end is not None else 0.0)
-        bottom.plot(r.t[mask], np.asarray(r.signals[signal])[mask] * factor, **styles[k % 2])
+        _line(bottom, r.t[mask], r.values[mask] * factor, **styles[k % 2])
     bottom.set_xlabel("time (s)")
     for ax in (top, middle, bottom):
         ax.set_xlim(0.0, span)
@@ -196,13 +269,12 @@ def plot_comparison_panels(
         mark_maneuver_end(ax, end, label=ax is top)
     if np.any(after):  # eight periods of the mode that rings most
         start = float(first.t[after][0])
-        modes = first.residual(1)
-        window = 16.0 * np.pi / modes[0].frequency_rad_s if modes else span - start
+        ringing = first.ringing
+        window = 16.0 * np.pi / ringing if np.isfinite(ringing) else span - start
         stop = min(span, start + window)
         bottom.set_xlim(start, stop)
         shown = (first.t >= start) & (first.t <= stop)
-        values = [np.abs(np.asarray(r.signals[signal])[(r.t >= start) & (r.t <= stop)])
-                  for r in results.values()]  # fmt: skip
+        values = [np.abs(r.values[(r.t >= start) & (r.t <= stop)]) for r in traces.values()]
         peak = max((float(v.max()) for v in values if v.size), default=0.0) * factor
         if peak > 0.0 and np.any(shown):
             bottom.set_ylim(-1.15 * peak, 1.15 * peak)
@@ -222,7 +294,7 @@ def plot_profile(
     """A maneuver's prescribed ``theta``, ``theta_dot`` or ``theta_ddot`` against time."""
     ax = new_axes(ax)
     index = {"theta": 0, "theta_dot": 1, "theta_ddot": 2}[quantity]
-    ax.plot(t, maneuver.kinematics(t)[index], **kwargs)
+    _line(ax, t, maneuver.kinematics(t)[index], **kwargs)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(_ylabel(quantity))
     ax.grid(True, lw=0.3)
