@@ -11,8 +11,12 @@ numbers in full double precision (``repr`` round-trips), strings and booleans as
 Outputs are checked before the work that produces them (:func:`check_output`): a folder that
 cannot be written, a parent that is a file, a name too long for the file system, or an output
 that would overwrite an input is a one-line :class:`~spinbeam.errors.ConfigError` before
-anything is computed. A folder of results is written as a whole (:func:`atomic_folder`): it
-appears complete or not at all.
+anything is computed. :func:`check_clashes` compares every file a run reads with every file
+and folder it writes, by identity (device and inode, so symbolic and hard links are seen
+through) and by place (an input inside a folder that is replaced). A folder of results is
+written as a whole (:func:`atomic_folder`): it appears complete or not at all, and it keeps a
+manifest of what it holds, so that a later run replaces it only if nothing else was put
+there.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ import json
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -33,8 +38,11 @@ from spinbeam.errors import ConfigError
 
 __all__ = [
     "FOLDER_MARK",
+    "Output",
     "atomic_folder",
     "atomic_write",
+    "atomic_writes",
+    "check_clashes",
     "check_output",
     "check_replaceable",
     "csv_text",
@@ -116,38 +124,146 @@ def check_output(
     return out
 
 
-#: The file that marks a folder of results written by :func:`atomic_folder`.
+#: The file that marks a folder of results written by :func:`atomic_folder`: its manifest,
+#: one line per file it wrote (relative paths), after a line of explanation.
 FOLDER_MARK = ".spinbeam-output"
+_MARK_HEAD = "written by spinbeam; replaced whole by the next run; it wrote:"
 
 
-def check_replaceable(path: str | Path, argument: str) -> None:
-    """A folder :func:`atomic_folder` may replace: absent, empty, or written by it before."""
+def _manifest(folder: Path) -> set[str] | None:
+    """The files spinbeam wrote in ``folder`` (relative paths), or ``None`` if it did not
+    write the folder."""
+    try:
+        lines = (folder / FOLDER_MARK).read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError):
+        return None
+    if not lines or not lines[0].startswith("written by spinbeam"):
+        return None
+    return set(lines[1:])
+
+
+def _contents(folder: Path) -> list[str]:
+    """Every file and link under ``folder`` (relative paths, sorted), not following links."""
+    found = []
+    for root, dirs, files in os.walk(folder):
+        base = Path(root).relative_to(folder)
+        for name in [*files, *(d for d in dirs if (Path(root) / d).is_symlink())]:
+            found.append((base / name).as_posix())
+    return sorted(found)
+
+
+def check_replaceable(path: str | Path, argument: str, *, force: bool = False) -> None:
+    """A folder :func:`atomic_folder` may replace: absent, empty, or written by it and
+    holding nothing but what it wrote (its manifest). ``force`` allows any folder."""
     folder = Path(path)
-    if folder.is_dir() and any(folder.iterdir()) and not (folder / FOLDER_MARK).is_file():
+    if force or not folder.is_dir() or not any(folder.iterdir()):
+        return
+    written = _manifest(folder)
+    if written is None:
         raise ConfigError(
             argument,
             "a new or empty folder, or one spinbeam wrote (this one holds other files; "
-            "spinbeam replaces its output folders whole)",
+            "spinbeam replaces its output folders whole; --force replaces it anyway)",
+            str(path),
+        )
+    foreign = [name for name in _contents(folder) if name != FOLDER_MARK and name not in written]
+    if foreign:
+        raise ConfigError(
+            argument,
+            f"a folder holding only what spinbeam wrote there ({foreign[0]!r} is not among "
+            "its files, and the folder is replaced whole; move it, or --force)",
             str(path),
         )
 
 
-def atomic_folder(path: str | Path, writer: Callable[[Path], object]) -> Path:
+@dataclass(frozen=True)
+class Output:
+    """A path a run will write: a file (with the files that go with it, e.g. its sidecar),
+    or a folder that is replaced whole. ``argument`` names it in errors."""
+
+    argument: str
+    path: Path
+    folder: bool = False
+    companions: tuple[Path, ...] = ()
+
+    def paths(self) -> tuple[Path, ...]:
+        return (self.path, *self.companions)
+
+
+def _identity(path: Path) -> tuple[int, int] | None:
+    try:
+        info = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return info.st_dev, info.st_ino
+
+
+def _absolute(path: Path) -> Path:
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):
+        return Path(os.path.abspath(path))
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def check_clashes(reads: Iterable[tuple[str, str | Path]], writes: Iterable[Output]) -> None:
+    """Refuse, before any work, a run that would write over or delete one of its inputs.
+
+    ``reads`` are (what, path) of every file the run reads (config, tables, base files, a
+    result); ``writes`` every :class:`Output`. An output file clashes with an input that is
+    the same file (same device and inode: a symbolic or hard link to it included) or the
+    same path; a folder that is replaced whole clashes with every input inside it (as given
+    or with its links resolved). The ConfigError names the output's argument and the input.
+    """
+    inputs = []
+    for what, given in reads:
+        path = Path(given)
+        inputs.append((what, path, _identity(path), _absolute(path), Path(os.path.abspath(path))))
+    for out in writes:
+        for target in out.paths():
+            identity, resolved = _identity(target), _absolute(target)
+            for what, path, their_identity, their_resolved, their_absolute in inputs:
+                if out.folder and target == out.path:
+                    clash = _inside(their_resolved, resolved) or _inside(
+                        their_absolute, Path(os.path.abspath(target))
+                    )
+                else:
+                    clash = resolved == their_resolved or (
+                        identity is not None and identity == their_identity
+                    )
+                if clash:
+                    where = "holds" if out.folder and target == out.path else "is"
+                    raise ConfigError(
+                        out.argument,
+                        f"an output that does not replace an input of the run ({target} "
+                        f"{where} {what} {str(path)!r})",
+                        str(out.path),
+                    )
+
+
+def atomic_folder(
+    path: str | Path, writer: Callable[[Path], object], *, force: bool = False
+) -> Path:
     """Call ``writer(tmp_folder)`` and put the folder at ``path`` only if it succeeds.
 
-    An existing folder at ``path`` (see :func:`check_replaceable`) is replaced as a whole
-    (moved aside, then removed), so readers see either the old set of files or the new one.
+    An existing folder at ``path`` (see :func:`check_replaceable`; ``force`` replaces any
+    folder) is replaced as a whole (moved aside, then removed), so readers see either the
+    old set of files or the new one. The folder's :data:`FOLDER_MARK` lists what it holds.
     """
     import shutil  # start-up
 
-    check_replaceable(path, "--out")
+    check_replaceable(path, "--out", force=force)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent))
     old: Path | None = None
     try:
         writer(tmp)
-        (tmp / FOLDER_MARK).write_text("written by spinbeam; replaced whole by the next run\n")
+        manifest = [_MARK_HEAD, *(n for n in _contents(tmp) if n != FOLDER_MARK)]
+        (tmp / FOLDER_MARK).write_text("\n".join(manifest) + "\n", encoding="utf-8")
         os.chmod(tmp, 0o777 & ~_umask())
         if path.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
@@ -167,18 +283,32 @@ def atomic_folder(path: str | Path, writer: Callable[[Path], object]) -> Path:
 
 def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
     """Call ``writer(tmp_path)`` and move the temporary file to ``path`` if it succeeds."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    return atomic_writes([(Path(path), writer)])[0]
+
+
+def atomic_writes(items: Iterable[tuple[Path, Callable[[Path], object]]]) -> list[Path]:
+    """Write several files that belong together (a table and its provenance sidecar): each
+    ``writer(tmp_path)`` writes a temporary file beside its target, and only when all have
+    succeeded are they moved into place, in the order given (a file before its sidecar, so
+    that a sidecar never exists without its file). A failure removes every temporary file
+    and leaves the targets as they were."""
+    pending: list[tuple[Path, Path]] = []
     try:
-        writer(Path(tmp))
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
+        for path, writer in items:
+            path = Path(path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            os.close(fd)
+            pending.append((Path(name), path))
+            writer(Path(name))
+            os.chmod(name, 0o666 & ~_umask())
+        for tmp, path in pending:
+            os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        for tmp, _path in pending:
+            tmp.unlink(missing_ok=True)
         raise
-    return path
+    return [path for _tmp, path in pending]
 
 
 def _cell(value: Any) -> str:
@@ -229,7 +359,8 @@ def write_table(
 
     Numeric columns are written with ``%.17g`` (exact round trip); columns holding strings
     or booleans are written as text. ``provenance`` (a :func:`spinbeam.provenance.record`)
-    goes to the JSON sidecar ``PATH.json``, written first, so that a table never lacks it.
+    goes to the JSON sidecar ``PATH.json``; both are written in full before either is moved
+    into place (:func:`atomic_writes`), the table first.
     """
     if isinstance(rows, Mapping):
         columns = dict(rows)
@@ -242,10 +373,15 @@ def write_table(
         for v in columns.values()
     )
     text = csv_text(columns) if numeric and columns else table_text(columns)
+    files: list[tuple[Path, Callable[[Path], object]]] = [(Path(path), _text_writer(text))]
     if provenance is not None:
-        sidecar = Path(str(path) + ".json")
-        write_text(sidecar, json.dumps(dict(provenance), sort_keys=True, indent=1, default=str))
-    return write_text(path, text)
+        sidecar = json.dumps(dict(provenance), sort_keys=True, indent=1, default=str)
+        files.append((Path(str(path) + ".json"), _text_writer(sidecar)))
+    return atomic_writes(files)[0]
+
+
+def _text_writer(text: str) -> Callable[[Path], object]:
+    return lambda tmp: tmp.write_text(text, encoding="utf-8")
 
 
 def write_csv(

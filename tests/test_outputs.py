@@ -24,7 +24,7 @@ def _one_line(r):
 def test_a_parent_that_is_a_file_is_refused_before_any_work(cli, tmp_path, monkeypatch):
     (tmp_path / "afile").write_text("mine")
     ran = []
-    monkeypatch.setattr("spinbeam.cli.simulate", lambda case: ran.append(case))
+    monkeypatch.setattr("spinbeam.cli.simulate.simulate", lambda case, **kw: ran.append(case))
     r = cli("simulate", "--preset", "paper-hL0.10", "--out", tmp_path / "afile" / "o.csv")
     assert r.returncode == 2 and _one_line(r) and "is a file" in r.stderr
     assert not ran  # refused before computing
@@ -40,7 +40,7 @@ def test_an_output_may_not_overwrite_the_input(cli, tmp_path):
     config = tmp_path / "case.csv"  # a TOML file with an unusual name
     config.write_text('preset = "paper-hL0.10"\n')
     r = cli("simulate", "--config", config, "--out", config)
-    assert r.returncode == 2 and "not also an input" in r.stderr
+    assert r.returncode == 2 and "does not replace an input" in r.stderr and _one_line(r)
     assert config.read_text() == 'preset = "paper-hL0.10"\n'
 
 
