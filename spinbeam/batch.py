@@ -70,7 +70,7 @@ SUMMARY_UNITS = {
 }
 
 #: Signals every case of a batch computes (what the summary needs).
-_NEEDED = ("theta", "theta_dot", "tip_deflection", "root_moment", "hub_torque")
+_NEEDED = ("theta", "theta_dot", "tip_deflection", "tip_acceleration", "root_moment", "hub_torque")
 #: Cases stacked into one NumPy batch at most (bounds the memory of the dense output).
 STACK = 64
 
@@ -161,7 +161,7 @@ class _SharedModels:
             first = self.models.get(key)
         except TypeError:  # an input that cannot be hashed: no sharing
             return equations_of(case)
-        if first is not None and type(first) is RitzEquations:  # the small-deflection models
+        if first is not None and type(first) is RitzEquations:  # the modal (Ritz) models
             variant = VARIANTS.get(case.model.variant)
             variant.check(case)
             eom = variant.equations(case, matrices=first.matrices)
@@ -277,7 +277,7 @@ def _run_batch(
     for index, config in enumerate(cases):
         case = None
         try:
-            case = config if isinstance(config, Case) else load_config(config)
+            case = load_config(config)
             prepared.append((index, case, models.equations(case)))
         except SpinbeamError as exc:
             outcomes[index] = _invalid(case, str(exc), histories)

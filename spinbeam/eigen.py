@@ -70,7 +70,10 @@ class Modes:
             k = self.stiffness * p
             m = self.mass * q
             # finite: these matrices passed the unperturbed solve
-            lam = scipy.linalg.eigh(k, m, eigvals_only=True, check_finite=False)
+            try:
+                lam = scipy.linalg.eigh(k, m, eigvals_only=True, check_finite=False)
+            except np.linalg.LinAlgError:  # rounding alone makes M singular: no accuracy
+                return np.where(self.eigenvalues != 0.0, np.inf, 0.0)
             with np.errstate(divide="ignore", invalid="ignore"):
                 change = np.maximum(change, np.abs(lam / self.eigenvalues - 1.0))
         return np.where(self.eigenvalues != 0.0, 3.0 * change, 0.0)
@@ -216,6 +219,16 @@ def check_rounding(modes: Modes, slenderness: float, shear: bool) -> str:
         f"(slenderness L√(A/I) = {slenderness:.4g}: the Ritz eigenproblem spans too many "
         "orders of magnitude for double precision)"
     )
+    if not np.isfinite(error):
+        what = (
+            "trial functions that stay independent when the Ritz matrices are perturbed at "
+            "the level of their rounding (the mass matrix then turns singular: the family's "
+            "functions are numerically dependent at this number of terms)"
+        )
+        raise ConfigError(
+            "model.trial_functions",
+            f"{what}; use fewer model.terms or the 'legendre' family",
+        )
     if error > REFUSED_ACCURACY:
         raise ConfigError(
             "model.shear" if shear else "model.terms",

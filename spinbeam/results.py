@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import zipfile
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -20,15 +21,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from spinbeam.animation import animate
 from spinbeam.config import case_to_dict, load_config
-from spinbeam.eigen import free_hub_modes, generalized_modes
 from spinbeam.errors import ConfigError, SpinbeamError
 from spinbeam.io import atomic_write, write_csv
-from spinbeam.matrices import assemble
 from spinbeam.plotting import plot_signal
 from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
+from spinbeam.residual import Residual, ResidualMode, residual_vibration
 from spinbeam.signals import SIGNALS
-from spinbeam.summary import ResidualMode, peak, residual_modes
+from spinbeam.summary import peak
 
 if TYPE_CHECKING:
     import matplotlib.axes
@@ -45,11 +45,31 @@ FloatArray = NDArray[np.float64]
 #: built-in signals; a run may add more, see :meth:`SimulationResult.columns`).
 COLUMNS = ("t", *SIGNALS)
 
-#: SI unit of each built-in column.
-UNITS = {"t": "s", **{name: s.unit for name, s in SIGNALS.items()}}
 
-#: Axis label of each built-in column.
-LABELS = {"t": "time", **{name: s.label for name, s in SIGNALS.items()}}
+class _SignalField(Mapping[str, str]):
+    """Column name → one field of its signal, read from the registry when asked (so a
+    signal a plug-in registers after import has its unit and label too)."""
+
+    def __init__(self, attribute: str, time: str) -> None:
+        self._attribute, self._time = attribute, time
+
+    def __getitem__(self, name: str) -> str:
+        if name == "t":
+            return self._time
+        return str(getattr(SIGNALS[name], self._attribute))
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(("t", *SIGNALS))
+
+    def __len__(self) -> int:
+        return 1 + len(SIGNALS)
+
+
+#: SI unit of each column (``t`` and every registered signal).
+UNITS: Mapping[str, str] = _SignalField("unit", "s")
+
+#: Axis label of each column.
+LABELS: Mapping[str, str] = _SignalField("label", "time")
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,6 +113,8 @@ class SimulationResult:
     refined: dict[str, Any] | None = field(default=None, repr=False)
     #: :func:`spinbeam.check`'s report, when the run was asked to check itself
     check_report: Any = field(default=None, repr=False)
+    #: the residual vibration (:meth:`residual_vibration`), made with the run
+    vibration: Residual | None = field(default=None, repr=False)
 
     def __getattr__(self, name: str) -> FloatArray:
         signals = self.__dict__.get("signals")
@@ -136,12 +158,34 @@ class SimulationResult:
             return None
         return self.case.maneuver.active_until
 
+    def rate(self, name: str) -> FloatArray | None:
+        """The rate of change of a signal linear in the beam's coordinates (its row times
+        ``ė``), at the outputs; ``None`` for any other signal."""
+        if self.matrices is None or name not in self.matrices.rows or name not in self.signals:
+            return None
+        rates = self.coordinate_rates
+        if rates.shape != (self.t.size, self.matrices.rows[name].size):
+            return None
+        return np.asarray(rates @ self.matrices.rows[name])
+
     def peaks(self) -> dict[str, float]:
-        """The peak ``|value|`` of every signal (refined between samples, or taken from the
+        """The peak ``|value|`` of every signal (refined between samples: by the cubic
+        Hermite interpolant for a signal whose rate is known, see :meth:`rate`; taken from a
         finer sampling when the outputs are too coarse to resolve the response)."""
         if self.refined is not None:
             return {k[5:]: v for k, v in self.refined.items() if k.startswith("peak:")}
-        return {name: peak(self.t, values) for name, values in self.signals.items()}
+        out = {
+            name: peak(self.t, values, rate=self.rate(name))
+            for name, values in self.signals.items()
+        }
+        if "tip_acceleration" in self.signals and "tip_deflection" in self.signals:
+            out["tip_deflection"] = peak(
+                self.t,
+                self.signals["tip_deflection"],
+                rate=self.rate("tip_deflection"),
+                acceleration=self.signals["tip_acceleration"],
+            )
+        return out
 
     def subset(self, index: NDArray[np.intp]) -> SimulationResult:
         """This result at the output times ``index`` only."""
@@ -178,14 +222,20 @@ class SimulationResult:
             return out
         end = self.maneuver_end
         w = self.tip_deflection
+        wd = self.rate("tip_deflection")
+        wdd = self.signals.get("tip_acceleration")
         t = self.t
-        during = t <= end if end is not None else np.ones_like(t, dtype=bool)
+        last = float(t[-1]) if t.size else 0.0
+        during = (0.0, end if end is not None else last)
+        # the after window starts at the maneuver's end, where |w| may be largest; it is
+        # empty if the run ended before
+        after = (end, last) if end is not None and end < last else (math.inf, math.inf)
         modes = self.residual(1)
         freq = modes[0].frequency_rad_s if modes else math.nan
         return {
-            "peak_tip_deflection": peak(t, w),
-            "peak_tip_deflection_during": peak(t, w, during),
-            "peak_tip_deflection_after": peak(t, w, ~during),
+            "peak_tip_deflection": peak(t, w, rate=wd, acceleration=wdd),
+            "peak_tip_deflection_during": peak(t, w, rate=wd, acceleration=wdd, window=during),
+            "peak_tip_deflection_after": peak(t, w, rate=wd, acceleration=wdd, window=after),
             "peak_theta_dot": float(np.max(np.abs(self.theta_dot))) if w.size else math.nan,
             "residual_frequency_rad_s": freq,
             "residual_frequency_hz": freq / (2.0 * math.pi),
@@ -193,47 +243,61 @@ class SimulationResult:
         }
 
     def residual(self, count: int = 3) -> list[ResidualMode]:
-        """The modes that ring after the maneuver, largest tip amplitude first.
+        """The beam's modes that ring after the maneuver, largest tip amplitude first (at most
+        ``count``): :attr:`Residual.beam <spinbeam.residual.Residual.beam>` of
+        :meth:`residual_vibration`. Empty if the maneuver never ends, the run stopped before,
+        or the amplitudes are not defined (:attr:`~spinbeam.residual.Residual.note`)."""
+        return self.residual_vibration().largest(count)
 
-        The state at the first output at or after the end of the maneuver is projected on
-        the modes of the system's linear part after it: hub held at its final rate (velocity
-        drive) or free (torque drive). Empty if the maneuver never ends or the run stopped
-        before.
-        """
-        end = self.maneuver_end
-        if end is None or self.matrices is None or self.case is None or not self.t.size:
-            return []
-        k = int(np.searchsorted(self.t, end - 1e-12 * max(end, 1.0)))
-        if k >= self.t.size:
-            return []
-        m = self.matrices
+    def residual_vibration(self) -> Residual:
+        """The residual vibration after the maneuver, mode by mode: the beam's modes, the
+        hub's closed-loop modes apart, the static tip deflection (see
+        :mod:`spinbeam.residual`). Computed with the run; rebuilt from the case for a result
+        read back from a file."""
+        if self.vibration is not None:
+            return self.vibration
+        if self.case is None or self.matrices is None:
+            return Residual(note="the result keeps no case to rebuild its equations from")
         variant = VARIANTS.get(self.case.model.variant)
-        row = m.rows["tip_deflection"]
-        e, ed = self.coordinates[k], self.coordinate_rates[k]
-        if self.case.model.drive == "velocity":
-            rate = self.case.maneuver.final_rate if self.case.maneuver is not None else 0.0
-            if rate and variant.rate_terms:
-                modes = generalized_modes(m.stiffness + rate**2 * variant.centrifugal(m), m.mass)
-            elif self.linear_modes is not None:  # (K, M): the modes the run used
-                modes = self.linear_modes
-            else:
-                modes = generalized_modes(m.stiffness, m.mass)
-            y, yd, tip = e, ed, row
-        else:
-            modes = self.linear_modes
-            if modes is None:
-                modes = free_hub_modes(m.stiffness, m.mass, m.coupling, m.rigid_inertia)
-            y = np.concatenate([[self.theta[k]], e])
-            yd = np.concatenate([[self.theta_dot[k]], ed])
-            tip = np.concatenate([[0.0], row])
-        return residual_modes(
-            modes.omega,
-            modes.rigid,
-            modes.to_modal(y),
-            modes.to_modal(yd),
-            tip @ modes.vectors,
-            count,
+        eom = variant.equations(self.case, matrices=self.matrices)
+        w = self.signals.get("tip_deflection")
+        end = self.maneuver_end
+        after = (
+            float(np.max(np.abs(w[self.t >= end])))
+            if w is not None and end is not None and np.any(self.t >= end)
+            else math.nan
         )
+        vibration = residual_vibration(
+            self.case, eom, self.t, self.theta, self.theta_dot, self.coordinates,
+            self.coordinate_rates, peak_after=after,
+        )  # fmt: skip
+        object.__setattr__(self, "vibration", vibration)
+        return vibration
+
+    def residual_lines(self, count: int = 3) -> list[str]:
+        """The residual vibration in words (beam modes, hub modes apart, the static
+        deflection), for the command line and reports; amplitudes to three digits."""
+        vibration = self.residual_vibration()
+        if vibration.note and not vibration.beam:
+            return [f"residual vibration after the maneuver: not given ({vibration.note})"]
+        if not vibration.beam and not vibration.hub:
+            return []
+        lines = []
+        if vibration.beam:
+            lines.append(
+                "residual vibration after the maneuver, beam modes (tip amplitude): "
+                + "; ".join(_mode_text(r) for r in vibration.beam[:count])
+            )
+        if vibration.hub:
+            lines.append(
+                "the hub's closed-loop mode"
+                + ("s" if len(vibration.hub) > 1 else "")
+                + ": "
+                + "; ".join(_mode_text(r, hub=True) for r in vibration.hub)
+            )
+        if vibration.static_tip:
+            lines.append(f"about a static tip deflection of {1e3 * vibration.static_tip:.3g} mm")
+        return lines
 
     # ------------------------------------------------------------------ output
     def provenance(self) -> dict[str, Any]:
@@ -244,8 +308,7 @@ class SimulationResult:
             what="spinbeam time histories (SI units)",
             status=self.status,
             message=self.message,
-            units={name: UNITS.get(name, SIGNALS[name].unit if name in SIGNALS else "")
-                   for name in self.columns()},
+            units={name: UNITS.get(name, "") for name in self.columns()},
         )  # fmt: skip
 
     def to_csv(self, path: str | Path) -> Path:
@@ -305,13 +368,17 @@ class SimulationResult:
                  f"{1e3 * s['peak_tip_deflection_after']:.5g})")
             )  # fmt: skip
             rows.append(("peak θ̇", f"{s['peak_theta_dot']:.5g} rad/s"))
-            modes = self.residual(3)
-            if modes:
+            vibration = self.residual_vibration()
+            if vibration.beam:
                 rows.append(
-                    ("residual modes", "; ".join(
-                        f"{r.mode}: {r.frequency_rad_s:.5g} rad/s, {1e3 * r.tip_amplitude:.3g} mm"
-                        for r in modes))
-                )  # fmt: skip
+                    ("residual modes", "; ".join(_mode_text(r) for r in vibration.beam[:3]))
+                )
+            if vibration.hub:
+                rows.append(
+                    ("hub modes", "; ".join(_mode_text(r, hub=True) for r in vibration.hub))
+                )
+            if vibration.note and not vibration.beam:
+                rows.append(("residual modes", f"not given: {vibration.note}"))
         if self.message:
             rows.append(("message", self.message))
         return head, rows
@@ -373,6 +440,12 @@ class SimulationResult:
         return atomic_write(path, write)
 
 
+def _mode_text(r: ResidualMode, *, hub: bool = False) -> str:
+    damped = f", ζ = {r.damping_ratio:.3g}" if r.damping_ratio > 5e-4 else ""
+    what = "" if hub else f"mode {r.mode} at "
+    return f"{what}{r.frequency_rad_s:.5g} rad/s{damped}, {1e3 * r.tip_amplitude:.3g} mm"
+
+
 def load_result(path: str | Path) -> SimulationResult:
     """Read a result written by :meth:`SimulationResult.save`.
 
@@ -408,7 +481,7 @@ def load_result(path: str | Path) -> SimulationResult:
     if meta.get("case"):
         try:
             case = load_config(meta["case"])
-            matrices = assemble(case.beam, case.hub, case.tip, case.model)
+            matrices = VARIANTS.get(case.model.variant).matrices(case)
         except SpinbeamError as exc:
             case = matrices = None
             notes.append(f"the case could not be rebuilt from the file: {exc}")

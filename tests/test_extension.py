@@ -160,6 +160,19 @@ def test_a_plug_in_works_from_toml_through_the_cli_to_the_saved_result(plugin, c
     assert np.abs(same.tip_deflection - result.tip_deflection).max() < 1e-6 * peak
 
 
+def test_a_plug_in_signal_carries_its_unit_into_every_output(plugin, tmp_path):
+    # the units were copied from the registry at import, before the plug-in registered
+    result = spinbeam.run({"preset": "paper-hL0.10", "simulation": {"t_end": 0.05, "dt": 1e-3}})
+    assert result.to_dataframe().attrs["units"]["tip_velocity"] == "m/s"
+    data = result.to_xarray()
+    assert data["tip_velocity"].attrs["units"] == "m/s"
+    assert data["tip_velocity"].attrs["long_name"] == "tip velocity dw(L)/dt"
+    sidecar = result.to_csv(tmp_path / "run.csv").with_name("run.csv.json")
+    import json
+
+    assert json.loads(sidecar.read_text())["units"]["tip_velocity"] == "m/s"
+
+
 def test_the_config_reference_documents_a_plug_in(plugin):
     from spinbeam.config import config_reference
 

@@ -39,6 +39,16 @@ class Variant:
     conservative
         The variant comes from a Lagrangian, so the Jacobi integral changes only by the hub
         work (and the dissipated work): ``h(t) − h(0) = ∫ M θ̇ dt − ∫ ėᵀCė dt``.
+
+    Capabilities (what the pipeline asks instead of testing a variant's name):
+
+    large_deflection
+        The model holds for any deflection (no small-deflection warning).
+    modal
+        Its equations are a linear model plus a remainder, integrated in the linear model's
+        modes by the exponential integrator: its cases can be stacked into batches and run
+        through the compiled kernels. ``False``: each case is integrated on its own by the
+        variant's own stepper.
     """
 
     name: ClassVar[str] = ""
@@ -47,6 +57,12 @@ class Variant:
     hub_inertia: ClassVar[bool] = False
     stiffening: ClassVar[bool] = False
     conservative: ClassVar[bool] = False
+    large_deflection: ClassVar[bool] = False
+    modal: ClassVar[bool] = True
+
+    def matrices(self, case: Case) -> RitzMatrices:
+        """The discretised model of ``case`` that this variant's equations are written on."""
+        return assemble(case.beam, case.hub, case.tip, case.model)
 
     def centrifugal(self, matrices: RitzMatrices) -> FloatArray:
         """``K_c`` such that the elastic stiffness at spin rate θ̇ is ``K + θ̇² K_c``."""
@@ -57,12 +73,7 @@ class Variant:
 
     def equations(self, case: Case, matrices: RitzMatrices | None = None) -> Any:
         """The equations of motion of ``case`` with this variant."""
-        m = (
-            matrices
-            if matrices is not None
-            else assemble(case.beam, case.hub, case.tip, case.model)
-        )
-        return RitzEquations(m, self, case)
+        return RitzEquations(matrices if matrices is not None else self.matrices(case), self, case)
 
     def critical_rate(self, matrices: RitzMatrices) -> float:
         """Lowest constant spin rate at which ``K + θ̇² K_c`` stops being positive definite

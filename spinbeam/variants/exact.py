@@ -32,6 +32,11 @@ class Exact(Variant):
         "assumed tension; conserves energy"
     )
     conservative: ClassVar[bool] = True
+    large_deflection: ClassVar[bool] = True
+    modal: ClassVar[bool] = False
+
+    def matrices(self, case: Case) -> ExactMatrices:
+        return assemble_exact(case.beam, case.hub, case.tip, case.model)
 
     def centrifugal(self, matrices: RitzMatrices) -> FloatArray:
         return matrices.geometric - matrices.softening
@@ -55,11 +60,7 @@ class Exact(Variant):
             )
 
     def equations(self, case: Case, matrices: RitzMatrices | None = None) -> Any:
-        m = (
-            matrices
-            if isinstance(matrices, ExactMatrices)
-            else assemble_exact(case.beam, case.hub, case.tip, case.model)
-        )
+        m = matrices if isinstance(matrices, ExactMatrices) else self.matrices(case)
         return ExactEquations(m, self, case)
 
     def critical_rate(self, matrices: RitzMatrices) -> float:
