@@ -147,8 +147,9 @@ class RitzEquations:
         )
         self._load_terms = self._timed_loads()
         self._gravity = self._gravity_terms()
-        #: cases with loads, a feedback law or non-classical damping run one at a time
-        self.stackable = not (
+        #: cases with loads, a feedback law or non-classical damping run one at a time, and
+        #: so do those of a variant with its own stepper
+        self.stackable = variant.modal and not (
             self.loads is not None
             or self.control is not None
             or (self.free_hub and self.damping is not None)
@@ -516,10 +517,18 @@ class RitzEquations:
 
     def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         """``ÿ`` from the equations of motion (states as columns, or one state)."""
+        return self._inverse @ self._rhs(t, y, yd)
+
+    def _rhs(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         rhs = self.force(t, y, yd) - self.stiffness @ y
         if self.damping is not None:
             rhs = rhs - self.damping @ yd
-        return self._inverse @ rhs
+        return rhs
+
+    def modal_accelerations(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ẍ`` in the modes of :meth:`modes` (mass-normalised, so ``ẍ = Φᵀ M₀ ÿ = Φᵀ(f −
+        K₀y − C₀ẏ)``: no solve for ``ÿ``)."""
+        return np.asarray(self.modes().vectors.T @ self._rhs(t, y, yd))
 
     def _modal_terms(self) -> tuple[FloatArray, FloatArray | None, FloatArray | None]:
         """``Φᵀc`` (the hub-angle coupling in the modes; zeros for a free hub), ``Φₑᵀ K_c Φₑ``
@@ -535,22 +544,50 @@ class RitzEquations:
         return cached[1]
 
     def _coupling_acceleration(self, ctx: Context) -> FloatArray:
-        """``cᵀë`` at the outputs (the beam's share of the hub torque). From ``ë`` once it is
-        solved for; before, under the velocity drive without loads or a feedback law, from
-        the modal coordinates, where ``ẍ = −ω²x − θ̇² K̃_c x − C̃ẋ − c̃ θ̈_ref``, by rows:
-        ``cᵀΦẍ = c̃ᵀẍ = −(c̃∘ω²)ᵀx − θ̇² (K̃_c c̃)ᵀx − |c̃|² θ̈_ref − (C̃ c̃)ᵀẋ`` with
-        ``c̃ = Φᵀc`` (products with one row per output, without ``ë``)."""
-        modal_form = not self.free_hub and self.loads is None and self.control is None
-        if ctx.e_ddot_given is not None or ctx.modal is None or not modal_form:
-            return np.asarray(self.matrices.coupling @ ctx.e_ddot)
-        x, xd = ctx.modal
-        coupling, kc, c = self._modal_terms()
-        rate, accel = self._rate_accel(ctx.t)
-        out = -((coupling * self.modes().eigenvalues) @ x) - (coupling @ coupling) * accel
-        if kc is not None:
-            out -= rate**2 * ((kc @ coupling) @ x)
-        if c is not None:
-            out -= (c @ coupling) @ xd
+        """``cᵀë`` at the outputs (the beam's share of the hub torque): see
+        :meth:`row_acceleration`."""
+        return self.row_acceleration(ctx, self.matrices.coupling)
+
+    def row_acceleration(self, ctx: Context, row: FloatArray) -> FloatArray:
+        """``rᵀë`` at the outputs for a row ``r`` acting on ``e`` (a signal's acceleration).
+        From ``ë`` once it is solved for; before, without loads or a feedback law, by rows
+        (one product per output, without solving for ``ë``):
+
+        * velocity drive, from the modal coordinates, where ``ẍ = −ω²x − θ̇² K̃_c x − C̃ẋ −
+          c̃ θ̈_ref``: ``rᵀΦẍ = r̃ᵀẍ = −(r̃∘ω²)ᵀx − θ̇² (K̃_c r̃)ᵀx − (r̃·c̃) θ̈_ref −
+          (C̃ r̃)ᵀẋ`` with ``r̃ = Φᵀr``, ``c̃ = Φᵀc``;
+        * torque drive, from ``ÿ = M₀⁻¹ (f − K₀ y − C₀ ẏ)`` with the row ``ρ = (M₀⁻¹)ᵀ[0; r]``:
+          ``ρ₀ M − θ̇² (ρₑᵀK_c)·e − (ρᵀK₀)·y − (ρᵀC₀)·ẏ`` (not with the deformation-dependent
+          hub inertia, whose hub equation is not linear in ``ÿ``'s forcing)."""
+        row = np.asarray(row, dtype=float)
+        if ctx.e_ddot_given is None and self.loads is None and self.control is None:
+            if not self.free_hub and ctx.modal is not None:
+                x, xd = ctx.modal
+                phi = self.modes().vectors
+                coupling, kc, c = self._modal_terms()
+                r = phi.T @ row
+                rate, accel = self._rate_accel(ctx.t)
+                out = -((r * self.modes().eigenvalues) @ x) - (r @ coupling) * accel
+                if kc is not None:
+                    out -= rate**2 * ((kc @ r) @ x)
+                if c is not None:
+                    out -= (c @ r) @ xd
+                return np.asarray(out)
+            if self.free_hub and not (self.hub_inertia and self.centrifugal is not None):
+                y = np.vstack([ctx.theta[None, :], ctx.e])
+                yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
+                return self._solved_row(ctx.t, y, yd, self._inverse @ self.output_row(row))
+        return np.asarray(row @ ctx.e_ddot)
+
+    def _solved_row(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, rho: FloatArray
+    ) -> FloatArray:
+        """``ρᵀ(f − K₀ y − C₀ ẏ)`` of a free hub's equations (``ρ`` a row of ``M₀⁻¹``)."""
+        out = rho[0] * self.hub_forcing(t) - (rho @ self.stiffness) @ y
+        if self.centrifugal is not None:
+            out -= yd[0] ** 2 * ((rho[1:] @ self.centrifugal) @ y[1:])
+        if self.damping is not None:
+            out -= (rho @ self.damping) @ yd
         return np.asarray(out)
 
     def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
@@ -563,13 +600,7 @@ class RitzEquations:
             return None
         if self.hub_inertia and self.centrifugal is not None:
             return None
-        first = self._inverse[0]
-        out = first[0] * self.hub_forcing(t) - (first @ self.stiffness) @ y
-        if self.centrifugal is not None:
-            out -= yd[0] ** 2 * ((first[1:] @ self.centrifugal) @ y[1:])
-        if self.damping is not None:
-            out -= (first @ self.damping) @ yd
-        return np.asarray(out)
+        return self._solved_row(t, y, yd, self._inverse[0])
 
     def hub_motion(
         self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray | None

@@ -359,11 +359,6 @@ class ExactEquations(RitzEquations):
     :meth:`tangents` for the implicit stepper (:meth:`integrate`).
     """
 
-    #: cases of this model are integrated one at a time, each by its own implicit stepper
-    stackable = False
-    #: no small-deflection warning: large deflection is what this model is for
-    large_deflection = True
-
     def __init__(self, matrices: ExactMatrices, variant: Any, case: Case) -> None:
         super().__init__(matrices, variant, case)
         self.centrifugal = None
@@ -489,6 +484,14 @@ class ExactEquations(RitzEquations):
         tip = self.matrices.rows["tip_deflection"] @ self.elastic(y)
         out["max_tip_over_length"] = float(np.max(np.abs(tip))) / self.case.beam.length
         return out
+
+    def modal_accelerations(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """The accelerations projected on the straight beam's modes (solved for)."""
+        return self.modes().to_modal(self.accelerations(t, y, yd))
+
+    def row_acceleration(self, ctx: Context, row: FloatArray) -> FloatArray:
+        """``rᵀë``: from the beam's accelerations (solved for; no linear-model shortcut)."""
+        return np.asarray(row @ ctx.e_ddot)
 
     def signal(self, name: str, ctx: Context) -> FloatArray | None:
         """The axial signals, which only this model has."""

@@ -241,6 +241,16 @@ def _power_integral(method: str) -> Callable[[Context], FloatArray | None]:
     return compute
 
 
+def _row_acceleration(ctx: Context, name: str) -> FloatArray:
+    """The acceleration of a row signal: the equations' own (by rows, without solving for
+    the beam's accelerations) where they have one, else the row times ``ë``."""
+    own = getattr(ctx.eom, "row_acceleration", None)
+    row = ctx.rows[name]
+    if own is not None:
+        return np.asarray(own(ctx, row))
+    return np.asarray(row @ ctx.e_ddot)
+
+
 def _root_shear(maps: Any) -> FloatArray:
     root = maps.root
     if maps.shear:
@@ -313,6 +323,14 @@ for _signal in (
         "κGA (w'(0) − ψ(0)); Euler–Bernoulli: −EI w'''(0)",
         row=_root_shear,
         linear=True,
+    ),
+    Signal(
+        "tip_acceleration",
+        "m/s^2",
+        "tip acceleration ẅ(L)",
+        "ẅ(L), the tip's acceleration relative to the rotating hub frame (a tip "
+        "accelerometer's reading less the frame's own); it refines the peaks of w(L)",
+        compute=lambda ctx: _row_acceleration(ctx, "tip_deflection"),
     ),
     Signal(
         "tip_axial_displacement",

@@ -29,6 +29,7 @@ from spinbeam.errors import (
 )
 from spinbeam.inputs import MAX_TERMS, Case
 from spinbeam.registry import VARIANTS
+from spinbeam.residual import residual_vibration
 from spinbeam.results import SimulationResult
 from spinbeam.signals import Context
 from spinbeam.solvers import (
@@ -42,6 +43,7 @@ from spinbeam.solvers import (
     kernel,
     max_step,
 )
+from spinbeam.summary import peak_step
 
 __all__ = ["CheckReport", "check", "run", "simulate"]
 
@@ -290,7 +292,7 @@ def finish(
     limit = case.simulation.small_deflection_limit
     w_tip = values["tip_deflection"] if "tip_deflection" in values else ctx.get("tip_deflection")
     peak = float(np.max(np.abs(w_tip))) if w_tip is not None and w_tip.size else 0.0
-    large = getattr(eom, "large_deflection", False)  # the exact beam has no such limit
+    large = VARIANTS.get(case.model.variant).large_deflection  # then there is no such limit
     if peak > limit * length and status == "ok" and not large:
         notes.append(
             Note(
@@ -303,6 +305,15 @@ def finish(
         )
     stats = dict(out["stats"])
     stats["ritz_coordinates"] = matrices.size
+    end = case.maneuver.active_until if case.maneuver is not None else None
+    after = (
+        float(np.max(np.abs(w_tip[t >= end])))
+        if w_tip is not None and end is not None and np.any(t >= end)
+        else math.nan
+    )
+    vibration = residual_vibration(
+        case, eom, t, theta, rate, ctx.e.T, ctx.e_dot.T, peak_after=after
+    )
     return SimulationResult(
         t=t,
         signals=values,
@@ -316,6 +327,7 @@ def finish(
         message=message,
         warnings=tuple(notes),
         stats=stats,
+        vibration=vibration,
     )
 
 
@@ -340,13 +352,16 @@ PEAK_SAMPLES_PER_PERIOD = 32
 PEAK_GRID_LIMIT = 2_000_000
 
 
-def peak_grid(case: Case, eom: Any) -> tuple[np.ndarray, np.ndarray | None, str]:
+def peak_grid(
+    case: Case, eom: Any, step: float | None = None
+) -> tuple[np.ndarray, np.ndarray | None, str]:
     """The times to integrate to, the indices of the outputs among them (``None``: the same),
     and a note when the output step cannot resolve the response.
 
     When ``simulation.dt`` exceeds a sixteenth of the first elastic period (or of the
     maneuver's duration), the solution is also sampled at 32 points per period so that peaks
-    and summaries come from the continuous solution, not from the outputs alone.
+    and summaries come from the continuous solution, not from the outputs alone. ``step``
+    asks for a finer sampling than that (:func:`resolving_step`).
     """
     user = case.simulation.output_times()
     omega = getattr(eom, "modes", None)
@@ -362,6 +377,18 @@ def peak_grid(case: Case, eom: Any) -> tuple[np.ndarray, np.ndarray | None, str]
     if end is not None and 0.0 < end < scale:
         scale = float(end)
     dt = case.simulation.dt
+    if step is not None and step < min(dt, scale / PEAK_SAMPLES_PER_PERIOD):
+        count = math.ceil(case.simulation.t_end / step) + 1
+        if count + user.size <= PEAK_GRID_LIMIT:
+            fine = np.linspace(0.0, case.simulation.t_end, count)
+            grid = np.union1d(user, fine)
+            return grid, np.searchsorted(grid, user), ""
+        step = None
+        note = (
+            f"the response rings in modes that a sampling within {PEAK_GRID_LIMIT} points "
+            "does not resolve: its peaks may be off by more than 1e-4"
+        )
+        return (*peak_grid(case, eom)[:2], note)
     if dt <= scale / 16.0:
         return user, None, ""
     what = (
@@ -438,12 +465,51 @@ def check_resources(case: Case, eom: Any, outputs: int) -> None:
         )
 
 
+def resolving_step(eom: Any, out: dict[str, Any]) -> float:
+    """The output step that resolves the peaks of the integrated response ``out``
+    (:func:`spinbeam.summary.peak_step`) from every mode's ringing tip amplitude over the run,
+    in the modes of the equations' linear part: ``|r_k| max |ẍ_k|/ω_k²`` (free vibration
+    has ``ẍ = −ω² x``; the quasi-static response to a slow forcing has ``ẍ/ω² ≪ x``, so it
+    does not count as ringing); ``inf`` when the equations have no modes."""
+    if not hasattr(eom, "modes") or not out["t"].size:
+        return math.inf
+    modes = eom.modes()
+    elastic = ~modes.rigid & (modes.omega > 0.0)
+    if not np.any(elastic):
+        return math.inf
+    row = eom.output_row(eom.matrices.rows["tip_deflection"])
+    tip = np.abs(row @ modes.vectors)[elastic]
+    omega = modes.omega[elastic]
+    # every k-th output, about 1000 of them: the largest |ẍ_k|/ω_k² over many periods
+    # of a mode does not depend on where they fall (no aliasing can hide a ringing mode)
+    every = max(1, out["t"].size // 1000)
+    t, y, yd = out["t"][::every], out["y"][:, ::every], out["yd"][:, ::every]
+    acceleration = eom.modal_accelerations(t, y, yd)[elastic]
+    amplitude = tip * np.max(np.abs(acceleration), axis=1) / omega**2
+    w = row @ out["y"]
+    largest = float(np.max(np.abs(w))) if w.size else 0.0
+    return peak_step(omega, amplitude, largest)
+
+
+def _sampling(grid: np.ndarray) -> float:
+    return float(np.max(np.diff(grid))) if grid.size > 1 else math.inf
+
+
 def run_case(case: Case, eom: Any, signals: tuple[str, ...] | None = None) -> SimulationResult:
-    """Integrate ``case`` and finish it, with peaks from the continuous solution."""
+    """Integrate ``case`` and finish it, with peaks from the continuous solution: when the
+    response rings in modes that the sampling does not resolve to the stated accuracy of
+    the peaks (:func:`resolving_step`), the case is integrated again, sampled finer."""
     grid, index, note = peak_grid(case, eom)
     check_resources(case, eom, grid.size)
     accuracy = _rounding_note(case, eom)
-    result = finish(case, eom, integrate_case(case, eom, grid), signals=signals)
+    out = integrate_case(case, eom, grid)
+    if str(out["status"]) == "ok":
+        step = resolving_step(eom, out)
+        if step < 0.8 * _sampling(grid):
+            grid, index, note = peak_grid(case, eom, step)
+            check_resources(case, eom, grid.size)
+            out = integrate_case(case, eom, grid)
+    result = finish(case, eom, out, signals=signals)
     if accuracy:
         result = dataclasses.replace(result, warnings=(*result.warnings, accuracy))
     return at_outputs(result, index, note)
@@ -630,7 +696,7 @@ def run(
     for name, flag in (("strict", strict), ("check", check)):
         if not isinstance(flag, bool):
             raise ConfigError(name, "True or False", flag)
-    case = config if isinstance(config, Case) else load_config(config)
+    case = load_config(config)
     result = simulate(case, strict=strict)
     if check:
         result = dataclasses.replace(result, check_report=_check(result))

@@ -3,10 +3,16 @@
 One function computes the numbers that :meth:`SimulationResult.summary`, the sweeps and the
 stiffening map report, so they agree by construction.
 
-**Peaks** are the largest ``|signal|`` in a window, refined between output samples by the
-parabola through the largest sample and its neighbours (the sampled maximum understates a
-peak by up to ``(ω dt)²/8`` relative; for one sinusoid the refinement leaves ``O((ω dt)⁴)``,
-and on the paper's response with 1 ms output it removes about 93 % of the error).
+**Peaks** are the largest ``|signal|`` in a window, refined between output samples. The tip
+deflection, whose rate and acceleration are known at the samples, is interpolated by the
+quintic Hermite polynomial through the values, rates and accelerations at both ends of each
+interval: the peak's error is at most ``h⁶/46080 · max|y⁽⁶⁾|``, i.e. ``Σ_k a_k (ω_k h)⁶/46080``
+for modes of amplitude ``a_k`` (5e-5 of a mode sampled four times per period;
+:func:`peak_step` picks the output step from that bound). A signal whose rate alone is known
+(every signal linear in the beam's coordinates: the rate is its row times ``ė``) gets the
+cubic Hermite interpolant (``h⁴/384 · max|y⁗|``); other signals the parabola through the
+largest sample and its neighbours (the sampled maximum understates a peak by up to
+``(ω dt)²/8`` relative; for one sinusoid the parabola leaves ``O((ω dt)⁴)``).
 
 **The residual vibration** after a maneuver is free vibration of the system's linear part:
 its modal amplitudes at the end of the maneuver say what rings and how much, without
@@ -24,14 +30,39 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["ResidualMode", "peak", "residual_modes"]
+__all__ = [
+    "ResidualMode",
+    "hermite_peak",
+    "peak",
+    "peak_step",
+    "quintic_peak",
+    "residual_modes",
+]
 
 FloatArray = NDArray[np.float64]
 
 
-def peak(t: FloatArray, y: FloatArray, mask: NDArray[np.bool_] | None = None) -> float:
-    """The largest ``|y|`` where ``mask`` holds, refined by a parabola through the largest
-    sample and its neighbours; NaN if the window is empty."""
+def peak(
+    t: FloatArray,
+    y: FloatArray,
+    mask: NDArray[np.bool_] | None = None,
+    rate: FloatArray | None = None,
+    acceleration: FloatArray | None = None,
+    *,
+    window: tuple[float, float] | None = None,
+) -> float:
+    """The largest ``|y|`` where ``mask`` holds, refined between samples: by the quintic
+    Hermite interpolant when the ``rate`` and ``acceleration`` at the samples are given
+    (:func:`quintic_peak`), by the cubic one with the rate alone (:func:`hermite_peak`),
+    else by a parabola through the largest sample and its neighbours; NaN if the window is
+    empty. ``window = (start, stop)`` instead of ``mask`` takes the interpolant up to the
+    window's ends (with a rate given; samples in it otherwise)."""
+    if rate is not None and acceleration is not None:
+        return quintic_peak(t, y, rate, acceleration, mask, window=window)
+    if rate is not None:
+        return hermite_peak(t, y, rate, mask, window=window)
+    if window is not None:
+        mask = (t >= window[0]) & (t <= window[1])
     if mask is not None:
         index = np.flatnonzero(mask)
         if index.size == 0:
@@ -53,6 +84,175 @@ def peak(t: FloatArray, y: FloatArray, mask: NDArray[np.bool_] | None = None) ->
                 if abs(refined) >= best and abs(refined) <= best * (1.0 + 0.5):
                     best = abs(refined)
     return best
+
+
+def hermite_peak(
+    t: FloatArray,
+    y: FloatArray,
+    rate: FloatArray,
+    mask: NDArray[np.bool_] | None = None,
+    *,
+    window: tuple[float, float] | None = None,
+) -> float:
+    """The largest ``|p(t)|`` of the cubic Hermite interpolant ``p`` of the samples ``y`` and
+    their rates over the window: the times ``window = (start, stop)`` (the interpolant between
+    samples counts, up to the window's ends), or the samples ``mask`` (intervals with both
+    ends in it); NaN if the window is empty.
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 9)           # 8 points per period of ω = 2π
+    >>> y, v = np.cos(2 * np.pi * t + 0.3), -2 * np.pi * np.sin(2 * np.pi * t + 0.3)
+    >>> round(float(np.abs(y).max()), 4), round(hermite_peak(t, y, v), 4)
+    (0.9553, 0.9991)
+    """
+    return _interpolated_peak(t, (y, rate), mask, window)
+
+
+def quintic_peak(
+    t: FloatArray,
+    y: FloatArray,
+    rate: FloatArray,
+    acceleration: FloatArray,
+    mask: NDArray[np.bool_] | None = None,
+    *,
+    window: tuple[float, float] | None = None,
+) -> float:
+    """The largest ``|p(t)|`` of the quintic Hermite interpolant ``p`` of the samples ``y``,
+    their rates and their accelerations over the window (``window`` times or ``mask``
+    samples, as for :func:`hermite_peak`); NaN if it is empty.
+
+    The intervals whose cubic Hermite maximum comes within 1 % of the largest one are
+    searched on 64 points each, and the best point is refined by the parabola through it and
+    its neighbours (a 1/64-interval parabola leaves ~1e-9 of the peak).
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 5)           # 4 points per period of ω = 2π
+    >>> w = 2 * np.pi
+    >>> y, v, a = np.cos(w * t + 0.3), -w * np.sin(w * t + 0.3), -w * w * np.cos(w * t + 0.3)
+    >>> round(float(np.abs(y).max()), 4), round(quintic_peak(t, y, v, a), 5)
+    (0.9553, 0.99993)
+    """
+    return _interpolated_peak(t, (y, rate, acceleration), mask, window)
+
+
+def _interpolated_peak(
+    t: FloatArray,
+    arrays: tuple[FloatArray, ...],
+    mask: NDArray[np.bool_] | None,
+    window: tuple[float, float] | None,
+) -> float:
+    """The peak of the Hermite interpolant of ``arrays`` (values and their derivatives)."""
+    y = arrays[0]
+    if window is not None:
+        lo, hi = window
+        inside = (t >= lo) & (t <= hi)
+        k = np.flatnonzero((t[1:] > lo) & (t[:-1] < hi))
+    else:
+        inside = np.ones(t.size, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        k = np.flatnonzero(inside[:-1] & inside[1:]) if t.size > 1 else np.zeros(0, np.intp)
+    best = float(np.max(np.abs(y[inside]))) if np.any(inside) else math.nan
+    if k.size == 0 or (math.isfinite(best) is False and np.any(inside)):
+        return best
+    h = t[k + 1] - t[k]
+    if window is not None:
+        s_lo = np.clip((window[0] - t[k]) / h, 0.0, 1.0)
+        s_hi = np.clip((window[1] - t[k]) / h, 0.0, 1.0)
+    else:
+        s_lo, s_hi = np.zeros(k.size), np.ones(k.size)
+    ends = [(a[k] * h**order, a[k + 1] * h**order) for order, a in enumerate(arrays)]
+    (y0, y1), (d0, d1) = ends[0], ends[1]
+    rough = _cubic_maxima(y0, y1, d0, d1)
+    if not np.all(np.isfinite(rough)):
+        return math.nan if not math.isfinite(best) else best
+    # the candidates: intervals whose cubic maximum comes within 1 % of the largest
+    pick = np.flatnonzero(rough >= 0.99 * float(np.max(rough)))
+    if pick.size > 64:
+        pick = pick[np.argsort(-rough[pick])[:64]]
+    coefficients = _hermite_coefficients([(a0[pick], a1[pick]) for a0, a1 in ends])
+    u = np.linspace(0.0, 1.0, 65)[:, None]
+    s = s_lo[pick] + (s_hi[pick] - s_lo[pick]) * u
+    values = np.zeros_like(s)
+    for c in coefficients[::-1]:
+        values = values * s + c
+    values = np.abs(values)
+    j, m = np.unravel_index(int(np.argmax(values)), values.shape)
+    found = float(values[j, m])
+    if 0 < j < 64:
+        v0, v1, v2 = (float(values[j + o, m]) for o in (-1, 0, 1))
+        curvature = v0 - 2.0 * v1 + v2
+        if curvature < 0.0:
+            found = max(found, v1 - (v2 - v0) ** 2 / (8.0 * curvature))
+    return found if not math.isfinite(best) else max(best, found)
+
+
+def _cubic_maxima(y0: FloatArray, y1: FloatArray, d0: FloatArray, d1: FloatArray) -> FloatArray:
+    """The largest ``|p(s)|`` on [0, 1] of each interval's cubic Hermite interpolant."""
+    delta = y1 - y0
+    c2 = 3.0 * delta - 2.0 * d0 - d1
+    c3 = d0 + d1 - 2.0 * delta
+    out = np.maximum(np.abs(y0), np.abs(y1))
+    a, b, c = 3.0 * c3, 2.0 * c2, d0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = b * b - 4.0 * a * c
+        root = np.sqrt(np.maximum(disc, 0.0))
+        quadratic = np.abs(a) > 1e-12 * (np.abs(b) + np.abs(c) + 1e-300)
+        s1 = np.where(quadratic, (-b + root) / (2.0 * a), -c / b)
+        s2 = np.where(quadratic, (-b - root) / (2.0 * a), np.nan)
+    for s in (s1, s2):
+        inside = np.isfinite(s) & (s > 0.0) & (s < 1.0) & (disc >= 0.0)
+        s = np.where(inside, s, 0.0)
+        value = np.abs(y0 + s * (d0 + s * (c2 + s * c3)))
+        out = np.where(inside, np.maximum(out, value), out)
+    return out
+
+
+def _hermite_coefficients(ends: list[tuple[FloatArray, FloatArray]]) -> list[FloatArray]:
+    """Monomial coefficients in ``s`` of the cubic (values and rates) or quintic (and
+    accelerations) Hermite interpolant on [0, 1]; derivatives scaled to the interval."""
+    (y0, y1), (d0, d1) = ends[0], ends[1]
+    delta = y1 - y0
+    if len(ends) == 2:
+        return [y0, d0, 3.0 * delta - 2.0 * d0 - d1, d0 + d1 - 2.0 * delta]
+    q0, q1 = ends[2]
+    return [
+        y0,
+        d0,
+        0.5 * q0,
+        10.0 * delta - 6.0 * d0 - 4.0 * d1 - 1.5 * q0 + 0.5 * q1,
+        -15.0 * delta + 8.0 * d0 + 7.0 * d1 + 1.5 * q0 - q1,
+        6.0 * delta - 3.0 * d0 - 3.0 * d1 - 0.5 * q0 + 0.5 * q1,
+    ]
+
+
+#: Relative error of a peak that :func:`peak_step` aims at (the stated accuracy of spinbeam's
+#: peaks is 1e-4 of the peak; the sampling gets a fifth of it, the integration the rest).
+PEAK_TOLERANCE = 2e-5
+
+
+def peak_step(
+    omega: FloatArray, amplitude: FloatArray, peak_value: float, tol: float = PEAK_TOLERANCE
+) -> float:
+    """The output step at which the quintic Hermite peak (:func:`quintic_peak`) of a
+    response whose modes of frequencies ``omega`` (rad/s) ring with tip amplitudes
+    ``amplitude`` is within ``tol`` of ``peak_value``. A mode moves the peak by at most twice
+    its amplitude whatever the step: the smallest modes, whose doubled amplitudes add up to
+    half of ``tol·peak`` at most, need no resolving; each of the ``m`` others keeps its share
+    ``a_k (ω_k h)⁶/46080`` below ``tol·peak/(2m)``. ``inf`` if nothing rings."""
+    omega = np.asarray(omega, dtype=float)
+    amplitude = np.asarray(amplitude, dtype=float)
+    budget = 0.5 * tol * peak_value
+    ok = (omega > 0.0) & np.isfinite(amplitude) & (amplitude > 0.0)
+    if not np.any(ok) or not peak_value > 0.0:
+        return math.inf
+    omega, amplitude = omega[ok], amplitude[ok]
+    order = np.argsort(amplitude)
+    negligible = np.cumsum(2.0 * amplitude[order]) <= budget
+    keep = order[~negligible]
+    if keep.size == 0:
+        return math.inf
+    share = budget / keep.size
+    steps = (46080.0 * share / amplitude[keep]) ** (1.0 / 6.0) / omega[keep]
+    return float(np.min(steps))
 
 
 @dataclass(frozen=True)
