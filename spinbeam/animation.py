@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from spinbeam.errors import ConfigError
 from spinbeam.io import atomic_write
+from spinbeam.progress import Progress
 from spinbeam.signals import SIGNALS
 
 if TYPE_CHECKING:
@@ -77,8 +78,9 @@ def render_frames(
     signals: Sequence[str] = ("theta", "tip_deflection"),
     size: tuple[float, float] = (5.0, 5.0),
     dpi: int = 80,
+    progress: bool = False,
 ) -> list[NDArray[np.uint8]]:
-    """The frames as RGB arrays (height × width × 3)."""
+    """The frames as RGB arrays (height × width × 3); ``progress`` reports them on stderr."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # optional
     from matplotlib.figure import Figure  # optional
 
@@ -104,6 +106,7 @@ def render_frames(
     extent = radius + 1.25 * length
     hub_radius = radius if radius > 0.0 else 0.06 * length
     out = []
+    counter = Progress("spinbeam animate", len(index), unit="frame", quiet=not progress)
     fig = Figure(figsize=size, dpi=dpi, layout="constrained")
     canvas = FigureCanvasAgg(fig)
     ax = fig.subplots()
@@ -135,6 +138,8 @@ def render_frames(
                 fontsize="small", family="monospace")  # fmt: skip
         canvas.draw()
         out.append(np.asarray(canvas.buffer_rgba())[:, :, :3].copy())
+        counter.update(1)
+    counter.close()
     return out
 
 
@@ -147,15 +152,21 @@ def animate(
     frames: int = 100,
     fps: int = 20,
     signals: Sequence[str] = ("theta", "tip_deflection"),
+    progress: bool = False,
 ) -> Path:
     """Write the animation of ``result`` to ``path`` (``.gif``, or ``.mp4`` with ffmpeg),
     atomically. ``frame``: ``"hub"`` (the beam seen from the turning hub) or
     ``"inertial"``; ``scale``: the deflection's magnification (default: the largest
-    deflection drawn at 15 % of L); ``frames`` evenly spaced over the run at ``fps``."""
+    deflection drawn at 15 % of L); ``frames`` evenly spaced over the run at ``fps``;
+    ``progress``: report the frames drawn on stderr (:class:`spinbeam.progress.Progress`)."""
+    if not isinstance(progress, bool):
+        raise ConfigError("progress", "True or False", progress)
     target = check_animation_output(path)
     if isinstance(fps, bool) or not isinstance(fps, int) or not 1 <= fps <= 120:
         raise ConfigError("fps", "a whole number of frames per second from 1 to 120", fps)
-    images = render_frames(result, frame=frame, scale=scale, frames=frames, signals=signals)
+    images = render_frames(
+        result, frame=frame, scale=scale, frames=frames, signals=signals, progress=progress
+    )
     if target.suffix.lower() == ".gif":
         from PIL import Image  # optional (comes with matplotlib)
 

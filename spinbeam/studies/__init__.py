@@ -19,7 +19,6 @@ how to run a study on a cluster.
 from __future__ import annotations
 
 import importlib.util
-import math
 import shutil
 import sys
 import tempfile
@@ -35,6 +34,7 @@ from spinbeam.batch import SUMMARY_UNITS
 from spinbeam.errors import ConfigError
 from spinbeam.io import atomic_write
 from spinbeam.plotting import new_axes
+from spinbeam.progress import Progress
 from spinbeam.solvers import kernel
 from spinbeam.studies.engine import check_scheduler, check_workers, default_workers, run_tasks
 from spinbeam.studies.store import StoreWriter, to_netcdf
@@ -45,9 +45,9 @@ if TYPE_CHECKING:
     import pandas
     import xarray
 
-__all__ = ["SweepResult", "load_study", "open_sweep", "sweep"]
+__all__ = ["SweepResult", "load_study", "open_sweep", "study_inputs", "sweep"]
 
-Progress = Callable[[int, int], None]
+ProgressCallback = Callable[[int, int], None]
 _EXTRA = ("xarray", "zarr", "dask", "distributed", "h5netcdf", "tqdm")
 
 
@@ -194,46 +194,13 @@ def _log_spaced(values: np.ndarray) -> bool:
     return bool(np.allclose(ratios, ratios[0], rtol=1e-6) and ratios[0] > 1.5)
 
 
-class _Reporter:
-    """Progress: a tqdm bar on a terminal, plain periodic lines otherwise, or a callback."""
-
-    def __init__(self, total: int, already: int, *, quiet: bool, callback: Progress | None):
-        self.total, self.done = total, already
-        self.callback = callback
-        self.quiet = quiet
-        self.start = time.perf_counter()
-        self.last = self.start
-        self.bar: Any = None
-        if not quiet and callback is None and sys.stderr.isatty():
-            try:
-                from tqdm import tqdm  # optional
-
-                self.bar = tqdm(total=total, initial=already, unit="case", file=sys.stderr)
-            except ImportError:
-                self.bar = None
-
-    def update(self, count: int) -> None:
-        self.done += count
-        if self.callback is not None:
-            self.callback(self.done, self.total)
-        elif self.bar is not None:
-            self.bar.update(count)
-        elif not self.quiet:
-            now = time.perf_counter()
-            if now - self.last >= 10.0 or self.done == self.total:
-                rate = (self.done) / max(now - self.start, 1e-9)
-                eta = (self.total - self.done) / rate if rate > 0 else math.inf
-                print(
-                    f"spinbeam sweep: {self.done}/{self.total} cases, {rate:.1f} cases/s, "
-                    f"ETA {eta:.0f} s",
-                    file=sys.stderr,
-                    flush=True,
-                )
-                self.last = now
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+def study_inputs(
+    source: str | Path | Mapping[str, Any] | Study, *, max_cases: int = MAX_CASES
+) -> list[tuple[str, Path]]:
+    """The files a study reads (its base file, tables, path values), as (what, path): the
+    inputs no output of its sweep may replace (see :func:`spinbeam.io.check_clashes`)."""
+    study = source if isinstance(source, Study) else load_study(source, max_cases=max_cases)
+    return study.input_files()
 
 
 def sweep(
@@ -251,7 +218,7 @@ def sweep(
     netcdf: str | Path | None = None,
     task_size: int = 64,
     max_cases: int = MAX_CASES,
-    progress: Progress | None = None,
+    progress: ProgressCallback | None = None,
     quiet: bool = True,
 ) -> SweepResult:
     """Run a parameter study and return its results.
@@ -335,7 +302,9 @@ def sweep(
     todo = writer.open(force=force)
     total = parsed.size
     already = total - sum(c.size for c in todo)
-    reporter = _Reporter(total, already, quiet=quiet, callback=progress)
+    if not todo and not quiet and progress is None:
+        print(f"spinbeam sweep: {path} is already complete ({total} cases)", file=sys.stderr)
+    reporter = Progress("spinbeam sweep", total, already=already, quiet=quiet, callback=progress)
     computed = 0
 
     def done(chunk: Any, result: dict[str, Any]) -> None:
