@@ -129,6 +129,12 @@ def _overshoot(name: str, ratio: float, w1tc: float, omega1: float) -> float:
     return float(np.max(np.abs(result.theta_dot)) / (ratio * omega1))
 
 
+def paper_point(omega1: float) -> tuple[float, float]:
+    from spinbeam.stiffening import paper_point as point
+
+    return point(omega1)
+
+
 def _beam_section(name: str, description: str) -> tuple[list[str], dict]:
     m = load(name)
     ds = m.dataset
@@ -177,6 +183,12 @@ def _beam_section(name: str, description: str) -> tuple[list[str], dict]:
     )
     facts["torque_low"] = (first["rate_ratio_0.01"], first["omega1_tc"])
     facts["overshoot"] = _overshoot(name, first["rate_ratio_0.01"], first["omega1_tc"], m.omega1)
+    facts["paper_ratio"] = paper_point(m.omega1)[0]
+    # the lowest rate ratio at which a short maneuver (ω₁t_c ≤ 10) leaves small deflection
+    ratios = np.asarray(ds["rate_ratio"].values, dtype=float)
+    big = np.asarray(ds["max_tip_over_length"].values, dtype=float)[:, :, w1tc <= 10.0] > LIMIT
+    rows_big = np.flatnonzero(np.any(big, axis=(0, 2)))
+    facts["large_from"] = float(ratios[rows_big[0]]) if rows_big.size else math.nan
     status = np.asarray(ds["status"].values)
     bad = {d: sum(str(v) != "ok" for v in status[i].ravel()) for i, d in enumerate(DRIVES)}
     large = np.asarray(ds["max_tip_over_length"].values, dtype=float)
@@ -236,8 +248,7 @@ def page() -> str:
         "",
         "- the **rate ratio** θ̇_max/ω₁, the peak spin rate of the reference profile over "
         "the first frequency (0.01 to 1.5, 30 points, log spaced), and",
-        "- the **maneuver time** ω₁t_c (1 to 100, 30 points: from a sixth of a period of the "
-        "first mode to 16 periods),",
+        "- the **maneuver time** ω₁t_c (1 to 100, 30 points, log spaced),",
         "",
         "with t_c = (ω₁t_c)/ω₁ and θ_f = (θ̇_max/ω₁)·ω₁t_c/1.875. Each point is simulated "
         "with the `linear` and `paper` variants, under both drives (the torque drive with "
@@ -247,22 +258,38 @@ def page() -> str:
         f"|w(L)| exceeds {LIMIT:g} L (beyond small-deflection theory: neither model is to be "
         "trusted there); × marks a point where a variant diverged.",
         "",
-        "The differences are differences between two models, so the integration must be "
-        "far more accurate than they are: at the default rtol = 1e-6 the maps' differences "
-        "agree with runs at rtol = 1e-11 to about 1 % of their own size where they are near "
-        "1 % (`tests/test_stiffening.py` checks points of the stored maps against fresh runs).",
+        "The differences are differences between two models, so the peaks must be far more "
+        "accurate than they are. Every stored peak is the case's own summary, the number "
+        "`spinbeam.run` gives: sampled finely enough for the modes that ring and refined "
+        "between samples by the quintic Hermite interpolant of w(L), ẇ(L) and ẅ(L), it equals "
+        "the peak of a run sampled 4000 times per first period to 1e-4 "
+        "(`tests/test_stiffening.py`). Each difference carries its uncertainty (the "
+        "sampling's budget of 1e-5 of each peak and the integration's error, twice rtol of the "
+        "run's largest deflection); a difference whose uncertainty exceeds a tenth of it "
+        "(or 1e-3) is left out, grey on the maps: below the numbers' accuracy, not a value "
+        "to draw a contour through.",
         "",
-        "Reproduce any of them, or map your own beam:",
+        "Map a beam of your own on a coarse grid in seconds (a config file of the beam, "
+        "here the paper's with another tip mass), or compare other variants:",
         "",
         "```bash",
-        "spinbeam stiffening-map --preset paper-hL0.10 --out map/      # under a minute on 2 cores",
-        "spinbeam stiffening-map --config beam.toml --rate-ratio 0.01:1.5:40 --out map/",
-        "python docs/stiffening.py                                     # this page",
+        """printf 'preset = "paper-hL0.10"\\n[tip]\\nmass = 0.5\\n' > beam.toml""",
+        "spinbeam stiffening-map --config beam.toml --rate-ratio 0.05:1:4 --omega1-tc 3:100:4 "
+        "--out coarse-map",
         "```",
         "",
-        "`map/` receives `stiffening.nc` (the dataset: differences, both variants' peaks, "
-        "statuses), `stiffening.png` and `stiffening.txt` (the threshold table for every "
-        "ω₁t_c of the grid).",
+        "The maps above take the default grid (30 × 30 points, 3600 runs; the time is in the "
+        "[benchmark table](../benchmarks/results.md)), and this page is written from them:",
+        "",
+        "```text",
+        "spinbeam stiffening-map --preset paper-hL0.10 --out map",
+        "python docs/stiffening.py",
+        "```",
+        "",
+        "The folder receives `stiffening.nc` (the dataset: differences and their "
+        "uncertainties, both variants' peaks, statuses), `stiffening.png` and `stiffening.txt` "
+        "(the headline thresholds and the table for every ω₁t_c of the grid). An existing "
+        "map folder is replaced only with `--force`.",
         "",
         "## The three beams",
         "",
@@ -292,6 +319,20 @@ def page() -> str:
     return "\n".join(head + answer + method + sections + relation)
 
 
+def _span_scalar(facts: dict, names: list[str], key: str) -> str:
+    values = sorted(facts[n][key] for n in names if math.isfinite(facts[n][key]))
+    if not values:
+        return "—"
+    low, high = _fmt(values[0]), _fmt(values[-1])
+    return low if low == high else f"{low} to {high}"
+
+
+def _spread(facts: dict, names: list[str], key: tuple) -> float:
+    """How far apart the beams' lowest 1 % thresholds are (per cent of the smallest)."""
+    values = [facts[n][key][0] for n in names if math.isfinite(facts[n][key][0])]
+    return 100.0 * (max(values) / min(values) - 1.0) if values else math.nan
+
+
 def _answer(facts: dict, phis: dict) -> list[str]:
     names = [n for n, _c, _d in BEAMS]
 
@@ -310,10 +351,12 @@ def _answer(facts: dict, phis: dict) -> list[str]:
         f"θ̇_max/ω₁ = {span(('velocity', 'during'), 0)} and by 5 % from "
         f"{span(('velocity', 'during'), 1)}, at the least favourable maneuver times "
         "(ω₁t_c ≥ 3), and only at higher rates otherwise. **In the plane of rotation, "
-        "stiffening starts to matter when the hub's peak rate reaches about a fifth to a "
-        "quarter of the beam's first frequency**, and it is a 5 % effect at half of it. "
-        "The paper's maneuvers, at 0.1 and 0.2 of ω₁, are below that: its linear and "
-        "nonlinear curves nearly coincide during the maneuver.",
+        "stiffening starts to matter (1 %) when the hub's peak rate reaches "
+        f"{span(('velocity', 'during'), 0)} of the beam's first frequency**, and it is a 5 % "
+        f"effect from {span(('velocity', 'during'), 1)}. The paper's maneuvers, at "
+        + " and ".join(f"{facts[n]['paper_ratio']:.2g}" for n in names[:2])
+        + " of ω₁ on its two beams, are below that: its linear and nonlinear curves nearly "
+        "coincide during the maneuver.",
         "- **The torque drive** (prescribed torque, free hub) gives similar thresholds for "
         f"long maneuvers (1 % from {span(('torque', 'during', 'long'), 0)} at ω₁t_c ≥ 30; "
         f"velocity drive: {span(('velocity', 'during', 'long'), 0)}). For short ones the "
@@ -328,12 +371,16 @@ def _answer(facts: dict, phis: dict) -> list[str]:
         "in the state each reaches at t_c, and a small residual is a small difference of "
         "large quantities. The paper's 'reversal in amplitude when the torque is removed' is "
         "this effect ([paper-results.md](paper-results.md)).",
-        "- **Short, fast maneuvers** (ω₁t_c below about 10 with rate ratios above 0.1) leave "
-        f"small-deflection theory (|w(L)| > {LIMIT:g} L, hatched) before stiffening changes the "
-        "peak: there the question must be put to a geometrically exact model.",
-        "- **In these dimensionless terms the three beams agree** to two digits under the "
-        "velocity drive, slender or not; under the torque drive their hub-to-beam inertia "
-        "ratios differ and the *after* thresholds move a little.",
+        "- **Short, fast maneuvers** (ω₁t_c ≤ 10, from θ̇_max/ω₁ = "
+        f"{_span_scalar(facts, names, 'large_from')}) "
+        f"leave small-deflection theory (|w(L)| > {LIMIT:g} L, hatched) before stiffening "
+        "changes the peak: there the question must be put to a geometrically exact model "
+        "(`spinbeam stiffening-map --variants paper,exact`, [large-deflection.md]"
+        "(large-deflection.md)).",
+        "- **In these dimensionless terms the three beams agree** under the velocity drive, "
+        "slender or not (their lowest 1 % thresholds during the maneuver differ by "
+        f"{_spread(facts, names, ('velocity', 'during')):.0f} %); under the torque drive their "
+        "hub-to-beam inertia ratios differ and the *after* thresholds move more.",
     ]
 
 

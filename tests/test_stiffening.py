@@ -21,7 +21,8 @@ def small_map():
     return stiffening_map("paper-hL0.10", rate_ratios=[0.05, 0.5], omega1_tc=[3.0, 30.0], workers=0)
 
 
-def _independent(small_map, drive, variant, ratio, w1tc):
+def _independent(small_map, drive, variant, ratio, w1tc, samples=4000):
+    """The map's case run on its own at a fine output step (``samples`` per first period)."""
     omega1 = small_map.omega1
     tc = w1tc / omega1
     period = 2 * math.pi / omega1
@@ -34,30 +35,52 @@ def _independent(small_map, drive, variant, ratio, w1tc):
                 "angle": ratio * omega1 * tc / 1.875,
                 "duration": tc,
             },
-            "simulation": {"t_end": tc + 10 * period, "dt": period / 64},
+            "simulation": {"t_end": tc + 10 * period, "dt": period / samples},
         }
     )
 
 
-def test_a_point_of_the_map_is_an_independent_run_of_its_maneuver(small_map):
-    assert small_map.omega1 == pytest.approx(299.087, abs=1e-3)
-    ratio, w1tc = 0.5, 30.0
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+@pytest.mark.parametrize("ratio, w1tc", [(0.05, 30.0), (0.5, 30.0), (0.05, 3.0)])
+def test_every_peak_of_the_map_is_a_single_run_at_a_fine_output_step(small_map, drive, ratio, w1tc):
+    # the map samples 16 points per first period and refines from the modes that ring: its
+    # peaks are those of a run sampled 4000 times per period, to 1e-4 (the old map sampled
+    # 64 per period and refined as if the first mode dominated: 0.35 % and 3 % off at
+    # ω₁t_c = 3 under the torque drive)
+    point = small_map.dataset.sel(drive=drive, rate_ratio=ratio, omega1_tc=w1tc)
     tc = w1tc / small_map.omega1
-    peaks = {}
     for variant in ("linear", "paper"):
-        r = _independent(small_map, "torque", variant, ratio, w1tc)
-        # the rate ratio is that of the reference motion (the light hub overshoots it)
+        r = _independent(small_map, drive, variant, ratio, w1tc)
         assert r.case.maneuver.peak_rate == pytest.approx(ratio * small_map.omega1, rel=1e-12)
         w = np.abs(r.tip_deflection)
-        peaks[variant] = (w[r.t <= tc].max(), w[r.t > tc].max())
-    point = small_map.dataset.sel(drive="torque", rate_ratio=ratio, omega1_tc=w1tc)
-    for k, window in enumerate(("during", "after")):
-        expected = (peaks["linear"][k] - peaks["paper"][k]) / peaks["paper"][k]
-        # the map refines peaks between samples; the raw sample maxima differ by less than
-        # the sampling error (ω dt)²/8 ≈ 1.2e-3 relative
-        assert float(point[f"relative_difference_{window}"]) == pytest.approx(expected, abs=3e-3)
-        assert float(point[f"peak_{window}_paper"]) == pytest.approx(peaks["paper"][k], rel=2e-3)
+        fine = {"during": w[r.t <= tc].max(), "after": w[r.t >= tc].max()}
+        summary = r.summary()
+        for window in ("during", "after"):
+            stored = float(point[f"peak_{window}_{variant}"])
+            assert stored == pytest.approx(fine[window], rel=1e-4), (variant, window)
+            assert stored == pytest.approx(summary[f"peak_tip_deflection_{window}"], rel=1e-4)
     assert str(point["status"].values) == "ok"
+
+
+def test_a_difference_below_its_uncertainty_is_stored_as_unresolved(small_map):
+    ds = small_map.dataset
+    for window in ("during", "after"):
+        diff = np.asarray(ds[f"relative_difference_{window}"].values)
+        unc = np.asarray(ds[f"uncertainty_{window}"].values)
+        resolved = np.asarray(ds[f"resolved_{window}"].values)
+        assert np.all(np.isnan(diff[~resolved]))
+        assert np.all(np.isfinite(diff[resolved]))
+        raw = (ds[f"peak_{window}_linear"].values - ds[f"peak_{window}_paper"].values) / ds[
+            f"peak_{window}_paper"
+        ].values
+        ok = np.isfinite(raw)
+        # resolved exactly where the uncertainty is at most a tenth of the difference and 1e-3
+        expected = ok & (unc <= 0.1 * np.abs(raw)) & (unc <= 1e-3)
+        assert np.array_equal(resolved, expected)
+    # the slow maneuver's stiffening effect during it (a few 1e-5) is below the peaks'
+    # accuracy: unresolved, not a number on a contour
+    slow = ds.sel(drive="velocity", rate_ratio=0.05, omega1_tc=30.0)
+    assert not bool(slow["resolved_during"]) and np.isnan(float(slow["relative_difference_during"]))
 
 
 def test_a_diverged_point_is_marked_as_the_single_run_reports_it(small_map):
@@ -72,9 +95,10 @@ def test_a_diverged_point_is_marked_as_the_single_run_reports_it(small_map):
 
 
 def test_faster_spin_makes_stiffening_matter_more(small_map):
-    diff = np.abs(small_map.dataset["relative_difference_during"].sel(drive="velocity").values)
-    assert np.all(diff[1] > diff[0])  # rate ratio 0.5 beats 0.05 at both ω₁t_c
-    assert diff[0].max() < 0.01  # slow: the linear model is within 1 %
+    ds = small_map.dataset.sel(drive="velocity")
+    raw = np.abs((ds["peak_during_linear"] - ds["peak_during_paper"]) / ds["peak_during_paper"])
+    assert np.all(raw.values[1] > raw.values[0])  # rate ratio 0.5 beats 0.05 at both ω₁t_c
+    assert raw.values[0].max() < 0.01  # slow: the linear model is within 1 %
 
 
 def test_files_and_thresholds(small_map, tmp_path):
@@ -153,10 +177,16 @@ def test_points_of_the_stored_maps_are_what_spinbeam_computes_today(
         a = float(stored[var].sel(drive=drive).values[ratio_index, w1tc_index])
         b = float(fresh[var].sel(drive=drive).values[0, 0])
         assert a == pytest.approx(b, rel=1e-5), (name, var)
-    for var in ("relative_difference_during", "relative_difference_after"):
+    for window in ("during", "after"):
+        var = f"relative_difference_{window}"
         a = float(stored[var].sel(drive=drive).values[ratio_index, w1tc_index])
         b = float(fresh[var].sel(drive=drive).values[0, 0])
-        assert a == pytest.approx(b, abs=2e-5), (name, var)  # stiffening effects of 1e-4 to 1e-2
+        uncertainty = stored[f"uncertainty_{window}"].sel(drive=drive).values
+        assert math.isnan(a) == math.isnan(b), (name, var)  # resolved in both or in neither
+        if math.isnan(a):
+            continue
+        uncertainty = float(uncertainty[ratio_index, w1tc_index])
+        assert abs(a - b) <= uncertainty, (name, var)
 
 
 def test_the_page_is_written_from_the_stored_maps():
@@ -169,20 +199,24 @@ def test_the_page_is_written_from_the_stored_maps():
         assert_printed_equal(a, b)
 
 
-def test_a_small_difference_is_resolved_at_the_default_tolerance():
-    # the torque drive's residual after a long, slow maneuver (2 % of the peak during it):
-    # stiffening changes it by 0.35 %. Steps of more than 1/16 of the first period let the
-    # stages under-resolve the oscillating remainder: with 1/8 the default run reported
-    # 1.03 %, without a limit it took 8 steps (solvers.etd.MAX_STEP_PERIODS)
+def test_a_small_difference_is_resolved_within_its_uncertainty():
+    # the torque drive's residual after a long, slow maneuver (under 2 % of the peak during
+    # it): stiffening changes it by 0.83 % (single runs sampled 4000 times per period at
+    # rtol = 1e-11: 1.312205e-5 and 1.323203e-5 m). The map at the default tolerance and at
+    # rtol = 1e-11
+    # agree within the uncertainty it states, which is dominated by the integration's error
+    # relative to the peak during the maneuver (the old map, sampling 64 points per period,
+    # reported -0.35 %)
     kwargs = {"rate_ratios": [0.033], "omega1_tc": [100.0], "workers": 0}
-    default = stiffening_map("paper-hL0.10", **kwargs).dataset
+    default = stiffening_map("paper-hL0.10", **kwargs).dataset.sel(drive="torque")
     tight = stiffening_map(
         {"preset": "paper-hL0.10", "simulation": {"rtol": 1e-11}}, **kwargs
-    ).dataset
-    a = float(default["relative_difference_after"].sel(drive="torque").values[0, 0])
-    b = float(tight["relative_difference_after"].sel(drive="torque").values[0, 0])
-    assert b == pytest.approx(-0.003517, rel=1e-3)
-    assert a == pytest.approx(b, rel=0.01)
+    ).dataset.sel(drive="torque")
+    a = float(default["relative_difference_after"].values[0, 0])
+    b = float(tight["relative_difference_after"].values[0, 0])
+    assert b == pytest.approx((1.312205e-5 - 1.323203e-5) / 1.323203e-5, rel=1e-3)
+    assert abs(a - b) <= float(default["uncertainty_after"].values[0, 0])
+    assert bool(default["resolved_after"].values[0, 0])
 
 
 @pytest.mark.parametrize(
