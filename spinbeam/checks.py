@@ -217,7 +217,7 @@ class Param:
 
     kind: str = "number"
     unit: str = ""
-    help: str = ""
+    help: str | Callable[[], str] = ""
     minimum: float = 0.0
     strict: bool = True
     maximum: float | None = None
@@ -227,6 +227,10 @@ class Param:
     config: bool = True
     parser: Callable[[str, Any], Any] | None = None
     what: str = ""
+
+    def help_text(self) -> str:
+        """The help text (one that lists a registry's entries is made when asked)."""
+        return self.help() if callable(self.help) else self.help
 
     def choice_list(self) -> tuple[str, ...]:
         """The allowed choices (a registry's names are read when asked)."""
@@ -306,7 +310,7 @@ def param(
     *,
     kind: str = "number",
     unit: str = "",
-    help: str = "",
+    help: str | Callable[[], str] = "",
     **options: Any,
 ) -> Any:
     """A dataclass field declared with its :class:`Param` (see the module docstring)."""

@@ -50,6 +50,7 @@ from spinbeam.initial import Initial
 from spinbeam.inputs import Case, Section
 from spinbeam.loads import Loads
 from spinbeam.presets import preset as named_preset
+from spinbeam.presets import preset_names as named_preset_names
 from spinbeam.registry import PROFILES
 
 __all__ = [
@@ -58,6 +59,7 @@ __all__ = [
     "case_to_toml",
     "config_reference",
     "dotted_keys",
+    "input_files",
     "load_config",
     "nest",
     "read_toml",
@@ -207,7 +209,7 @@ def _maneuver(raw: Mapping[str, Any], context: dict[str, Any]) -> Any:
     return cls.from_config(values, context)
 
 
-def read_toml(source: str | Path, key: str = "--config") -> tuple[dict[str, Any], Path]:
+def read_toml(source: str | Path, key: str = "config") -> tuple[dict[str, Any], Path]:
     """The data of a TOML file and its folder; a file that cannot be read is a ConfigError on
     ``key`` (the option or argument that named it), one that is not TOML on its path."""
     path = Path(source)
@@ -241,24 +243,71 @@ def read_toml(source: str | Path, key: str = "--config") -> tuple[dict[str, Any]
         raise ConfigError(str(path), "valid TOML of reasonable nesting depth") from None
 
 
+#: What :func:`load_config` accepts as a case, in the words of its errors.
+SOURCES = "a spinbeam.Case, a preset name, a path to a TOML file or a config dict"
+
+
 def load_config(
-    source: str | Path | Mapping[str, Any], overrides: Mapping[str, Any] | None = None
+    source: str | Path | Mapping[str, Any] | Case,
+    overrides: Mapping[str, Any] | None = None,
+    *,
+    key: str = "config",
 ) -> Case:
-    """Validate a TOML file (path) or dict, apply ``overrides``, return a :class:`Case`.
+    """A :class:`Case` from a preset name, a TOML file (path) or a dict, with ``overrides``
+    (a dict of the same structure) applied; a Case is returned as it is (with ``overrides``
+    applied to its config).
+
+    Parameters
+    ----------
+    source
+        A preset name (``"paper-hL0.10"``; see :func:`spinbeam.preset_names`), a path to a
+        TOML file (an existing file of that name wins over a preset), a dict, or a Case.
+    overrides
+        Keys that replace those of ``source`` (``{"model": {"terms": 8}}``).
+    key
+        The argument named when ``source`` cannot be read (the command line passes
+        ``--config``).
+
+    Returns
+    -------
+    Case
+        The validated case.
 
     Raises
     ------
     ConfigError
         For any unknown key, wrong type, missing or out-of-range value; the message names
         the key and what is expected.
+
+    Examples
+    --------
+    >>> from spinbeam import load_config
+    >>> load_config("paper-hL0.10").beam.height
+    0.0725
+    >>> load_config("paper-hL0.10", {"model": {"terms": 8}}).model.terms
+    8
     """
     base: Path | None = None
+    if isinstance(source, Case):
+        if not overrides:
+            return source
+        source = case_to_dict(source)
+    if isinstance(source, str) and source in named_preset_names() and not Path(source).exists():
+        source = {"preset": source}
     if isinstance(source, str | Path):
-        data, base = read_toml(source)
+        if not Path(source).exists() and not str(source).lower().endswith(".toml"):
+            raise ConfigError(
+                key,
+                "a preset name ("
+                + ", ".join(repr(n) for n in named_preset_names())
+                + ") or an existing TOML file",
+                str(source),
+            )
+        data, base = read_toml(source, key=key)
     elif isinstance(source, Mapping):
         data = dict(source)
     else:
-        raise ConfigError("config", "a path to a TOML file or a dict", type(source).__name__)
+        raise ConfigError(key, SOURCES, type(source).__name__)
     _check_structure(data)
     if overrides:
         _check_structure(overrides)
@@ -296,6 +345,24 @@ def load_config(
     if not isinstance(label, str):
         raise ConfigError("name", "a string", label)
     return Case(maneuver=maneuver, name=label, **built, **optional)
+
+
+def input_files(case: Case) -> list[tuple[str, Path]]:
+    """The files ``case`` was read from besides its config file: every set key declared a
+    ``path`` (``maneuver.file``, a plug-in's table), as (key, path); a relative path is
+    resolved from the current folder, as it was read."""
+    found = []
+    sections: list[tuple[str, Any]] = [(cls.section, getattr(case, cls.section)) for cls in
+                                       Case.SECTIONS]  # fmt: skip
+    sections += [(name, getattr(case, name)) for name in (*Case.OPTIONAL, "maneuver")]
+    for section, value in sections:
+        if value is None or not dataclasses.is_dataclass(value):
+            continue
+        for name, (_field, p) in params(type(value)).items():
+            path = getattr(value, name, None)
+            if p.kind == "path" and isinstance(path, str) and path:
+                found.append((f"{section}.{name}", Path(path)))
+    return found
 
 
 def case_to_dict(case: Case) -> dict[str, Any]:
@@ -412,7 +479,7 @@ def _default_text(f: dataclasses.Field[Any] | None, p: Param, required: bool) ->
 
 
 def _row(name: str, f: dataclasses.Field[Any] | None, p: Param, required: bool) -> str:
-    meaning = p.help
+    meaning = p.help_text()
     if p.kind == "choice":
         meaning += " Allowed: " + ", ".join(f'"{c}"' for c in p.choice_list()) + "."
     if p.kind == "int":

@@ -38,12 +38,16 @@ from spinbeam.io import write_table
 from spinbeam.modal import natural_frequencies
 from spinbeam.plotting import new_axes
 from spinbeam.provenance import record
+from spinbeam.registry import FAMILIES, VARIANTS
 from spinbeam.simulate import simulate
 
 if TYPE_CHECKING:
     import matplotlib.axes
 
-__all__ = ["ConvergenceStudy", "convergence_study"]
+__all__ = ["DEFAULT_TERMS", "ConvergenceStudy", "convergence_study"]
+
+#: The numbers of terms a study compares by default.
+DEFAULT_TERMS = (2, 4, 6, 8, 12, 16, 20)
 
 
 @dataclass
@@ -145,19 +149,45 @@ def _reference_frequencies(case: Case, spin_rate: float, count: int) -> tuple[np
 
 def convergence_study(
     config: str | Path | Mapping[str, Any] | Case,
-    terms: Sequence[int] = (2, 4, 6, 8, 12, 16, 20),
-    families: Sequence[str] = ("legendre", "modes", "monomial"),
+    terms: Sequence[int] = DEFAULT_TERMS,
+    families: Sequence[str] | None = None,
     *,
     spin_rate: float = 0.0,
     count: int = 3,
     response: bool = True,
 ) -> ConvergenceStudy:
-    """Frequencies and tip response against ``n`` for each family (see the module)."""
-    case = config if isinstance(config, Case) else load_config(config)
-    if case.model.variant == "linear" and spin_rate != 0.0:
+    """Frequencies and tip response against ``n`` for each family (see the module).
+
+    Parameters
+    ----------
+    config
+        A :class:`~spinbeam.Case`, a preset name, a TOML path or a config dict.
+    terms
+        The numbers of Ritz terms per field to compare.
+    families
+        Trial-function families (default: every registered one, :data:`~spinbeam.registry.
+        FAMILIES`).
+    spin_rate
+        Ω (rad/s) of the frequencies.
+    count
+        How many frequencies.
+    response
+        Also simulate the case's maneuver with each discretisation.
+
+    Returns
+    -------
+    ConvergenceStudy
+        The rows, the references and the notes (a family that fails at some ``n`` is noted
+        there and left out from that ``n`` on).
+    """
+    case = load_config(config)
+    families = FAMILIES.names() if families is None else tuple(families)
+    for family in families:
+        FAMILIES.get(family)
+    if not VARIANTS.get(case.model.variant).rate_terms and spin_rate != 0.0:
         raise ConfigError(
             "spin_rate",
-            "0 for the linear variant (its frequencies do not change with spin)",
+            f"0 for variant '{case.model.variant}' (its frequencies do not change with spin)",
             spin_rate,
         )
     terms = sorted(set(int(n) for n in terms))

@@ -60,7 +60,6 @@ from spinbeam.errors import ConfigError
 from spinbeam.inputs import Case
 from spinbeam.io import atomic_write
 from spinbeam.matrices import RitzMatrices, assemble
-from spinbeam.presets import preset_names
 from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
 from spinbeam.signals import SIGNALS
@@ -262,8 +261,6 @@ class LinearModel:
 def _case(config: str | Path | Mapping[str, Any] | Case, overrides: dict[str, Any]) -> Case:
     if isinstance(config, Case):
         return config.with_model(**overrides) if overrides else config
-    if isinstance(config, str) and config in preset_names() and not Path(config).exists():
-        config = {"preset": config}
     return load_config(config, overrides={"model": overrides} if overrides else None)
 
 

@@ -143,6 +143,13 @@ class _Spectrum:
 
     eigenvalues: FloatArray
 
+    variant: str
+
+    @property
+    def stiffens(self) -> bool:
+        """The variant's frequencies change with spin (it has θ̇² terms)."""
+        return bool(VARIANTS.get(self.variant).rate_terms)
+
     @property
     def frequencies(self) -> FloatArray:
         """Natural frequencies (rad/s); NaN for unstable modes (ω² < 0)."""

@@ -32,11 +32,13 @@ import html
 import io
 import math
 import warnings
+from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from spinbeam.config import case_to_dict, case_to_toml, dotted_keys
+from spinbeam.config import case_to_dict, case_to_toml, dotted_keys, load_config
 from spinbeam.errors import ConfigError, SpinbeamWarning
 from spinbeam.inputs import Case
 from spinbeam.matrices import assemble
@@ -99,10 +101,20 @@ def _format(value: Any) -> str:
     return str(value)
 
 
-def report_html(case: Case) -> str:
-    """The report of ``case`` (simulated here, with its checks) as one HTML document."""
-    if not isinstance(case, Case):
-        raise ConfigError("case", "a spinbeam.Case", type(case).__name__)
+def report_html(config: str | Path | Mapping[str, Any] | Case) -> str:
+    """The report of a case (simulated here, with its checks) as one HTML document.
+
+    Parameters
+    ----------
+    config
+        A :class:`~spinbeam.Case`, a preset name, a TOML path or a config dict.
+
+    Returns
+    -------
+    str
+        The document: self-contained (figures inline), with a strict content policy.
+    """
+    case = load_config(config)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SpinbeamWarning)
         result = simulate(case, warn=False)

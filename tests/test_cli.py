@@ -29,25 +29,54 @@ def test_simulate_writes_the_named_columns(cli, tmp_path):
     assert "peak |tip deflection|" in r.stdout
 
 
-def test_old_flag_spellings_still_work(cli, tmp_path):
-    out = tmp_path / "run.csv"
-    r = cli(
-        "simulate", "--preset", "paper-hL0.10", "--model", "linear", "--modes", "6",
-        "--t-end", "0.1", "--dt", "1e-3", "--out", out,
-    )  # fmt: skip
-    assert r.returncode == 0, r.stderr
-    assert "--modes is deprecated, use --terms" in r.stderr
-    assert "variant linear, 6 legendre terms" in r.stdout
-    r = cli("simulate", "--preset", "paper-hL0.10", "--modes", "6", "--terms", "8", "--out", out)
-    assert r.returncode == 2 and "--modes: expected no conflict with --terms 8" in r.stderr
+@pytest.mark.parametrize(
+    "command, old, new",
+    [
+        (("simulate", "--out", "run.csv"), ("--modes", "6"), "--terms"),
+        (("simulate", "--out", "run.csv"), ("--model", "linear"), "--variant"),
+        (("modes", "--spin-rate", "0,10", "--out", "m.csv"), ("--modes", "2"), "--count"),
+        (("modes", "--out", "m.csv"), ("--omega", "0,10"), "--spin-rate"),
+        (("converge", "--no-response"), ("--omega", "10"), "--spin-rate"),
+        (("converge", "--no-response"), ("--modes", "2"), "--count"),
+        (("linearize", "--out", "p.npz"), ("--modes", "2"), "--truncate"),
+    ],
+)
+def test_renamed_flags_point_to_their_new_name(cli, tmp_path, command, old, new):
+    # one flag, one meaning: --terms for Ritz terms, --count for modes reported, --truncate
+    # for the modes a plant keeps, --spin-rate for Ω, --variant for the model variant
+    r = cli(command[0], "--preset", "paper-hL0.10", *command[1:], *old, cwd=tmp_path)
+    assert r.returncode == 2
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and f"{old[0]} is now {new}" in lines[0], r.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def test_the_case_options_are_on_every_command_that_builds_a_case():
+    from spinbeam.cli import build_parser
+    from spinbeam.cli.base import CASE_OPTIONS
+
+    parser = build_parser()
+    subs = next(a for a in parser._actions if a.dest == "command").choices
+    flags = {name: {o for a in sub._actions for o in a.option_strings} for name, sub in
+             subs.items()}  # fmt: skip
+    every = {"--config", "--preset", "--variant", "--drive", "--terms", "--bending", "--shear"}
+    timed = {"--t-end", "--dt"}
+    for name in ("simulate", "report", "animate"):
+        assert every | timed <= flags[name], name
+    assert (every - {"--terms"}) | timed | {"--terms-list"} <= flags["converge"]
+    for name in ("modes", "linearize"):
+        assert every <= flags[name], name
+    # the options come from the config keys' declarations: the same limits and words
+    terms = next(o for o in CASE_OPTIONS if o.flag == "--terms")
+    assert terms.param.maximum == 60
 
 
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["--preset", "paper-hL0.10", "--dt", "-1"], "argument --dt: expected a positive number"),
+        (["--preset", "paper-hL0.10", "--dt", "-1"], "argument --dt: expected a finite number > 0"),
         (["--preset", "paper-hL0.10", "--terms", "0"], "argument --terms: expected a whole"),
-        (["--preset", "paper-hL0.10", "--model", "nonlinear"], "--model: invalid choice"),
+        (["--preset", "paper-hL0.10", "--variant", "nonlinear"], "--variant: invalid choice"),
         (["--preset", "nope"], "preset: expected one of"),
         (["--config", "missing.toml"], "--config: expected an existing TOML file"),
         (["--config", "bad.toml"], "beam.length: expected a finite number > 0"),
@@ -78,7 +107,7 @@ def test_existing_output_is_not_clobbered_by_bad_input(cli, tmp_path):
 def test_divergence_exits_3_and_keeps_the_part_computed(tmp_path):
     # a real process: the installed command's exit code
     out = tmp_path / "run.csv"
-    r = run_cli("simulate", "--preset", "spin-up", "--model", "softening", "--out", str(out))
+    r = run_cli("simulate", "--preset", "spin-up", "--variant", "softening", "--out", str(out))
     assert r.returncode == 3
     assert "diverged at t = " in r.stderr and "first bending frequency" in r.stderr
     assert "Traceback" not in r.stderr
@@ -138,10 +167,11 @@ def test_modes_writes_a_tidy_table_and_a_campbell_plot(cli, tmp_path):
     assert "Southwell" in r.stdout
 
 
-def test_modes_accepts_the_old_omega_and_modes_flags(cli, tmp_path):
+def test_modes_with_a_free_hub(cli, tmp_path):
     out = tmp_path / "free.csv"
     r = cli(
-        "modes", "--preset", "paper-hL0.05", "--omega", "0,50", "--modes", "2", "--hub", "free",
+        "modes", "--preset", "paper-hL0.05", "--spin-rate", "0,50", "--count", "2", "--hub",
+        "free",
         "--bending", "out-of-plane", "--no-shear", "--out", out,
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
@@ -162,11 +192,11 @@ def test_modes_warns_about_instability(cli, tmp_path):
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["--spin-rate", "5:1:3"], "argument --spin-rate/--omega: expected START:STOP:COUNT"),
-        (["--omega", "a,b"], "argument --spin-rate/--omega: expected"),
-        (["--omega", "0:1:100000000"], "expected at most 100000 spin rates"),
-        (["--omega", "0:1:3", "--hub", "loose"], "argument --hub: invalid choice"),
-        (["--omega", "0:1:3", "--count", "0"], "argument --count/--modes: expected a whole"),
+        (["--spin-rate", "5:1:3"], "argument --spin-rate: expected START:STOP:COUNT"),
+        (["--spin-rate", "a,b"], "argument --spin-rate: expected"),
+        (["--spin-rate", "0:1:100000000"], "expected at most 100000 spin rates"),
+        (["--spin-rate", "0:1:3", "--hub", "loose"], "argument --hub: invalid choice"),
+        (["--spin-rate", "0:1:3", "--count", "0"], "argument --count: expected a whole"),
     ],
 )
 def test_modes_bad_arguments(cli, tmp_path, args, message):

@@ -174,7 +174,7 @@ FLAGS = {
         "--dt",
         "--out",
         "--plot",
-        "--modes",
+        "--signals",
         "--trial-functions",
         "--bending",
         "--no-shear",

@@ -146,7 +146,7 @@ def test_damping_enters_the_exported_model():
 def test_files_npz_and_mat(tmp_path, cli):
     for name in ("model.npz", "model.mat"):
         out = tmp_path / name
-        r = cli("linearize", "--preset", "paper-hL0.10", "--drive", "torque", "--modes", "3",
+        r = cli("linearize", "--preset", "paper-hL0.10", "--drive", "torque", "--truncate", "3",
                 "--spin-rate", "20", "--out", out)  # fmt: skip
         assert r.returncode == 0, r.stderr
         assert "8 states" in r.stdout
@@ -164,7 +164,7 @@ def test_files_npz_and_mat(tmp_path, cli):
     [
         (("--outputs", "tip_deflectoin"), "did you mean 'tip_deflection'"),
         (("--drive", "torque", "--inputs", "hub_acceleration"), "inputs: expected names among"),
-        (("--modes", "0"), "--modes"),
+        (("--truncate", "0"), "--truncate"),
         (("--spin-rate", "nan"), "--spin-rate"),
         (("--variant", "exact"), "model.variant"),
     ],

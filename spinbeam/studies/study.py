@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from spinbeam.checks import Param
-from spinbeam.config import dotted_keys, load_config, nest, read_toml
+from spinbeam.config import dotted_keys, input_files, load_config, nest, read_toml
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Case
 from spinbeam.presets import preset_names
@@ -213,6 +213,29 @@ class Study:
     def indices(self) -> Iterator[tuple[int, ...]]:
         """Every multi-index, in C order."""
         return itertools.product(*(range(n) for n in self.shape)) if self.axes else iter([()])
+
+    def input_files(self) -> list[tuple[str, Path]]:
+        """Every file the study's cases read: its base config file, the files that base
+        reads (a maneuver table), and the files named by fixed keys and axis values that are
+        paths, as (what, path)."""
+        found: list[tuple[str, Path]] = []
+        folder = None
+        if self.base_is_file:
+            source = Path(self._source())  # type: ignore[arg-type]
+            found.append(("the study's base file", source))
+            folder = source.parent
+        for key, path in input_files(self.base_case()):
+            found.append((f"{key} of the study's base", path))
+        named = [(k, v) for k, v in self.fixed.items()] + [
+            (k, v) for k, values in self.axes.items() for v in values
+        ]
+        for key, value in named:
+            if self._keys.get(key) is not None and self._keys[key].kind == "path" and value:
+                path = Path(str(value)).expanduser()
+                if not path.is_absolute() and folder is not None:
+                    path = folder / path
+                found.append((f"{key} of the study", path))
+        return list(dict.fromkeys(found))
 
     def base_case(self) -> Case:
         """The first valid case in C order: the base and the fixed keys with a value of every

@@ -1,0 +1,89 @@
+"""``spinbeam linearize``: the state-space model about steady spin (``.npz`` or ``.mat``)."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from spinbeam.cli.base import (
+    COMMANDS,
+    COUNT,
+    FINITE,
+    Command,
+    RunFiles,
+    add_case_options,
+    load_case,
+    param_type,
+    renamed,
+)
+from spinbeam.linearize import INPUTS, OUTPUTS, linearize
+
+
+def arguments(sub: argparse.ArgumentParser) -> None:
+    add_case_options(sub, time=False)
+    sub.add_argument(
+        "--spin-rate",
+        type=param_type(FINITE, "--spin-rate"),
+        default=0.0,
+        metavar="RATE",
+        help="the steady spin rate Ω (rad/s) linearised about (default 0)",
+    )
+    inputs = sorted({name for names in INPUTS.values() for name in names})
+    outputs = list(dict.fromkeys(name for names in OUTPUTS.values() for name in names))
+    sub.add_argument(
+        "--inputs",
+        metavar="NAMES",
+        help="comma list among " + ", ".join(inputs) + " (default: all of the drive's)",
+    )
+    sub.add_argument(
+        "--outputs",
+        metavar="NAMES",
+        help="comma list among " + ", ".join(outputs) + " (default: all of the drive's)",
+    )
+    sub.add_argument(
+        "--truncate",
+        type=param_type(COUNT, "--truncate"),
+        metavar="K",
+        help="keep the K lowest elastic modes (with the static correction; default: all)",
+    )
+    renamed(sub, "--modes", "--truncate", "the number of elastic modes kept")
+    sub.add_argument(
+        "--out", required=True, metavar="FILE.npz", help="the model: .npz (numpy) or .mat (MATLAB)"
+    )
+    sub.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def run(args: argparse.Namespace) -> int:
+    files = RunFiles()
+    out = files.file("--out", args.out, (".npz", ".mat"))
+    assert out is not None
+    case = load_case(args)
+    files.case(args, case)
+    files.check()
+    model = linearize(
+        case, args.spin_rate, inputs=args.inputs, outputs=args.outputs, modes=args.truncate
+    )
+    model.save(out)
+    if not args.quiet:
+        poles = model.poles()
+        slowest = float(np.min(np.abs(poles[np.abs(poles) > 0]))) if np.any(poles) else 0.0
+        print(
+            f"{case.name or 'case'}: {model.drive} drive, variant {model.variant}, Ω = "
+            f"{model.spin_rate:g} rad/s: {model.A.shape[0]} states ({model.modes} elastic "
+            f"modes), inputs {', '.join(model.input_names)}, outputs "
+            f"{', '.join(model.output_names)}; slowest nonzero pole {slowest:.6g} rad/s"
+        )
+        print(f"  wrote {out}")
+    return 0
+
+
+COMMAND = COMMANDS.register(
+    "linearize",
+    Command(
+        "linearize",
+        "state-space model about steady spin (A, B, C, D as .npz or .mat)",
+        arguments,
+        run,
+    ),
+)

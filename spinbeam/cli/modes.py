@@ -1,0 +1,159 @@
+"""``spinbeam modes``: natural frequencies against spin rate (a Campbell diagram)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from spinbeam.cli.base import (
+    COMMANDS,
+    COUNT,
+    MAX_RATES,
+    Command,
+    RunFiles,
+    add_case_options,
+    load_case,
+    param_type,
+    rates_type,
+    renamed,
+    require_output,
+)
+from spinbeam.inputs import Case
+from spinbeam.modal import HUBS, CampbellResult, campbell, natural_frequencies
+from spinbeam.plotting import RATE_UNITS, figure, save_figure
+
+IMAGES = (".png", ".pdf", ".svg")
+
+
+def arguments(sub: argparse.ArgumentParser) -> None:
+    add_case_options(sub, time=False)
+    sub.add_argument(
+        "--spin-rate",
+        dest="spin_rate",
+        type=rates_type,
+        required=True,
+        metavar="START:STOP:COUNT",
+        help=f"spin rates Ω (rad/s): START:STOP:COUNT (at most {MAX_RATES}) or a comma list",
+    )
+    renamed(sub, "--omega", "--spin-rate", "the spin rate Ω; omega names natural frequencies")
+    sub.add_argument(
+        "--count",
+        type=param_type(COUNT, "--count"),
+        default=3,
+        metavar="N",
+        help="number of elastic modes to report (default 3)",
+    )
+    renamed(sub, "--modes", "--count", "the number of modes reported")
+    sub.add_argument(
+        "--hub",
+        choices=HUBS,
+        default=None,
+        help="hub held at constant rate or free (default: free under the torque drive, "
+        "clamped under the velocity drive, as the case runs)",
+    )
+    sub.add_argument(
+        "--out",
+        metavar="FILE.csv",
+        help="tidy CSV: spin_rate, mode, frequency_rad_s, frequency_hz, kind, stable",
+    )
+    sub.add_argument("--plot", metavar="FILE.png", help="Campbell diagram")
+    sub.add_argument(
+        "--units",
+        choices=tuple(RATE_UNITS),
+        default="rad/s",
+        help="units of both axes of the Campbell diagram and of the crossings printed",
+    )
+    sub.add_argument("--shapes", metavar="FILE.png", help="mode shapes at the first spin rate")
+    sub.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def run(args: argparse.Namespace) -> int:
+    require_output(args, ("--out", "--plot", "--shapes"))
+    files = RunFiles()
+    out = files.file("--out", args.out, (".csv",), sidecar=True)
+    plot = files.file("--plot", args.plot, IMAGES)
+    shapes = files.file("--shapes", args.shapes, IMAGES)
+    case = load_case(args)
+    files.case(args, case)
+    files.check()
+    hub = args.hub or ("free" if case.model.drive == "torque" else "clamped")
+    free_hub = hub == "free"
+    result = campbell(case, args.spin_rate, free_hub=free_hub, count=args.count)
+    if out is not None:
+        result.to_csv(out)
+    if plot is not None:
+        fig, ax = figure(6.4, 4.4)
+        result.plot(ax=ax, units=args.units)
+        ax.set_title(
+            f"{case.name or 'case'}: {case.model.bending}, variant {case.model.variant}, hub {hub}",
+            fontsize="small",
+        )
+        save_figure(fig, plot, provenance=result.provenance())
+    if shapes is not None:
+        modal = natural_frequencies(
+            case, float(result.spin_rates[0]), free_hub=free_hub, count=args.count
+        )
+        fig, ax = figure(6.4, 4.0)
+        modal.plot_shapes(ax=ax, count=args.count)
+        ax.set_title(
+            f"{case.name or 'case'}: mode shapes at Ω = {result.spin_rates[0]:g} rad/s, hub {hub}",
+            fontsize="small",
+        )
+        save_figure(fig, shapes, provenance=modal.provenance())
+    unstable = ~(result.eigenvalues >= 0.0)
+    if np.any(unstable):
+        first = result.spin_rates[np.argmax(np.any(unstable, axis=1))]
+        print(
+            f"spinbeam modes: warning: unstable (ω² < 0) from Ω = {first:g} rad/s; "
+            "those frequencies are written as nan",
+            file=sys.stderr,
+        )
+    if not args.quiet:
+        _print(case, result, hub, args, [p for p in (out, plot, shapes) if p is not None])
+    return 0
+
+
+def _print(
+    case: Case, result: CampbellResult, hub: str, args: argparse.Namespace, written: list[Path]
+) -> None:
+    elastic = [k for k, kind in enumerate(result.kinds) if kind == "elastic"]
+    print(
+        f"{case.name or 'case'}: {case.model.bending} bending, variant {case.model.variant}, "
+        f"hub {hub}, {case.model.terms} {case.model.trial_functions} terms"
+    )
+    for i in sorted({0, len(result.spin_rates) - 1}):
+        freqs = ", ".join(f"{result.frequencies[i, k]:.6g}" for k in elastic)
+        print(f"  Ω = {result.spin_rates[i]:g} rad/s: ω = {freqs} rad/s")
+    if case.damping is not None and case.damping.active:
+        damped = natural_frequencies(
+            case, float(result.spin_rates[0]), free_hub=hub == "free", count=args.count
+        )
+        assert damped.damping_ratios is not None
+        ratios = [damped.damping_ratios[k] for k in elastic]
+        print(
+            f"  damping ({case.damping.describe()}) at Ω = {result.spin_rates[0]:g} rad/s: "
+            "ζ = " + ", ".join(f"{z:.4g}" for z in ratios)
+        )
+    if result.spin_rates[0] == 0.0 and result.stiffens:
+        phi = result.southwell()["exact"]
+        print("  Southwell coefficients φ (ω² = ω₀² + φ Ω²): " + ", ".join(f"{p:.6g}" for p in phi))
+    crossings = result.crossings()
+    if crossings:
+        scale = RATE_UNITS[args.units]
+        print(
+            f"  crossings with the kΩ lines (Ω, ω in {args.units}): "
+            + "; ".join(
+                f"mode {c['mode']} × {c['order']}Ω at {c['spin_rate'] * scale:.5g}"
+                for c in crossings
+            )
+        )
+    print("  wrote " + ", ".join(str(p) for p in written))
+
+
+COMMAND = COMMANDS.register(
+    "modes",
+    Command("modes", "natural frequencies against spin rate (Campbell)", arguments, run),
+)
