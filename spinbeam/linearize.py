@@ -159,6 +159,14 @@ class LinearModel:
         return np.concatenate([project @ y, project @ yd])
 
     @property
+    def state_units(self) -> tuple[str, ...]:
+        """Unit of every state: modal coordinates are ``√(kg) m`` (mass-normalised modes),
+        the velocity drive's hub angle ``rad``, and their rates per second."""
+        n = len(self.state_names) // 2
+        positions = tuple("rad" if name == "theta" else "kg^0.5 m" for name in self.state_names[:n])
+        return positions + tuple(f"{u}/s" for u in positions)
+
+    @property
     def units(self) -> dict[str, str]:
         """Unit of every input and output."""
         out = {name: UNITS.get(name, "") for name in self.input_names}
@@ -216,6 +224,9 @@ class LinearModel:
             "state_names": np.array(self.state_names),
             "input_names": np.array(self.input_names),
             "output_names": np.array(self.output_names),
+            "input_units": np.array([self.units[n] for n in self.input_names]),
+            "output_units": np.array([self.units[n] for n in self.output_names]),
+            "state_units": np.array(self.state_units),
             "spin_rate": np.array(self.spin_rate),
             "drive": np.array(self.drive),
             "variant": np.array(self.variant),
@@ -242,8 +253,11 @@ class LinearModel:
             import scipy.io  # start-up
 
             def write(tmp: Path) -> None:
+                # names and units as cell arrays of strings (a char matrix pads them with
+                # blanks); scalars and text as they are
                 mat = {
-                    k: (list(v) if v.dtype.kind == "U" and v.ndim else v) for k, v in data.items()
+                    k: (np.array(list(v), dtype=object) if v.dtype.kind == "U" and v.ndim else v)
+                    for k, v in data.items()
                 }
                 scipy.io.savemat(tmp, mat, do_compression=True)
 

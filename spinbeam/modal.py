@@ -81,8 +81,11 @@ HUBS = ("clamped", "free")
 
 def _case(config: str | Path | Mapping[str, Any] | Case, model: Mapping[str, Any]) -> Case:
     if isinstance(config, Case):
-        return config.with_model(**model) if model else config
-    return load_config(config, overrides={"model": dict(model)} if model else None)
+        case = config.with_model(**model) if model else config
+    else:
+        case = load_config(config, overrides={"model": dict(model)} if model else None)
+    VARIANTS.get(case.model.variant).check_model(case.model)
+    return case
 
 
 def _legacy(free_hub: bool, legacy: dict[str, Any]) -> tuple[bool, dict[str, Any]]:

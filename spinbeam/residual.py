@@ -86,6 +86,9 @@ class Residual:
     spin_rate: float = 0.0
     #: why there are no amplitudes, if there are none
     note: str = ""
+    #: how well the amplitudes are known (m): the integration's error is of the order of rtol
+    #: times the run's largest deflection, whatever the size of a mode
+    uncertainty: float = 0.0
     modes: int = field(default=0, repr=False)
 
     def largest(self, count: int = 3) -> list[ResidualMode]:
@@ -138,11 +141,13 @@ def residual_vibration(
     e_dot: FloatArray,
     *,
     peak_after: float = math.nan,
+    largest: float = math.nan,
 ) -> Residual:
     """The residual vibration of a run with equations ``eom`` and outputs ``t`` (the hub
     motion and the beam's coordinates ``e`` (T, N) and rates), projected at the first output
     at or after the maneuver's end; ``peak_after`` (the observed peak of |w(L)| after it)
-    is checked against the amplitudes of a large-deflection model."""
+    is checked against the amplitudes of a large-deflection model; ``largest`` (the run's
+    largest |w(L)|) sets how well the amplitudes are known (:attr:`Residual.uncertainty`)."""
     maneuver = case.maneuver
     end = maneuver.active_until if maneuver is not None else None
     if end is None:
@@ -239,19 +244,20 @@ def residual_vibration(
         time=float(t[k]),
         spin_rate=rate,
         modes=len(beam),
+        uncertainty=2.0 * case.simulation.rtol * largest if math.isfinite(largest) else 0.0,
     )
     if variant.large_deflection:
         limit = case.simulation.small_deflection_limit * case.beam.length
-        largest = out.beam[0].tip_amplitude if out.beam else 0.0
+        biggest = out.beam[0].tip_amplitude if out.beam else 0.0
         beyond = math.isfinite(peak_after) and peak_after > limit
-        inconsistent = math.isfinite(peak_after) and largest > 1.05 * peak_after
+        inconsistent = math.isfinite(peak_after) and biggest > 1.05 * peak_after
         if beyond or inconsistent:
             why = (
                 f"|w(L)| after the maneuver reaches {peak_after:.3g} m, beyond the "
                 f"small-deflection limit {limit:.3g} m"
                 if beyond
                 else "the linearised modes do not describe it (their largest amplitude "
-                f"{largest:.3g} m exceeds the observed peak {peak_after:.3g} m)"
+                f"{biggest:.3g} m exceeds the observed peak {peak_after:.3g} m)"
             )
             return Residual(
                 time=out.time,

@@ -135,20 +135,32 @@ class SimulationResult:
         """``t`` and every signal, in column order."""
         return {"t": self.t, **self.signals}
 
-    def deflection(self, x: ArrayLike | None = None) -> FloatArray:
-        """Deformed shape ``w(x, t)``, shape ``(len(t), len(x))``; ``x`` defaults to 51
-        points from root to tip."""
+    def _stations(self, x: ArrayLike | None) -> FloatArray:
+        """Points along the beam, checked to lie on it (51 from root to tip by default)."""
         if self.matrices is None:
             raise ConfigError("result", "a result with its Ritz matrices (this one has none)")
-        xs = np.linspace(0.0, self.matrices.beam.length, 51) if x is None else np.asarray(x)
-        return self.matrices.deflection(xs, self.coordinates)
+        length = self.matrices.beam.length
+        if x is None:
+            return np.linspace(0.0, length, 51)
+        try:
+            xs = np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            raise ConfigError("x", f"points along the beam, 0 to {length:g} m", x) from None
+        if xs.ndim > 1 or not np.all(np.isfinite(xs)) or np.any((xs < 0.0) | (xs > length)):
+            raise ConfigError(
+                "x", f"points along the beam, 0 to {length:g} m (no extrapolation)", x
+            )
+        return np.atleast_1d(xs)
+
+    def deflection(self, x: ArrayLike | None = None) -> FloatArray:
+        """Deformed shape ``w(x, t)``, shape ``(len(t), len(x))``; ``x`` (m, from 0 at the
+        root to L at the tip) defaults to 51 points from root to tip."""
+        return self.matrices.deflection(self._stations(x), self.coordinates)  # type: ignore[union-attr]
 
     def section_rotation(self, x: ArrayLike | None = None) -> FloatArray:
-        """Section rotation ``ψ(x, t)``, shape ``(len(t), len(x))``."""
-        if self.matrices is None:
-            raise ConfigError("result", "a result with its Ritz matrices (this one has none)")
-        xs = np.linspace(0.0, self.matrices.beam.length, 51) if x is None else np.asarray(x)
-        return self.matrices.rotation(xs, self.coordinates)
+        """Section rotation ``ψ(x, t)``, shape ``(len(t), len(x))`` (``x`` as for
+        :meth:`deflection`)."""
+        return self.matrices.rotation(self._stations(x), self.coordinates)  # type: ignore[union-attr]
 
     # ------------------------------------------------------------------ summaries
     @property
@@ -267,9 +279,10 @@ class SimulationResult:
             if w is not None and end is not None and np.any(self.t >= end)
             else math.nan
         )
+        largest = float(np.max(np.abs(w))) if w is not None and w.size else math.nan
         vibration = residual_vibration(
             self.case, eom, self.t, self.theta, self.theta_dot, self.coordinates,
-            self.coordinate_rates, peak_after=after,
+            self.coordinate_rates, peak_after=after, largest=largest,
         )  # fmt: skip
         object.__setattr__(self, "vibration", vibration)
         return vibration
@@ -286,14 +299,14 @@ class SimulationResult:
         if vibration.beam:
             lines.append(
                 "residual vibration after the maneuver, beam modes (tip amplitude): "
-                + "; ".join(_mode_text(r) for r in vibration.beam[:count])
+                + "; ".join(_mode_text(r, vibration.uncertainty) for r in vibration.beam[:count])
             )
         if vibration.hub:
             lines.append(
                 "the hub's closed-loop mode"
                 + ("s" if len(vibration.hub) > 1 else "")
                 + ": "
-                + "; ".join(_mode_text(r, hub=True) for r in vibration.hub)
+                + "; ".join(_mode_text(r, vibration.uncertainty, hub=True) for r in vibration.hub)
             )
         if vibration.static_tip:
             lines.append(f"about a static tip deflection of {1e3 * vibration.static_tip:.3g} mm")
@@ -371,11 +384,19 @@ class SimulationResult:
             vibration = self.residual_vibration()
             if vibration.beam:
                 rows.append(
-                    ("residual modes", "; ".join(_mode_text(r) for r in vibration.beam[:3]))
+                    (
+                        "residual modes",
+                        "; ".join(_mode_text(r, vibration.uncertainty) for r in vibration.beam[:3]),
+                    )
                 )
             if vibration.hub:
                 rows.append(
-                    ("hub modes", "; ".join(_mode_text(r, hub=True) for r in vibration.hub))
+                    (
+                        "hub modes",
+                        "; ".join(
+                            _mode_text(r, vibration.uncertainty, hub=True) for r in vibration.hub
+                        ),
+                    )
                 )
             if vibration.note and not vibration.beam:
                 rows.append(("residual modes", f"not given: {vibration.note}"))
@@ -440,10 +461,22 @@ class SimulationResult:
         return atomic_write(path, write)
 
 
-def _mode_text(r: ResidualMode, *, hub: bool = False) -> str:
+def _mode_text(r: ResidualMode, uncertainty: float, *, hub: bool = False) -> str:
     damped = f", ζ = {r.damping_ratio:.3g}" if r.damping_ratio > 5e-4 else ""
     what = "" if hub else f"mode {r.mode} at "
-    return f"{what}{r.frequency_rad_s:.5g} rad/s{damped}, {1e3 * r.tip_amplitude:.3g} mm"
+    return (
+        f"{what}{r.frequency_rad_s:.5g} rad/s{damped}, {_amplitude(r.tip_amplitude, uncertainty)}"
+    )
+
+
+def _amplitude(value: float, uncertainty: float) -> str:
+    """An amplitude (m) in mm with the digits its uncertainty allows (at most three)."""
+    if uncertainty > 0.0 and value < uncertainty:
+        return f"< {1e3 * uncertainty:.1g} mm"
+    digits = 3
+    if uncertainty > 0.0:
+        digits = max(1, min(3, math.floor(math.log10(value / uncertainty))))
+    return f"{1e3 * value:.{digits}g} mm"
 
 
 def load_result(path: str | Path) -> SimulationResult:

@@ -288,6 +288,21 @@ def finish(
         status, message, note = _instability(case, eom, t, rate)
         if note:
             notes.append(Note(note, SimulationWarning))
+    if status == "ok" and t.size > 1 and not np.any(ctx.e) and not np.any(ctx.e_dot):
+        notes.append(
+            Note(
+                f"nothing excites the beam: its deflection is zero throughout ({case.model.bending}"
+                " bending"
+                + (
+                    ", which the hub's rotation does not drive: add [loads] or an [initial] "
+                    "deflection, or bend in-plane"
+                    if case.model.bending != "in-plane"
+                    else ", and the maneuver does not turn the hub"
+                )
+                + ")",
+                SimulationWarning,
+            )
+        )
     length = case.beam.length
     limit = case.simulation.small_deflection_limit
     w_tip = values["tip_deflection"] if "tip_deflection" in values else ctx.get("tip_deflection")
@@ -312,7 +327,7 @@ def finish(
         else math.nan
     )
     vibration = residual_vibration(
-        case, eom, t, theta, rate, ctx.e.T, ctx.e_dot.T, peak_after=after
+        case, eom, t, theta, rate, ctx.e.T, ctx.e_dot.T, peak_after=after, largest=peak
     )
     return SimulationResult(
         t=t,

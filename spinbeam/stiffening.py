@@ -462,6 +462,13 @@ def stiffening_map(
             f"{total} cases",
         )
     case, notes = _neutralised(load_config(config), damping)
+    if case.model.bending != "in-plane":
+        raise ConfigError(
+            "model.bending",
+            "'in-plane' for a stiffening map (the hub's rotation does not excite out-of-plane "
+            "bending: every peak would be zero)",
+            case.model.bending,
+        )
     omega1 = float(natural_frequencies(case, count=1).frequencies[0])
     base = case_to_dict(case)
     rtol = case.simulation.rtol

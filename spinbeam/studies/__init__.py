@@ -207,7 +207,7 @@ def sweep(
     study: str | Path | Mapping[str, Any] | Study | None = None,
     out: str | Path | None = None,
     *,
-    base: str | Path | None = None,
+    base: str | Path | Mapping[str, Any] | None = None,
     axes: Mapping[str, Any] | None = None,
     fixed: Mapping[str, Any] | None = None,
     simulation: Mapping[str, Any] | None = None,
@@ -228,8 +228,9 @@ def sweep(
     study
         A study file (path), a dict of the same structure, or a :class:`Study`.
     base, axes, fixed, simulation, histories
-        Instead of ``study``: its parts as arguments (``fixed`` is the ``[set]`` table,
-        ``histories`` the ``[output]`` one).
+        Instead of ``study``: its parts as arguments (``base`` a preset name, a config file
+        or a config dict; ``fixed`` is the ``[set]`` table, ``histories`` the ``[output]``
+        one).
     out
         The Zarr store to write (created, or resumed if it holds this study). ``None``: a
         temporary store, loaded into memory and removed.
@@ -259,7 +260,8 @@ def sweep(
     if study is None:
         if base is None:
             raise ConfigError("study", "a study (a file, a dict or a Study) or base= and axes=")
-        parts: dict[str, Any] = {"base": str(base), "axes": dict(axes or {})}
+        given = dict(base) if isinstance(base, Mapping) else str(base)
+        parts: dict[str, Any] = {"base": given, "axes": dict(axes or {})}
         if fixed:
             parts["set"] = dict(fixed)
         if simulation:

@@ -68,6 +68,10 @@ class Variant:
         """``K_c`` such that the elastic stiffness at spin rate θ̇ is ``K + θ̇² K_c``."""
         raise NotImplementedError
 
+    def check_model(self, model: Any) -> None:
+        """Raise a ConfigError if the variant cannot take these ``[model]`` options (bending
+        plane, shear, ...), for any analysis of the case (default: it can)."""
+
     def check(self, case: Case) -> None:
         """Raise a ConfigError if the variant cannot model ``case`` (default: it can)."""
 

@@ -36,10 +36,14 @@ class Exact(Variant):
     modal: ClassVar[bool] = False
 
     def matrices(self, case: Case) -> ExactMatrices:
+        self.check_model(case.model)  # planar, shear-deformable, with rotary inertia
         return assemble_exact(case.beam, case.hub, case.tip, case.model)
 
     def centrifugal(self, matrices: RitzMatrices) -> FloatArray:
         return matrices.geometric - matrices.softening
+
+    def check_model(self, model: Any) -> None:
+        require_exact_options(model)
 
     def check(self, case: Case) -> None:
         require_exact_options(case.model)
