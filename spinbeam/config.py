@@ -62,6 +62,7 @@ __all__ = [
     "input_files",
     "load_config",
     "nest",
+    "path_keys",
     "read_toml",
 ]
 
@@ -347,6 +348,20 @@ def load_config(
     return Case(maneuver=maneuver, name=label, **built, **optional)
 
 
+def path_keys(data: Mapping[str, Any]) -> list[str]:
+    """The keys of a config dict that name files (a ``path`` key that is set)."""
+    keys = dotted_keys()
+    found = []
+    for section, table in data.items():
+        if not isinstance(table, Mapping):
+            continue
+        for name, value in table.items():
+            param = keys.get(f"{section}.{name}")
+            if param is not None and param.kind == "path" and value:
+                found.append(f"{section}.{name}")
+    return found
+
+
 def input_files(case: Case) -> list[tuple[str, Path]]:
     """The files ``case`` was read from besides its config file: every set key declared a
     ``path`` (``maneuver.file``, a plug-in's table), as (key, path); a relative path is
@@ -365,14 +380,21 @@ def input_files(case: Case) -> list[tuple[str, Path]]:
     return found
 
 
-def case_to_dict(case: Case) -> dict[str, Any]:
+def case_to_dict(case: Case, *, inline: bool = False) -> dict[str, Any]:
     """The config dict of ``case``; :func:`load_config` turns it back into an equal case
-    (a callable maneuver is kept as the callable)."""
+    (a callable maneuver is kept as the callable). ``inline``: a table read from a file is
+    given by its data (``times`` and ``values``), not by the file's path (for a result file,
+    which must carry data only)."""
     out: dict[str, Any] = {"name": case.name}
     for cls in Case.SECTIONS:
         out[cls.section] = getattr(case, cls.section).to_config()
     if case.maneuver is not None:
         out["maneuver"] = case.maneuver.to_config()
+        times = getattr(case.maneuver, "times", None)
+        values = getattr(case.maneuver, "values", None)
+        if inline and "file" in out["maneuver"] and times is not None and values is not None:
+            del out["maneuver"]["file"]
+            out["maneuver"]["times"], out["maneuver"]["values"] = list(times), list(values)
     for section in OPTIONAL_SECTIONS:
         value = getattr(case, section)
         if value is not None:

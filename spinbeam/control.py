@@ -60,7 +60,8 @@ class ControlState:
 
     Attributes are computed when read: ``t``, ``theta``, ``theta_dot``, ``e``, ``e_dot``,
     ``theta_ref``, ``theta_dot_ref``, ``theta_ddot_ref`` and every linear output signal
-    (``tip_deflection``, ``tip_slope``, ``root_moment``, ``root_shear``).
+    (``tip_deflection``, ``tip_slope``, ``root_moment``, ``root_shear``). ``e`` and ``e_dot``
+    are read-only copies.
     """
 
     __slots__ = ("_reference", "_rows", "e", "e_dot", "t", "theta", "theta_dot")
@@ -76,7 +77,10 @@ class ControlState:
         reference: tuple[float, float, float],
     ) -> None:
         self.t, self.theta, self.theta_dot = t, theta, theta_dot
-        self.e, self.e_dot = e, e_dot
+        # copies the law may read but not change (a live view would change the integration)
+        self.e, self.e_dot = np.array(e, dtype=float), np.array(e_dot, dtype=float)
+        self.e.flags.writeable = False
+        self.e_dot.flags.writeable = False
         self._rows, self._reference = rows, reference
 
     @property

@@ -46,6 +46,7 @@ __all__ = [
     "check_output",
     "check_replaceable",
     "csv_text",
+    "remove_stale",
     "table_text",
     "write_csv",
     "write_table",
@@ -102,9 +103,9 @@ def check_output(
         )
     limit = _name_max(ancestor)
     for name in missing:
-        if len(os.fsencode(name)) > limit - 16:  # room for the temporary file's affixes
+        if len(os.fsencode(name)) > limit - 32:  # room for the temporary file's affixes
             raise ConfigError(
-                argument, f"names of at most {limit - 16} bytes in the path", f"{name[:40]}…"
+                argument, f"names of at most {limit - 32} bytes in the path", f"{name[:40]}…"
             )
     if not os.access(ancestor, os.W_OK | os.X_OK):
         raise ConfigError(argument, "a path in a folder you can write to", text)
@@ -258,7 +259,8 @@ def atomic_folder(
     check_replaceable(path, "--out", force=force)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent))
+    remove_stale(path)
+    tmp = Path(tempfile.mkdtemp(prefix=_prefix(path), suffix=".tmp", dir=path.parent))
     old: Path | None = None
     try:
         writer(tmp)
@@ -266,7 +268,7 @@ def atomic_folder(
         (tmp / FOLDER_MARK).write_text("\n".join(manifest) + "\n", encoding="utf-8")
         os.chmod(tmp, 0o777 & ~_umask())
         if path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
+            old = Path(tempfile.mkdtemp(prefix=_prefix(path), suffix=".old", dir=path.parent))
             os.rmdir(old)
             os.replace(path, old)
         os.replace(tmp, path)
@@ -279,6 +281,55 @@ def atomic_folder(
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
     return path
+
+
+def _prefix(path: Path) -> str:
+    """Temporary files beside ``path`` are named ``.NAME.PID.XXXX.tmp`` (or ``.old``): the
+    process that made one can be told."""
+    return f".{path.name}.{os.getpid()}."
+
+
+def remove_stale(path: str | Path) -> list[Path]:
+    """Remove the temporaries beside ``path`` that a killed process left (its pid no longer
+    runs, and the temporary is over a minute old: a run on another host sharing the
+    folder is not killed by its own pid number); the paths removed."""
+    import re  # start-up
+    import shutil  # start-up
+    import time  # start-up
+
+    path = Path(path)
+    pattern = re.compile(rf"^\.{re.escape(path.name)}\.(\d+)\.[^./]+\.(tmp|old)$")
+    removed: list[Path] = []
+    try:
+        siblings = list(path.parent.iterdir())
+    except OSError:
+        return removed
+    now = time.time()
+    for item in siblings:
+        match = pattern.match(item.name)
+        if match is None or int(match[1]) == os.getpid() or _running(int(match[1])):
+            continue
+        try:
+            if now - item.lstat().st_mtime < 60.0:
+                continue
+            if item.is_dir() and not item.is_symlink():
+                shutil.rmtree(item)
+            else:
+                item.unlink()
+        except OSError:
+            continue
+        removed.append(item)
+    return removed
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError, OverflowError):
+        return True
+    return True
 
 
 def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
@@ -297,7 +348,8 @@ def atomic_writes(items: Iterable[tuple[Path, Callable[[Path], object]]]) -> lis
         for path, writer in items:
             path = Path(path)
             path.parent.mkdir(parents=True, exist_ok=True)
-            fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            remove_stale(path)
+            fd, name = tempfile.mkstemp(prefix=_prefix(path), suffix=".tmp", dir=path.parent)
             os.close(fd)
             pending.append((Path(name), path))
             writer(Path(name))

@@ -35,6 +35,8 @@ from __future__ import annotations
 
 import csv
 import math
+import os
+import stat
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -349,14 +351,56 @@ class SpinUp(Maneuver):
         return f"spin-up to {self.rate:g} rad/s in {self.duration:g} s"
 
 
+#: Largest table file read (bytes); ``SPINBEAM_MAX_TABLE_BYTES`` raises it. A table of a
+#: million samples is about 40 MB.
+MAX_TABLE_BYTES = 100 * 2**20
+
+
+def max_table_bytes() -> int:
+    """:data:`MAX_TABLE_BYTES`, or the environment's ``SPINBEAM_MAX_TABLE_BYTES``."""
+    text = os.environ.get("SPINBEAM_MAX_TABLE_BYTES", "").strip()
+    if not text:
+        return MAX_TABLE_BYTES
+    try:
+        value = int(text)
+    except ValueError:
+        raise ConfigError("SPINBEAM_MAX_TABLE_BYTES", "a whole number of bytes", text) from None
+    if value < 1:
+        raise ConfigError("SPINBEAM_MAX_TABLE_BYTES", "a whole number of bytes >= 1", text)
+    return value
+
+
+def read_table_file(path: Path, key: str) -> bytes:
+    """The bytes of a table file: a regular file (not a device, a pipe or a folder: those
+    could be endless or block) of at most :func:`max_table_bytes`; a ConfigError on ``key``."""
+    try:
+        info = os.stat(path)
+    except OSError as exc:
+        raise ConfigError(key, "a readable CSV file", f"{path}: {exc.strerror}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ConfigError(key, "a regular file (not a folder, pipe or device)", str(path))
+    limit = max_table_bytes()
+    if info.st_size > limit:
+        raise ConfigError(
+            key,
+            f"a table of at most {limit} bytes (SPINBEAM_MAX_TABLE_BYTES raises the limit)",
+            f"{path}: {info.st_size} bytes",
+        )
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(limit + 1)
+    except OSError as exc:
+        raise ConfigError(key, "a readable CSV file", f"{path}: {exc.strerror}") from None
+    if len(raw) > limit:  # it grew while being read
+        raise ConfigError(key, f"a table of at most {limit} bytes", str(path))
+    return raw
+
+
 def _read_table(
     path: Path, quantity: str | None
 ) -> tuple[tuple[float, ...], tuple[float, ...], str]:
     """(times, values, column) of a CSV with a header row ``t,theta`` or ``t,torque``."""
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ConfigError("maneuver.file", "a readable CSV file", f"{path}: {exc}") from None
+    raw = read_table_file(path, "maneuver.file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from spinbeam.animation import animate
-from spinbeam.config import case_to_dict, load_config
+from spinbeam.config import case_to_dict, load_config, path_keys
 from spinbeam.errors import ConfigError, SpinbeamError
 from spinbeam.io import atomic_write, write_csv
 from spinbeam.plotting import plot_signal
@@ -439,7 +439,7 @@ class SimulationResult:
             "warnings": list(self.warnings),
             "stats": self.stats,
             "signals": list(self.signals),
-            "case": case_to_dict(self.case) if self.case is not None else None,
+            "case": case_to_dict(self.case, inline=True) if self.case is not None else None,
         }
         arrays = {f"signal:{name}": value for name, value in self.signals.items()}
         arrays["t"] = self.t
@@ -511,7 +511,13 @@ def load_result(path: str | Path) -> SimulationResult:
         ) from None
     case = matrices = None
     notes = list(meta.get("warnings", []))
-    if meta.get("case"):
+    named = path_keys(meta["case"]) if isinstance(meta.get("case"), dict) else []
+    if named:  # a result file carries data only: it may not make spinbeam read a file
+        notes.append(
+            f"the case could not be rebuilt from the file: it names a file ({named[0]}), and "
+            "a result file gives data only"
+        )
+    elif meta.get("case"):
         try:
             case = load_config(meta["case"])
             matrices = VARIANTS.get(case.model.variant).matrices(case)

@@ -297,7 +297,7 @@ def finish(
                     ", which the hub's rotation does not drive: add [loads] or an [initial] "
                     "deflection, or bend in-plane"
                     if case.model.bending != "in-plane"
-                    else ", and the maneuver does not turn the hub"
+                    else ": neither the maneuver, loads nor an initial state deflect it"
                 )
                 + ")",
                 SimulationWarning,
@@ -637,6 +637,17 @@ def check(result: SimulationResult) -> CheckReport:
     base = {k: v for k, v in result.summary().items() if k != "status"}
     note = ""
     changes = dict.fromkeys(base, math.nan)
+    if not result.ok:  # a rerun of a diverged run measures nothing about its error
+        return CheckReport(
+            changes=changes,
+            terms=terms,
+            refined_terms=finer_terms,
+            rtol=rtol,
+            refined_rtol=finer.simulation.rtol,
+            energy_error=None,
+            note=f"no error estimate for a run that {result.status} "
+            f"({result.message or 'no message'}): its numbers are of the part computed",
+        )
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

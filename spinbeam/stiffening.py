@@ -55,7 +55,7 @@ from spinbeam.plotting import figure, save_figure
 from spinbeam.progress import Progress
 from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
-from spinbeam.studies.engine import check_scheduler, check_workers, default_workers, map_batches
+from spinbeam.studies.engine import check_scheduler, check_workers, map_batches
 from spinbeam.studies.store import to_netcdf
 from spinbeam.studies.study import MAX_CASES
 from spinbeam.summary import PEAK_TOLERANCE
@@ -408,6 +408,7 @@ def stiffening_map(
     max_cases: int = MAX_CASES,
     quiet: bool = True,
     progress: Callable[[int, int], Any] | None = None,
+    oversubscribe: bool = False,
 ) -> StiffeningMap:
     """Compute the stiffening map of a beam (see the module docstring).
 
@@ -423,7 +424,7 @@ def stiffening_map(
         ``paper``; ``("paper", "exact")`` maps the error of small-deflection theory).
     damping
         Keep the base case's ``[damping]`` (left out by default).
-    workers, scheduler
+    workers, scheduler, oversubscribe
         Where the cases run, as for :func:`spinbeam.sweep`.
     batch
         Cases per task.
@@ -439,7 +440,7 @@ def stiffening_map(
     """
     import xarray as xr  # optional
 
-    check_workers(workers)
+    workers = check_workers(workers, oversubscribe=oversubscribe)
     check_scheduler(scheduler)
     if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
         raise ConfigError("batch", "a whole number of cases of at least 1", batch)
@@ -510,7 +511,7 @@ def stiffening_map(
         map_batches(
             batches,
             done,
-            workers=default_workers() if workers is None else workers,
+            workers=workers,
             scheduler=scheduler,
         )
     finally:

@@ -149,19 +149,16 @@ def test_a_study_file_that_cannot_be_read_is_named_as_the_study(cli, tmp_path):
         assert not (tmp_path / "out.zarr").exists()
 
 
-def test_a_bad_scheduler_or_a_failed_start_leaves_no_store(cli, study, tmp_path, monkeypatch):
+def test_a_failed_start_leaves_no_store(cli, study, tmp_path, monkeypatch):
+    # a run that fails before any case is computed removes the store it made (the schedulers
+    # themselves are checked before the store: tests/test_integrity.py)
     out = tmp_path / "out.zarr"
-    r = cli("sweep", study, "--out", out, "--scheduler", "bogus")
-    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
-    assert "--scheduler: expected 'local' or an address such as tcp://HOST:PORT" in r.stderr
-    assert not out.exists()
 
-    # a scheduler that does not answer fails only on connecting, after the store was made
-    def unreachable(*args, **kwargs):
+    def failing(*args, **kwargs):
         raise spinbeam.ConfigError("--scheduler", "a reachable dask scheduler", "tcp://x:1")
 
-    monkeypatch.setattr("spinbeam.studies.run_tasks", unreachable)
-    r = cli("sweep", study, "--out", out, "--scheduler", "tcp://x:1")
+    monkeypatch.setattr("spinbeam.studies.run_tasks", failing)
+    r = cli("sweep", study, "--out", out, "--workers", "0")
     assert r.returncode == 2 and "a reachable dask scheduler" in r.stderr
     assert not out.exists()
 

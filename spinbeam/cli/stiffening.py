@@ -69,6 +69,11 @@ def arguments(sub: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     sub.add_argument("--scheduler", metavar="ADDRESS", help="as for sweep")
     sub.add_argument(
+        "--oversubscribe",
+        action="store_true",
+        help="allow more --workers than the cores available",
+    )
+    sub.add_argument(
         "--max-cases",
         type=param_type(WORKERS, "--max-cases"),
         default=MAX_CASES,
@@ -100,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         max_cases=args.max_cases,
         quiet=args.quiet,
+        oversubscribe=args.oversubscribe,
     )
     written = result.save(out, force=args.force)
     if not args.quiet:

@@ -33,6 +33,11 @@ def arguments(sub: argparse.ArgumentParser) -> None:
         help="worker processes (default: the cores available)",
     )
     sub.add_argument(
+        "--oversubscribe",
+        action="store_true",
+        help="allow more --workers than the cores available",
+    )
+    sub.add_argument(
         "--scheduler",
         metavar="ADDRESS",
         help="'local' (a dask LocalCluster on 127.0.0.1) or a dask scheduler tcp://HOST:PORT",
@@ -77,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
         task_size=args.task_size,
         max_cases=args.max_cases,
         quiet=args.quiet,
+        oversubscribe=args.oversubscribe,
     )
     if not args.quiet:
         counts = ", ".join(f"{v} {k}" for k, v in sorted(result.counts().items()))

@@ -36,7 +36,7 @@ from spinbeam.io import atomic_write
 from spinbeam.plotting import new_axes
 from spinbeam.progress import Progress
 from spinbeam.solvers import kernel
-from spinbeam.studies.engine import check_scheduler, check_workers, default_workers, run_tasks
+from spinbeam.studies.engine import Engine, check_scheduler, check_workers, run_tasks
 from spinbeam.studies.store import StoreWriter, to_netcdf
 from spinbeam.studies.study import MAX_CASES, Study, load_study
 
@@ -220,6 +220,7 @@ def sweep(
     max_cases: int = MAX_CASES,
     progress: ProgressCallback | None = None,
     quiet: bool = True,
+    oversubscribe: bool = False,
 ) -> SweepResult:
     """Run a parameter study and return its results.
 
@@ -235,7 +236,8 @@ def sweep(
         The Zarr store to write (created, or resumed if it holds this study). ``None``: a
         temporary store, loaded into memory and removed.
     workers
-        Worker processes (default: every core; 0 runs in this process).
+        Worker processes (default: every core available; 0 runs in this process; more than
+        the cores only with ``oversubscribe=True``).
     scheduler
         ``"local"`` (a dask LocalCluster on 127.0.0.1) or the address of a dask scheduler.
     force
@@ -275,14 +277,14 @@ def sweep(
     if scheduler is not None:
         _require("dask", "distributed")
         check_scheduler(scheduler)
-    for name, flag in (("force", force), ("quiet", quiet)):
+    for name, flag in (("force", force), ("quiet", quiet), ("oversubscribe", oversubscribe)):
         if not isinstance(flag, bool):
             raise ConfigError(name, "True or False", flag)
     if progress is not None and not callable(progress):
         raise ConfigError("progress", "a function progress(done, total), or None", progress)
     if isinstance(task_size, bool) or not isinstance(task_size, int) or task_size < 1:
         raise ConfigError("task_size", "a whole number of cases of at least 1", task_size)
-    check_workers(workers)
+    workers = check_workers(workers, oversubscribe=oversubscribe)
     parsed = study if isinstance(study, Study) else load_study(study, max_cases=max_cases)
     start = time.perf_counter()
     temporary = out is None
@@ -291,7 +293,6 @@ def sweep(
         path = scratch / "study.zarr"
     else:
         path = Path(out)  # type: ignore[arg-type]
-        path.parent.mkdir(parents=True, exist_ok=True)
     options = parsed.base_case().simulation
     settings = {
         "method": options.method,
@@ -300,43 +301,50 @@ def sweep(
         "task_size": task_size,
     }
     writer = StoreWriter(path, parsed, task_size=task_size, settings=settings)
-    fresh = force or not path.exists()  # a store this call creates (or starts afresh)
-    todo = writer.open(force=force)
-    total = parsed.size
-    already = total - sum(c.size for c in todo)
-    if not todo and not quiet and progress is None:
-        print(f"spinbeam sweep: {path} is already complete ({total} cases)", file=sys.stderr)
-    reporter = Progress("spinbeam sweep", total, already=already, quiet=quiet, callback=progress)
     computed = 0
-
-    def done(chunk: Any, result: dict[str, Any]) -> None:
-        nonlocal computed
-        writer.write(chunk, result["arrays"])
-        computed += int(result["computed"])
-        reporter.update(chunk.size)
-
-    try:
-        run_tasks(
-            parsed.payload(),
-            todo,
-            done,
-            workers=default_workers() if workers is None else workers,
-            scheduler=scheduler,
+    # the engine first (a scheduler that does not answer leaves nothing behind), then the
+    # store, under its lock
+    with Engine(workers, scheduler) as engine, writer.lock():
+        fresh = force or not path.exists()  # a store this call creates (or starts afresh)
+        todo = writer.open(force=force)
+        total = parsed.size
+        already = total - sum(c.size for c in todo)
+        if not quiet and progress is None:
+            if writer.damaged:
+                print(
+                    f"spinbeam sweep: {writer.damaged} chunks of {path} failed their checksums "
+                    "and are computed again",
+                    file=sys.stderr,
+                )
+            if not todo:
+                print(
+                    f"spinbeam sweep: {path} is already complete ({total} cases)", file=sys.stderr
+                )
+        reporter = Progress(
+            "spinbeam sweep", total, already=already, quiet=quiet, callback=progress
         )
-    except BaseException:
-        if fresh and computed == 0:  # e.g. a scheduler that does not answer: leave nothing
-            shutil.rmtree(path, ignore_errors=True)
-        raise
-    finally:
-        reporter.close()
-    writer.finish()
+
+        def done(chunk: Any, result: dict[str, Any]) -> None:
+            nonlocal computed
+            writer.write(chunk, result["arrays"])
+            computed += int(result["computed"])
+            reporter.update(chunk.size)
+
+        try:
+            run_tasks(parsed.payload(), todo, done, engine=engine)
+        except BaseException:
+            if fresh and computed == 0:  # nothing was computed: leave nothing behind
+                shutil.rmtree(path, ignore_errors=True)
+            raise
+        finally:
+            reporter.close()
+        writer.finish()
     import xarray as xr  # optional
 
     dataset = xr.open_zarr(path, consolidated=True)
-    if netcdf is not None:
+    if netcdf is not None:  # streamed from the store, chunk by chunk
         _require("h5netcdf")
-        loaded = dataset.load()
-        atomic_write(Path(netcdf), lambda tmp: to_netcdf(loaded, tmp))
+        atomic_write(Path(netcdf), lambda tmp: to_netcdf(dataset, tmp))
     if temporary:
         dataset = dataset.load()
         shutil.rmtree(scratch, ignore_errors=True)

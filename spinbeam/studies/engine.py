@@ -16,21 +16,28 @@ many workers.
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
+import signal
 import sys
+import threading
+import time
+import urllib.parse
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from typing import Any
 
 from spinbeam.batch import CaseOutcome, nan_values, run_batch
-from spinbeam.errors import ConfigError, SpinbeamError
+from spinbeam.errors import ConfigError, SpinbeamError, printable
 from spinbeam.studies.store import Chunk, empty_arrays, fill
 from spinbeam.studies.study import Study
 
 __all__ = [
     "ONE_THREAD",
+    "Engine",
+    "available_cores",
     "check_scheduler",
     "check_workers",
     "compute_batch",
@@ -99,6 +106,56 @@ def compute_batch(configs: list[dict[str, Any]], histories: tuple[str, ...] = ()
     return outcomes
 
 
+#: Seconds a dask scheduler has to answer, handshake included.
+CONNECT_TIMEOUT = 30.0
+#: How often a pool worker checks that its parent is alive (s).
+PARENT_CHECK = 1.0
+
+
+class Engine:
+    """Where tasks run: in this process (``workers=0``), a pool of local processes, or a dask
+    cluster (``scheduler``: ``"local"`` or an address). Enter it before anything is written:
+    a scheduler that does not answer (within :data:`CONNECT_TIMEOUT`, handshake included) or
+    is not a dask scheduler is a one-line ConfigError. Pool workers die with this process (a
+    death signal on Linux, and a watch on the parent everywhere), ignore SIGINT (the parent
+    reports it once) and end quietly on SIGTERM.
+    """
+
+    def __init__(self, workers: int, scheduler: str | None = None) -> None:
+        self.workers, self.scheduler = workers, scheduler
+        self._client: Any = None
+        self._cluster: Any = None
+
+    def __enter__(self) -> Engine:
+        if self.scheduler is not None:
+            self._client, self._cluster = _connect(self.scheduler, self.workers)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._client is not None:
+            _quietly(self._client.close)
+        if self._cluster is not None:
+            _quietly(self._cluster.close)
+
+    def run(
+        self,
+        fn: Callable[..., Any],
+        jobs: list[tuple[Any, tuple[Any, ...]]],
+        done: Callable[[Any, Any], None],
+    ) -> None:
+        """Run ``fn(*args)`` for each ``(key, args)`` and call ``done(key, result)``."""
+        if not jobs:
+            return
+        if self._client is not None:
+            _run_dask(self._client, fn, jobs, done)
+        elif self.workers == 0:
+            with _one_thread(), _blas_one_thread():
+                for key, args in jobs:
+                    done(key, fn(*args))
+        else:
+            _run_pool(fn, jobs, done, workers=self.workers)
+
+
 def map_batches(
     batches: list[list[dict[str, Any]]],
     done: Callable[[int, list[Any]], None],
@@ -109,56 +166,55 @@ def map_batches(
 ) -> None:
     """Run batches of case configs on the chosen engine; ``done(index, outcomes)`` for each."""
     jobs = [(k, (batch, histories)) for k, batch in enumerate(batches)]
-    _dispatch(compute_batch, jobs, done, workers=workers, scheduler=scheduler)
+    with Engine(workers, scheduler) as engine:
+        engine.run(compute_batch, jobs, done)
 
 
-def run_tasks(
-    payload: dict[str, Any],
-    chunks: list[Chunk],
-    done: Done,
-    *,
-    workers: int,
-    scheduler: str | None,
-) -> None:
-    """Run the study ``chunks`` on the chosen engine; ``done(chunk, result)`` as each ends."""
-    jobs = [(chunk, (payload, chunk)) for chunk in chunks]
-    _dispatch(compute_chunk, jobs, done, workers=workers, scheduler=scheduler)
+def run_tasks(payload: dict[str, Any], chunks: list[Chunk], done: Done, *, engine: Engine) -> None:
+    """Run the study ``chunks`` on ``engine``; ``done(chunk, result)`` as each ends."""
+    engine.run(compute_chunk, [(chunk, (payload, chunk)) for chunk in chunks], done)
 
 
-def _dispatch(
-    fn: Callable[..., Any],
-    jobs: list[tuple[Any, tuple[Any, ...]]],
-    done: Callable[[Any, Any], None],
-    *,
-    workers: int,
-    scheduler: str | None,
-) -> None:
-    """Run ``fn(*args)`` for each ``(key, args)`` and call ``done(key, result)``."""
-    if not jobs:
-        return
-    if scheduler is not None:
-        _run_dask(fn, jobs, done, workers=workers, scheduler=scheduler)
-    elif workers == 0:
-        with _one_thread(), _blas_one_thread():
-            for key, args in jobs:
-                done(key, fn(*args))
-    else:
-        _run_pool(fn, jobs, done, workers=workers)
-
-
-def _init_worker() -> None:
-    """Keep the worker's numerical libraries to one thread.
+def _init_worker(parent: int) -> None:
+    """A pool worker: one numerical thread, no SIGINT (the parent reports it), a quiet end
+    on SIGTERM, and death with the parent.
 
     The environment is not enough in a forked worker: OpenBLAS started its threads when
     numpy was imported, and they spin for work after every call, so two workers of two
     threads each on two cores run slower than one. threadpoolctl resizes the pools.
     """
     os.environ.update(ONE_THREAD)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, lambda signum, frame: os._exit(128 + signum))
+    _die_with(parent)
     try:
         from threadpoolctl import threadpool_limits  # optional
     except ImportError:
         return
     threadpool_limits(1)
+
+
+def _die_with(parent: int) -> None:
+    """End this process when ``parent`` does: a death signal (Linux) and a watching thread
+    (a parent killed with SIGKILL cannot tell its pool to stop)."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes  # start-up
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent died before the signal was set
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(PARENT_CHECK)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="spinbeam-parent-watch", daemon=True).start()
 
 
 @contextmanager
@@ -182,59 +238,118 @@ def _context() -> Any:
 
 
 def _run_pool(fn: Any, jobs: list[Any], done: Any, *, workers: int) -> None:
-    context = _context()
-    with (
-        _one_thread(),
-        ProcessPoolExecutor(
-            max_workers=workers, mp_context=context, initializer=_init_worker
-        ) as pool,
-    ):
-        queue = list(jobs)
-        pending: dict[Any, Any] = {}
-        while queue and len(pending) < 2 * workers:
-            key, args = queue.pop(0)
-            pending[pool.submit(fn, *args)] = key
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for future in finished:
-                key = pending.pop(future)
-                done(key, future.result())
-                if queue:
-                    nxt, args = queue.pop(0)
-                    pending[pool.submit(fn, *args)] = nxt
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=_context(),
+        initializer=_init_worker,
+        initargs=(os.getpid(),),
+    )
+    finished_cleanly = False
+    try:
+        with _one_thread():
+            queue = list(jobs)
+            pending: dict[Any, Any] = {}
+            while queue and len(pending) < 2 * workers:
+                key, args = queue.pop(0)
+                pending[pool.submit(fn, *args)] = key
+            while pending:
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    key = pending.pop(future)
+                    done(key, future.result())
+                    if queue:
+                        nxt, args = queue.pop(0)
+                        pending[pool.submit(fn, *args)] = nxt
+        finished_cleanly = True
+    finally:
+        if finished_cleanly:
+            pool.shutdown(wait=True)
+        else:  # interrupted or failed: stop the workers now, not after their tasks
+            processes = list(getattr(pool, "_processes", {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
+                _quietly(process.terminate)
+            for process in processes:
+                _quietly(functools.partial(process.join, 5.0))
 
 
-def check_workers(workers: int | None) -> None:
-    """Refuse a worker count that is not ``None`` (every core) or a whole number ≥ 0."""
+def _quietly(call: Callable[[], Any]) -> None:
+    try:
+        call()
+    except Exception:  # cleaning up after a failure must not hide it
+        pass
+
+
+def check_workers(workers: int | None, *, oversubscribe: bool = False) -> int:
+    """The worker count to use: ``None`` is every available core; a whole number ≥ 0 is
+    taken as given up to the available cores (more only with ``oversubscribe``: more
+    processes than cores only share them, and each holds its own memory)."""
     if workers is not None and (
         isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
     ):
         raise ConfigError(
             "workers", "a whole number of worker processes (0: in this process)", workers
         )
+    cores = available_cores()
+    if workers is None:
+        return cores
+    if workers > cores and not oversubscribe:
+        raise ConfigError(
+            "workers",
+            f"at most the {cores} cores available (more processes only share them; "
+            "oversubscribe=True or --oversubscribe to run more anyway)",
+            workers,
+        )
+    return workers
+
+
+def available_cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def default_workers() -> int:
+    return available_cores()
 
 
 def check_scheduler(scheduler: str | None) -> None:
-    """Refuse a ``scheduler`` that is neither ``None``, ``"local"`` nor a scheduler address
-    (checked before anything is written; whether it answers is known only on connecting)."""
+    """Refuse a ``scheduler`` that is neither ``None``, ``"local"`` nor a well-formed address
+    ``tcp://HOST:PORT`` (or ``tls://``), before anything is written; whether it answers is
+    known only on connecting (:class:`Engine`)."""
     if scheduler is None or scheduler == "local":
         return
-    if not isinstance(scheduler, str) or not scheduler.startswith(
-        ("tcp://", "tls://", "inproc://")
-    ):
-        raise ConfigError("--scheduler", "'local' or an address such as tcp://HOST:PORT", scheduler)
-
-
-def _run_dask(fn: Any, jobs: list[Any], done: Any, *, workers: int, scheduler: str) -> None:
+    what = "'local' or a scheduler address tcp://HOST:PORT (or tls://HOST:PORT)"
+    if not isinstance(scheduler, str):
+        raise ConfigError("--scheduler", what, scheduler)
     try:
-        from dask.distributed import Client, LocalCluster, as_completed  # optional
+        parts = urllib.parse.urlsplit(scheduler)
+        port = parts.port
+    except ValueError:
+        raise ConfigError("--scheduler", what, scheduler) from None
+    if (
+        parts.scheme not in ("tcp", "tls")
+        or not parts.hostname
+        or port is None
+        or parts.path not in ("", "/")
+        or parts.query
+        or parts.fragment
+    ):
+        raise ConfigError("--scheduler", what, scheduler)
+
+
+def _connect(scheduler: str, workers: int) -> tuple[Any, Any]:
+    """A dask client of ``scheduler`` (and the LocalCluster it runs on, for ``"local"``)."""
+    try:
+        from dask.distributed import Client, LocalCluster  # optional
     except ImportError:
         raise ConfigError(
             "--scheduler", "dask.distributed installed: pip install 'spinbeam[sweep]'"
         ) from None
-    cluster = None
-    with _one_thread():
-        if scheduler == "local":
+    if scheduler == "local":
+        with _one_thread():
             cluster = LocalCluster(
                 n_workers=max(workers, 1),
                 threads_per_worker=1,
@@ -243,24 +358,56 @@ def _run_dask(fn: Any, jobs: list[Any], done: Any, *, workers: int, scheduler: s
                 dashboard_address=None,
                 silence_logs=40,
             )
-            client = Client(cluster)
+        # not the process's default scheduler: dask computations of the caller (xarray's
+        # lazy arrays) must not go to a cluster that is closed when the sweep ends
+        return Client(cluster, set_as_default=False), cluster
+    check_scheduler(scheduler)
+    outcome: dict[str, Any] = {}
+    abandoned = threading.Event()
+
+    def connect() -> None:
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except BaseException as exc:  # any failure is the scheduler's
+            outcome["error"] = exc
+            return
+        if abandoned.is_set():  # it answered after we gave up on it
+            _quietly(client.close)
         else:
-            check_scheduler(scheduler)
-            try:
-                client = Client(scheduler, timeout=30)
-            except OSError as exc:
-                raise ConfigError(
-                    "--scheduler", "a reachable dask scheduler", f"{scheduler}: {exc}"
-                ) from None
-    try:
+            outcome["client"] = client
+
+    # the whole connection, handshake included, within the timeout: an endpoint that accepts
+    # and never answers would hold dask's handshake for ever
+    thread = threading.Thread(target=connect, name="spinbeam-connect", daemon=True)
+    thread.start()
+    thread.join(CONNECT_TIMEOUT + 5.0)
+    if thread.is_alive():
+        abandoned.set()
+        raise ConfigError(
+            "--scheduler",
+            f"a dask scheduler that answers within {CONNECT_TIMEOUT:g} s (none did)",
+            scheduler,
+        )
+    if "client" in outcome:
+        return outcome["client"], None
+    exc = outcome.get("error")
+    if isinstance(exc, OSError | TimeoutError):
+        what = "a reachable dask scheduler"
+    else:  # e.g. an HTTP server: its reply read as a frame length
+        what = "a dask scheduler (the endpoint answered, but not as one)"
+    detail = f"{type(exc).__name__}: {exc}" if exc is not None else "no answer"
+    raise ConfigError("--scheduler", what, f"{scheduler} ({printable(detail, 120)})") from None
+
+
+def _run_dask(client: Any, fn: Any, jobs: list[Any], done: Any) -> None:
+    from dask.distributed import as_completed  # optional
+
+    with client.as_current():  # this client for this block only, not the process's default
         futures = {client.submit(fn, *args, pure=False): key for key, args in jobs}
-        for future in as_completed(futures):
-            done(futures[future], future.result())
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-def default_workers() -> int:
-    return max(1, os.cpu_count() or 1)
+        try:
+            for future in as_completed(futures):
+                done(futures[future], future.result())
+        except BaseException:
+            for future in futures:
+                _quietly(future.cancel)
+            raise

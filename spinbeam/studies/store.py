@@ -6,20 +6,37 @@ coordinates; data variables for every summary quantity (``units`` attributes, CF
 Dataset attributes record the spinbeam version, the study's text and fingerprint, the solver
 settings, and the start and end times.
 
-**Resuming.** The store is created whole (every value NaN, every status ``pending``) before
-any case runs. Each task covers exactly one Zarr chunk of every variable, so tasks never share
-a chunk; when its region has been written, an empty marker file named after the chunk is
-moved into ``STORE/.spinbeam-done/`` by an atomic rename. A task killed at any moment leaves
-no marker and is computed again; a marker is only ever present for a region written whole.
+**Resuming.** The store is created before any case runs: its metadata, coordinates and
+statuses (``pending``) are written, the numbers are left to the fill value (NaN), so that its
+size in memory does not grow with the cases or the histories. Each task covers exactly one
+Zarr chunk of every variable, so tasks never share a chunk; when its region has been written,
+a marker named after the chunk, holding the SHA-256 of every file of that chunk, is moved
+into ``STORE/.spinbeam-done/`` by an atomic rename. A task killed at any moment leaves no
+marker and is computed again; a marker is only ever present for a region written whole, and
+a chunk whose files no longer match their marker (a damaged disk, a file replaced) is
+computed again too.
+
+**One writer.** Every run that writes a store holds an exclusive lock on ``.STORE.lock`` beside
+it (an OS file lock, released when the process ends however it ends); a second writer is
+refused at once, naming the first (its pid and host). Under the lock, temporary folders a
+killed run left beside the store are removed.
+
+**Which study.** The store records the study's content fingerprint and resolved content
+(:meth:`spinbeam.studies.study.Study.content`: the base case with its tables' data, the fixed
+keys, the axes, the histories, the model's version): a resumed run of a study whose content
+differs is refused with what changed; the same study moved to another folder with its store
+resumes.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import itertools
 import json
 import os
 import shutil
+import socket
 import tempfile
 import warnings
 from collections.abc import Iterator, Sequence
@@ -32,10 +49,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spinbeam.batch import SUMMARY_UNITS
-from spinbeam.errors import ConfigError
+from spinbeam.errors import ConfigError, printable
 from spinbeam.signals import SIGNALS
-from spinbeam.studies.study import Study
-from spinbeam.version import __version__
+from spinbeam.studies.study import Study, describe_changes
+from spinbeam.version import MODEL_VERSION, __version__
 
 __all__ = ["Chunk", "StoreWriter", "chunks_of", "to_netcdf", "units_of_key"]
 
@@ -118,52 +135,63 @@ class StoreWriter:
         self.chunks = chunks_of(study.shape, task_size)
         self.t: NDArray[np.float64] | None = None
         self._group: Any = None  # the open zarr group, once written to
+        #: chunks found damaged when the store was resumed (computed again)
+        self.damaged = 0
         if study.histories:
             self.t = study.base_case().simulation.output_times()
 
     # ------------------------------------------------------------------ layout
     def _template(self) -> Any:
+        """The store's dataset before any case: the numbers as lazy NaN arrays (dask), so
+        that writing it writes their metadata only, whatever the study's size."""
+        import dask.array as da  # optional
         import xarray as xr  # optional
 
         study = self.study
         dims = tuple(study.axes)
         shape = study.shape
+        step = self._step()
         coords: dict[str, Any] = {}
         for name, values in study.axes.items():
             array = np.array(values, dtype=object if isinstance(values[0], str) else None)
             coords[name] = xr.Variable((name,), array, attrs=self._coord_attrs(name))
         data: dict[str, Any] = {}
         for name, unit in SUMMARY_UNITS.items():
-            data[name] = xr.Variable(dims, np.full(shape, np.nan), attrs={"units": unit})
+            lazy = da.full(shape, np.nan, chunks=step or -1)
+            data[name] = xr.Variable(dims, lazy, attrs={"units": unit})
         data["status"] = xr.Variable(dims, np.full(shape, "pending", dtype=object))
         data["message"] = xr.Variable(dims, np.full(shape, "", dtype=object))
         if self.t is not None:
             coords["t"] = xr.Variable(("t",), self.t, attrs={"units": "s", "long_name": "time"})
             for name in study.histories:
                 sig = SIGNALS[name]
+                lazy = da.full((*shape, self.t.size), np.nan, chunks=(*step, self.t.size))
                 data[name] = xr.Variable(
-                    (*dims, "t"),
-                    np.full((*shape, self.t.size), np.nan),
-                    attrs={"units": sig.unit, "long_name": sig.label},
+                    (*dims, "t"), lazy, attrs={"units": sig.unit, "long_name": sig.label}
                 )
         attrs = {
             "Conventions": "CF-1.8",
             "title": "spinbeam parameter study",
             "spinbeam_version": __version__,
+            "model_version": MODEL_VERSION,
             "study": study.text,
             "study_fingerprint": study.fingerprint,
+            "study_content": json.dumps(study.content(), sort_keys=True, default=str),
             "solver": json.dumps(self.settings, sort_keys=True),
             "start_time": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "end_time": "",
         }
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
+    def _step(self) -> tuple[int, ...]:
+        return next(c.shape for c in self.chunks[:1]) if self.chunks and self.study.axes else ()
+
     def _coord_attrs(self, name: str) -> dict[str, str]:
         unit = units_of_key(self.study, name)
         return {"units": unit} if unit else {}
 
     def _encoding(self) -> dict[str, Any]:
-        step = next(c.shape for c in self.chunks[:1]) if self.chunks and self.study.axes else ()
+        step = self._step()
         enc: dict[str, Any] = {}
         for name in (*SUMMARY_UNITS, "status", "message"):
             enc[name] = {"chunks": step} if step else {}
@@ -173,34 +201,71 @@ class StoreWriter:
         return enc
 
     # ------------------------------------------------------------------ lifecycle
+    @property
+    def lock_path(self) -> Path:
+        """The lock file beside the store (not inside: ``--force`` replaces the store)."""
+        return self.path.with_name(f".{self.path.name}.lock")
+
+    @contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold the store's exclusive lock (see the module docstring); a ConfigError naming
+        the writer that holds it."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        handle = open(self.lock_path, "a+")
+        try:
+            if not _try_lock(handle):
+                handle.seek(0)
+                holder = printable(handle.read().strip() or "another process", 120)
+                raise ConfigError(
+                    "--out",
+                    f"a store no other sweep is writing ({holder} is writing it; wait for it, "
+                    "or stop it)",
+                    str(self.path),
+                )
+            handle.seek(0)
+            handle.truncate()
+            handle.write(f"pid {os.getpid()} on {socket.gethostname()}\n")
+            handle.flush()
+            self._remove_leftovers()
+            yield
+        finally:
+            handle.close()  # releases the lock
+
+    def _remove_leftovers(self) -> None:
+        """Temporary folders of runs that were killed while creating this store (safe to
+        remove: the lock says no other run is writing it)."""
+        for item in self.path.parent.glob(f".{self.path.name}.*.tmp"):
+            shutil.rmtree(item, ignore_errors=True)
+
     def open(self, force: bool) -> list[Chunk]:
-        """Create the store, or resume it; the chunks still to compute."""
+        """Create the store, or resume it; the chunks still to compute (hold :meth:`lock`)."""
         if self.path.exists():
             is_store = (self.path / ".zattrs").is_file() and (self.path / DONE).is_dir()
             empty = self.path.is_dir() and not any(self.path.iterdir())
             if not is_store and not empty:
                 raise ConfigError(
                     "--out",
-                    "a new path or a sweep store (it exists and is not one)",
+                    "a new path or a sweep store (it exists and is not one; spinbeam replaces "
+                    "only its own stores)",
                     str(self.path),
                 )
             if is_store and not force:
-                attrs = self._existing_attrs()
-                if attrs.get("study_fingerprint") != self.study.fingerprint:
-                    raise ConfigError(
-                        "--out",
-                        "a store of this study (it holds another study; use --force to start "
-                        "afresh)",
-                        str(self.path),
-                    )
-                done = self.done()
-                return [c for c in self.chunks if c.name not in done]
+                self._check_same_study(self._existing_attrs())
+                return self._to_compute()
             shutil.rmtree(self.path)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", dir=self.path.parent))
+        tmp = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp",
+                                    dir=self.path.parent))  # fmt: skip
         try:
-            self._template().to_zarr(
-                tmp, mode="w", encoding=self._encoding(), zarr_format=2, consolidated=True
-            )
+            with _quiet_zarr(), warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # object-dtype text encoding
+                self._template().to_zarr(
+                    tmp,
+                    mode="w",
+                    encoding=self._encoding(),
+                    zarr_format=2,
+                    consolidated=True,
+                    compute=False,
+                )
             (tmp / DONE).mkdir()
             os.replace(tmp, self.path)
         except BaseException:
@@ -208,18 +273,101 @@ class StoreWriter:
             raise
         return list(self.chunks)
 
+    def _check_same_study(self, attrs: dict[str, Any]) -> None:
+        """Refuse to resume a store of another study, saying what changed."""
+        stored_model = attrs.get("model_version")
+        if stored_model is not None and stored_model != MODEL_VERSION:
+            raise ConfigError(
+                "--out",
+                f"a store computed by this spinbeam model (it was made by model version "
+                f"{stored_model}, this is {MODEL_VERSION}: its numbers may differ; --force "
+                "starts afresh)",
+                str(self.path),
+            )
+        if attrs.get("study_fingerprint") == self.study.fingerprint:
+            return
+        try:
+            before = json.loads(attrs.get("study_content", "null"))
+        except ValueError:
+            before = None
+        what = (
+            describe_changes(before, self.study.content())
+            if isinstance(before, dict)
+            else "it holds another study"
+        )
+        raise ConfigError(
+            "--out",
+            f"a store of this study ({what}; --force starts afresh, or write another store)",
+            str(self.path),
+        )
+
+    def _to_compute(self) -> list[Chunk]:
+        """The chunks without a done marker, or whose files fail their marker's checksums
+        (computed again; a note says how many)."""
+        done = self.done()
+        out, damaged = [], 0
+        for chunk in self.chunks:
+            marker = done.get(chunk.name)
+            if marker is None:
+                out.append(chunk)
+            elif not self._intact(chunk, marker):
+                (self.path / DONE / chunk.name).unlink(missing_ok=True)
+                out.append(chunk)
+                damaged += 1
+        self.damaged = damaged
+        return out
+
     def _existing_attrs(self) -> dict[str, Any]:
         path = self.path / ".zattrs"
         try:
             return dict(json.loads(path.read_text(encoding="utf-8")))
-        except (OSError, ValueError):
+        except (OSError, ValueError, TypeError) as exc:
             raise ConfigError(
-                "--out", "a new path or a sweep store (it exists and is not one)", str(self.path)
+                "--out",
+                "a readable sweep store (its metadata, .zattrs, is damaged: "
+                f"{printable(exc, 80)}; --force starts afresh)",
+                str(self.path),
             ) from None
 
-    def done(self) -> set[str]:
+    def done(self) -> dict[str, dict[str, str]]:
+        """Chunk name → the checksums its done marker holds ({} for an old, empty one)."""
         folder = self.path / DONE
-        return {p.name for p in folder.iterdir()} if folder.is_dir() else set()
+        out: dict[str, dict[str, str]] = {}
+        if not folder.is_dir():
+            return out
+        for p in folder.iterdir():
+            if p.name.startswith("."):
+                continue  # a marker being written
+            try:
+                text = p.read_text(encoding="utf-8")
+                out[p.name] = dict(json.loads(text)) if text.strip() else {}
+            except (OSError, ValueError, TypeError):
+                out[p.name] = {"": "unreadable"}
+        return out
+
+    def _chunk_files(self, chunk: Chunk) -> list[Path]:
+        """The files of ``chunk`` in every variable (Zarr v2 keys ``i.j.k``)."""
+        step = self._step()
+        index = [str(a // c) for a, c in zip(chunk.start, step, strict=True)]
+        names = [*SUMMARY_UNITS, "status", "message"]
+        files = [self.path / n / (".".join(index) if index else "0") for n in names]
+        for name in self.study.histories:
+            files.append(self.path / name / ".".join([*index, "0"]))
+        return files
+
+    def _checksums(self, chunk: Chunk) -> dict[str, str]:
+        out = {}
+        for f in self._chunk_files(chunk):
+            try:
+                out[f"{f.parent.name}/{f.name}"] = hashlib.sha256(f.read_bytes()).hexdigest()
+            except OSError:
+                out[f"{f.parent.name}/{f.name}"] = "missing"
+        return out
+
+    def _intact(self, chunk: Chunk, marker: dict[str, str]) -> bool:
+        if not marker:  # a marker of an older spinbeam: no checksums to check
+            return True
+        return marker == self._checksums(chunk)
 
     def write(self, chunk: Chunk, arrays: dict[str, Any]) -> None:
         """Write one chunk's region, then mark it done (atomically).
@@ -238,7 +386,7 @@ class StoreWriter:
             for name, array in arrays.items():
                 self._group[name][region] = array
         marker = self.path / DONE / f".{chunk.name}.tmp"
-        marker.write_text("")
+        marker.write_text(json.dumps(self._checksums(chunk), sort_keys=True), encoding="utf-8")
         os.replace(marker, self.path / DONE / chunk.name)
 
     def finish(self) -> None:
@@ -284,3 +432,22 @@ def fill(
         series = outcome.histories.get(name)
         if series is not None:
             arrays[name][local] = series
+
+
+def _try_lock(handle: Any) -> bool:
+    """Take an exclusive, non-blocking OS lock on an open file (False if another holds it)."""
+    try:
+        import fcntl  # optional (POSIX)
+    except ImportError:  # pragma: no cover - Windows
+        import msvcrt  # optional (Windows)
+
+        try:
+            msvcrt.locking(handle.fileno(), msvcrt.LK_NBLCK, 1)  # type: ignore[attr-defined]
+        except OSError:
+            return False
+        return True
+    try:
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        return False
+    return True

@@ -36,13 +36,14 @@ from typing import Any
 import numpy as np
 
 from spinbeam.checks import Param
-from spinbeam.config import dotted_keys, input_files, load_config, nest, read_toml
+from spinbeam.config import case_to_dict, dotted_keys, input_files, load_config, nest, read_toml
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Case
 from spinbeam.presets import preset_names
 from spinbeam.signals import check_signal_names
+from spinbeam.version import MODEL_VERSION
 
-__all__ = ["MAX_CASES", "Study", "load_study"]
+__all__ = ["MAX_CASES", "Study", "describe_changes", "flatten", "load_study"]
 
 #: Largest study accepted (cases); raise it with ``Study(..., max_cases=...)`` / ``--max-cases``.
 MAX_CASES = 1_000_000
@@ -167,9 +168,41 @@ class Study:
 
     @property
     def fingerprint(self) -> str:
-        """What identifies the study's cases (its normalised content)."""
-        payload = json.dumps(self.payload(), sort_keys=True, default=str)
+        """What identifies the study's cases: a hash of :meth:`content` (not of paths, so a
+        study moved with its files keeps it)."""
+        payload = json.dumps(self.content(), sort_keys=True, default=str)
         return hashlib.sha256(payload.encode()).hexdigest()[:20]
+
+    def content(self) -> dict[str, Any]:
+        """Everything that decides the study's cases, by value: the first valid case's whole
+        configuration (the base with its defaults), the fixed keys, the axes and the stored
+        histories, with every file a key names replaced by a hash of its bytes, and the
+        model's version (:data:`spinbeam.version.MODEL_VERSION`)."""
+        cached = self.__dict__.get("_content")
+        if cached is not None:
+            return dict(cached)
+        keys = self._keys or dotted_keys()
+
+        def by_value(key: str, value: Any) -> Any:
+            param = keys.get(key)
+            if param is not None and param.kind == "path" and isinstance(value, str) and value:
+                path = Path(value).expanduser()
+                if not path.is_absolute() and self.folder is not None and self.base_is_file:
+                    path = Path(self._source()).parent / path  # type: ignore[arg-type]
+                return {"file sha256": _file_hash(path)}
+            return value
+
+        base = flatten(case_to_dict(self.base_case()))
+        content = {
+            "source": {k: by_value(k, v) for k, v in flatten(self._source_data()).items()},
+            "base": {k: by_value(k, v) for k, v in base.items()},
+            "set": {k: by_value(k, v) for k, v in self.fixed.items()},
+            "axes": {k: [by_value(k, v) for v in values] for k, values in self.axes.items()},
+            "histories": list(self.histories),
+            "model_version": MODEL_VERSION,
+        }
+        self.__dict__["_content"] = content
+        return dict(content)
 
     def payload(self) -> dict[str, Any]:
         """A plain-data form that :meth:`from_payload` turns back into this study."""
@@ -202,6 +235,14 @@ class Study:
             path = Path(self.base)
             return path if path.is_absolute() or self.folder is None else Path(self.folder) / path
         return {"preset": self.base}
+
+    def _source_data(self) -> dict[str, Any]:
+        """The base as given: a preset's name, a config dict, or a config file's data."""
+        source = self._source()
+        if isinstance(source, dict):
+            return source
+        data, _folder = read_toml(source, key="base")
+        return data
 
     def case(self, index: tuple[int, ...]) -> Case:
         """The case at multi-index ``index`` (a ConfigError if the combination is invalid)."""
@@ -255,6 +296,66 @@ class Study:
             return found
         assert first is not None  # a study has at least one case
         raise first
+
+
+def _file_hash(path: Path) -> str:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return "unreadable"
+
+
+def flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``{"beam": {"height": 0.01}}`` → ``{"beam.height": 0.01}`` (tables one level deep)."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping) and not prefix:
+            out.update(flatten(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+def describe_changes(before: Mapping[str, Any], after: Mapping[str, Any]) -> str:
+    """What differs between two :meth:`Study.content` records, in words (the first three)."""
+    changes = []
+    if before.get("model_version") != after.get("model_version"):
+        changes.append(
+            f"spinbeam's model version changed from {before.get('model_version')} to "
+            f"{after.get('model_version')}"
+        )
+    given = before.get("source") != after.get("source")
+    parts = [("source", "the base's"), ("set", "the fixed"), ("axes", "the axis")]
+    if not given:  # the base as given is the same: a default or a preset changed
+        parts.insert(1, ("base", "the base case's"))
+    for part, what in parts:
+        old, new = dict(before.get(part, {})), dict(after.get(part, {}))
+        for key in sorted(set(old) | set(new)):
+            a, b = old.get(key, _UNSET), new.get(key, _UNSET)
+            if a != b:
+                if isinstance(a, dict) or isinstance(b, dict):
+                    changes.append(f"{what} {key} names a file whose content changed")
+                elif part == "axes":
+                    changes.append(f"{what} {key} has other values")
+                else:
+                    changes.append(f"{what} {key} changed from {_short(a)} to {_short(b)}")
+    if before.get("histories") != after.get("histories"):
+        changes.append("the stored histories changed")
+    if not changes:
+        return "it holds another study"
+    more = f" and {len(changes) - 3} more" if len(changes) > 3 else ""
+    return "; ".join(changes[:3]) + more
+
+
+_UNSET = object()
+
+
+def _short(value: Any) -> str:
+    if value is _UNSET:
+        return "(not set)"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:39] + "…"
 
 
 def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_CASES) -> Study:
