@@ -91,7 +91,7 @@ def summarize(result: SimulationResult) -> dict[str, float]:
     """:meth:`SimulationResult.summary` plus the peak root moment and hub torque and the
     largest tip deflection over the length."""
     values = {k: v for k, v in result.summary().items() if k != "status"}  # status: its own
-    peaks = result.peaks()
+    peaks = result.peaks(("root_moment", "hub_torque"))
     for name, key in (("root_moment", "peak_root_moment"), ("hub_torque", "peak_hub_torque")):
         values[key] = peaks.get(name, math.nan)
     length = result.case.beam.length if result.case is not None else math.nan

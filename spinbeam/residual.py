@@ -34,7 +34,7 @@ amplitudes inconsistent with the observed peak), the amplitudes are omitted and
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -171,6 +171,19 @@ def residual_vibration(
     else:  # a free hub keeps its angular momentum: μ Ω = μ θ̇ + cᵀė
         rate = float(theta_dot[k]) + float(m.coupling @ ed_k) / m.rigid_inertia
     system = steady_spin(case, rate, free_hub=free_hub, matrices=m)
+    simple = (
+        case.control is None
+        and system.damping is None
+        and (rate == 0.0 or not variant.rate_terms)
+        and hasattr(eom, "modes")
+    )
+    if simple:  # undamped, open loop, the equations' own linear model: its real modes
+        out = _real_modes(eom, system, float(t[k]), y, yd, rate)
+        out = replace(
+            out,
+            uncertainty=2.0 * case.simulation.rtol * largest if math.isfinite(largest) else 0.0,
+        )
+        return _checked(out, case, variant, peak_after)
     stiffness = system.stiffness.copy()
     damping = np.zeros_like(stiffness) if system.damping is None else system.damping.copy()
     if case.control is not None:
@@ -246,6 +259,50 @@ def residual_vibration(
         modes=len(beam),
         uncertainty=2.0 * case.simulation.rtol * largest if math.isfinite(largest) else 0.0,
     )
+    return _checked(out, case, variant, peak_after)
+
+
+def _real_modes(
+    eom: Any, system: Any, t: float, y: FloatArray, yd: FloatArray, rate: float
+) -> Residual:
+    """The undamped open-loop case in the equations' own real modes (the same numbers as
+    the general path, without its eigenvalue problem): ``x_k − x_eq = −ẍ_k/ω_k²``, the
+    modal amplitude ``√((ẍ_k/ω_k²)² + (ẋ_k/ω_k)²)``."""
+    modes = eom.modes()
+    elastic = ~modes.rigid & (modes.omega > 0.0)
+    drift = np.zeros_like(yd)
+    if system.free_hub:
+        drift[0] = rate
+    xd = modes.to_modal(yd - drift)
+    xdd = eom.modal_accelerations(np.array([t]), y[:, None], yd[:, None])[:, 0]
+    omega = np.where(elastic, modes.omega, 1.0)
+    tip = system.row("tip_deflection") @ modes.vectors
+    offset = -xdd / omega**2  # x_k − x_eq,k
+    amplitude = np.abs(tip) * np.sqrt(offset**2 + (xd / omega) ** 2)
+    number = np.cumsum(elastic)
+    beam = tuple(
+        sorted(
+            (
+                ResidualMode(int(number[i]), float(modes.omega[i]), float(amplitude[i]))
+                for i in np.flatnonzero(elastic)
+                if amplitude[i] > 0.0
+            ),
+            key=lambda r: -r.tip_amplitude,
+        )
+    )
+    static = float(system.row("tip_deflection") @ y - np.sum((tip * offset)[elastic]))
+    return Residual(
+        beam=beam,
+        static_tip=static if abs(static) > 1e-12 * eom.case.beam.length else 0.0,
+        time=t,
+        spin_rate=rate,
+        modes=int(np.count_nonzero(elastic)),
+    )
+
+
+def _checked(out: Residual, case: Case, variant: Any, peak_after: float) -> Residual:
+    """``out``, or no amplitudes with the reason where a large-deflection model's motion is
+    not the small vibration its linearised modes describe."""
     if variant.large_deflection:
         limit = case.simulation.small_deflection_limit * case.beam.length
         biggest = out.beam[0].tip_amplitude if out.beam else 0.0
@@ -261,7 +318,7 @@ def residual_vibration(
             )
             return Residual(
                 time=out.time,
-                spin_rate=rate,
+                spin_rate=out.spin_rate,
                 note=f"no modal amplitudes for variant '{variant.name}': {why}",
             )
     return out

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 import zipfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -180,22 +180,26 @@ class SimulationResult:
             return None
         return np.asarray(rates @ self.matrices.rows[name])
 
-    def peaks(self) -> dict[str, float]:
-        """The peak ``|value|`` of every signal (refined between samples: by the cubic
-        Hermite interpolant for a signal whose rate is known, see :meth:`rate`; taken from a
-        finer sampling when the outputs are too coarse to resolve the response)."""
+    def peaks(self, names: Sequence[str] | None = None) -> dict[str, float]:
+        """The peak ``|value|`` of every signal (or of ``names``), refined between samples:
+        by the Hermite interpolant for a signal whose rate is known (see :meth:`rate`; the
+        tip deflection's with its acceleration too), taken from a finer sampling when the
+        outputs are too coarse to resolve the response."""
+        wanted = list(self.signals) if names is None else [n for n in names if n in self.signals]
         if self.refined is not None:
-            return {k[5:]: v for k, v in self.refined.items() if k.startswith("peak:")}
+            return {n: self.refined[f"peak:{n}"] for n in wanted if f"peak:{n}" in self.refined}
+        span = (float(self.t[0]), float(self.t[-1])) if self.t.size else None
         out = {
-            name: peak(self.t, values, rate=self.rate(name))
-            for name, values in self.signals.items()
+            name: peak(self.t, self.signals[name], rate=self.rate(name), window=span)
+            for name in wanted
         }
-        if "tip_acceleration" in self.signals and "tip_deflection" in self.signals:
+        if "tip_acceleration" in self.signals and "tip_deflection" in out:
             out["tip_deflection"] = peak(
                 self.t,
                 self.signals["tip_deflection"],
                 rate=self.rate("tip_deflection"),
                 acceleration=self.signals["tip_acceleration"],
+                window=span,
             )
         return out
 
@@ -244,10 +248,13 @@ class SimulationResult:
         after = (end, last) if end is not None and end < last else (math.inf, math.inf)
         modes = self.residual(1)
         freq = modes[0].frequency_rad_s if modes else math.nan
+        peak_during = peak(t, w, rate=wd, acceleration=wdd, window=during)
+        peak_after = peak(t, w, rate=wd, acceleration=wdd, window=after)
+        overall = max(peak_during, peak_after) if math.isfinite(peak_after) else peak_during
         return {
-            "peak_tip_deflection": peak(t, w, rate=wd, acceleration=wdd),
-            "peak_tip_deflection_during": peak(t, w, rate=wd, acceleration=wdd, window=during),
-            "peak_tip_deflection_after": peak(t, w, rate=wd, acceleration=wdd, window=after),
+            "peak_tip_deflection": overall,
+            "peak_tip_deflection_during": peak_during,
+            "peak_tip_deflection_after": peak_after,
             "peak_theta_dot": float(np.max(np.abs(self.theta_dot))) if w.size else math.nan,
             "residual_frequency_rad_s": freq,
             "residual_frequency_hz": freq / (2.0 * math.pi),

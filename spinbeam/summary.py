@@ -30,6 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from spinbeam.solvers import kernel
+
 __all__ = [
     "ResidualMode",
     "hermite_peak",
@@ -57,6 +59,21 @@ def peak(
     else by a parabola through the largest sample and its neighbours; NaN if the window is
     empty. ``window = (start, stop)`` instead of ``mask`` takes the interpolant up to the
     window's ends (with a rate given; samples in it otherwise)."""
+    if rate is not None and window is not None and kernel.available():
+        from spinbeam import _peak_kernel  # optional (numba): one pass, 100x the NumPy speed
+
+        quintic = acceleration is not None
+        return float(
+            _peak_kernel.window_peak(
+                np.ascontiguousarray(t, dtype=float),
+                np.ascontiguousarray(y, dtype=float),
+                np.ascontiguousarray(rate, dtype=float),
+                np.ascontiguousarray(acceleration if quintic else rate, dtype=float),
+                quintic,
+                float(window[0]),
+                float(window[1]),
+            )
+        )
     if rate is not None and acceleration is not None:
         return quintic_peak(t, y, rate, acceleration, mask, window=window)
     if rate is not None:
@@ -143,46 +160,73 @@ def _interpolated_peak(
 ) -> float:
     """The peak of the Hermite interpolant of ``arrays`` (values and their derivatives)."""
     y = arrays[0]
-    if window is not None:
+    if window is not None:  # times are increasing: the window is a slice of the samples
         lo, hi = window
-        inside = (t >= lo) & (t <= hi)
-        k = np.flatnonzero((t[1:] > lo) & (t[:-1] < hi))
+        first = int(np.searchsorted(t, lo, side="left"))
+        last = int(np.searchsorted(t, hi, side="right"))
+        # the intervals that overlap [lo, hi]: from the one ending at the first sample in it
+        # to the one starting at the last
+        k0, k1 = max(first - 1, 0), min(last, t.size - 1)
+        if k1 > k0 and not t[k0 + 1] > lo:
+            k0 += 1
+        if k1 > k0 and not t[k1 - 1] < hi:
+            k1 -= 1
+        best = float(np.max(np.abs(y[first:last]))) if last > first else math.nan
+        span = slice(k0, k1)
+        if k1 <= k0:
+            return best
     else:
         inside = np.ones(t.size, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
-        k = np.flatnonzero(inside[:-1] & inside[1:]) if t.size > 1 else np.zeros(0, np.intp)
-    best = float(np.max(np.abs(y[inside]))) if np.any(inside) else math.nan
-    if k.size == 0 or (math.isfinite(best) is False and np.any(inside)):
+        best = float(np.max(np.abs(y[inside]))) if np.any(inside) else math.nan
+        index = np.flatnonzero(inside[:-1] & inside[1:]) if t.size > 1 else np.zeros(0, np.intp)
+        if index.size == 0:
+            return best
+        span = index  # type: ignore[assignment]
+    if not math.isfinite(best):
         return best
-    h = t[k + 1] - t[k]
+    ta, tb = t[span], t[1:][span]
+    h = tb - ta
+    ends = [(a[span], a[1:][span]) for a in arrays]
+    # only intervals whose interpolant can exceed the best sample: on [0, 1] the cubic
+    # Hermite basis of the values stays in [0, 1], those of the end slopes within 4/27, of
+    # the end accelerations within 1/54 (|p| ≤ max|y| + 4/27 Σ|h y'| + h²/54 Σ|y''|)
+    reach = np.maximum(np.abs(ends[0][0]), np.abs(ends[0][1]))
+    reach += (4.0 / 27.0) * h * (np.abs(ends[1][0]) + np.abs(ends[1][1]))
+    if len(arrays) > 2:
+        reach += (h * h / 54.0) * (np.abs(ends[2][0]) + np.abs(ends[2][1]))
+    near = np.flatnonzero(reach >= best)
+    if near.size == 0:
+        return best
+    ta, h = ta[near], h[near]
+    ends = [(e0[near] * h**order, e1[near] * h**order) for order, (e0, e1) in enumerate(ends)]
     if window is not None:
-        s_lo = np.clip((window[0] - t[k]) / h, 0.0, 1.0)
-        s_hi = np.clip((window[1] - t[k]) / h, 0.0, 1.0)
+        s_lo = np.clip((window[0] - ta) / h, 0.0, 1.0)
+        s_hi = np.clip((window[1] - ta) / h, 0.0, 1.0)
     else:
-        s_lo, s_hi = np.zeros(k.size), np.ones(k.size)
-    ends = [(a[k] * h**order, a[k + 1] * h**order) for order, a in enumerate(arrays)]
-    (y0, y1), (d0, d1) = ends[0], ends[1]
-    rough = _cubic_maxima(y0, y1, d0, d1)
-    if not np.all(np.isfinite(rough)):
-        return math.nan if not math.isfinite(best) else best
-    # the candidates: intervals whose cubic maximum comes within 1 % of the largest
-    pick = np.flatnonzero(rough >= 0.99 * float(np.max(rough)))
-    if pick.size > 64:
-        pick = pick[np.argsort(-rough[pick])[:64]]
-    coefficients = _hermite_coefficients([(a0[pick], a1[pick]) for a0, a1 in ends])
-    u = np.linspace(0.0, 1.0, 65)[:, None]
-    s = s_lo[pick] + (s_hi[pick] - s_lo[pick]) * u
+        s_lo, s_hi = np.zeros(near.size), np.ones(near.size)
+    if not all(np.all(np.isfinite(e)) for pair in ends for e in pair):
+        return best
+    # every interval that can exceed the best sample, on 65 points, each local maximum of
+    # the points refined by the parabola through it and its neighbours
+    coefficients = _hermite_coefficients(ends)
+    s = s_lo + (s_hi - s_lo) * _UNIT[:, None]
     values = np.zeros_like(s)
     for c in coefficients[::-1]:
         values = values * s + c
     values = np.abs(values)
-    j, m = np.unravel_index(int(np.argmax(values)), values.shape)
-    found = float(values[j, m])
-    if 0 < j < 64:
-        v0, v1, v2 = (float(values[j + o, m]) for o in (-1, 0, 1))
-        curvature = v0 - 2.0 * v1 + v2
-        if curvature < 0.0:
-            found = max(found, v1 - (v2 - v0) ** 2 / (8.0 * curvature))
-    return found if not math.isfinite(best) else max(best, found)
+    found = float(np.max(values))
+    v0, v1, v2 = values[:-2], values[1:-1], values[2:]
+    local = (v1 >= v0) & (v1 >= v2)
+    curvature = v0 - 2.0 * v1 + v2
+    use = local & (curvature < 0.0)
+    if np.any(use):
+        refined = v1[use] - (v2[use] - v0[use]) ** 2 / (8.0 * curvature[use])
+        found = max(found, float(np.max(refined)))
+    return max(best, found)
+
+
+#: The points of an interval the candidates are searched on.
+_UNIT = np.linspace(0.0, 1.0, 65)
 
 
 def _cubic_maxima(y0: FloatArray, y1: FloatArray, d0: FloatArray, d1: FloatArray) -> FloatArray:

@@ -17,8 +17,9 @@ a chunk whose files no longer match their marker (a damaged disk, a file replace
 computed again too.
 
 **One writer.** Every run that writes a store holds an exclusive lock on ``.STORE.lock`` beside
-it (an OS file lock, released when the process ends however it ends); a second writer is
-refused at once, naming the first (its pid and host). Under the lock, temporary folders a
+it (a POSIX record lock of the process, released when it ends however it ends, and not held
+by the workers it forks); a second writer is refused at once, naming the first (its pid and
+host). Under the lock, temporary folders a
 killed run left beside the store are removed.
 
 **Which study.** The store records the study's content fingerprint and resolved content
@@ -211,7 +212,15 @@ class StoreWriter:
         """Hold the store's exclusive lock (see the module docstring); a ConfigError naming
         the writer that holds it."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        handle = open(self.lock_path, "a+")
+        key = str(self.lock_path.resolve())
+        if key in _HELD:  # this process writes it already (a second fd would free the lock)
+            raise ConfigError(
+                "--out",
+                f"a store no other sweep is writing (pid {os.getpid()}, this process, is "
+                "writing it)",
+                str(self.path),
+            )
+        handle = open(self.lock_path, "a+")  # held for the whole block
         try:
             if not _try_lock(handle):
                 handle.seek(0)
@@ -222,12 +231,16 @@ class StoreWriter:
                     "or stop it)",
                     str(self.path),
                 )
-            handle.seek(0)
-            handle.truncate()
-            handle.write(f"pid {os.getpid()} on {socket.gethostname()}\n")
-            handle.flush()
-            self._remove_leftovers()
-            yield
+            _HELD.add(key)
+            try:
+                handle.seek(0)
+                handle.truncate()
+                handle.write(f"pid {os.getpid()} on {socket.gethostname()}\n")
+                handle.flush()
+                self._remove_leftovers()
+                yield
+            finally:
+                _HELD.discard(key)
         finally:
             handle.close()  # releases the lock
 
@@ -434,8 +447,16 @@ def fill(
             arrays[name][local] = series
 
 
+#: The lock files this process holds.
+_HELD: set[str] = set()
+
+
 def _try_lock(handle: Any) -> bool:
-    """Take an exclusive, non-blocking OS lock on an open file (False if another holds it)."""
+    """Take an exclusive, non-blocking OS lock on an open file (False if another holds it).
+
+    A POSIX record lock (``lockf``): it belongs to this process, so the workers it forks do
+    not hold it after it dies, and the system releases it when the process ends however it
+    ends."""
     try:
         import fcntl  # optional (POSIX)
     except ImportError:  # pragma: no cover - Windows
@@ -447,7 +468,7 @@ def _try_lock(handle: Any) -> bool:
             return False
         return True
     try:
-        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.lockf(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
         return False
     return True
