@@ -32,7 +32,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -127,15 +127,23 @@ def check_finite(key: str, value: Any, *, unit: str = "", maximum: float = MAX_M
     return number
 
 
-def check_choice(key: str, value: Any, choices: Sequence[str]) -> str:
-    """``value`` if it is one of ``choices``, else a ConfigError with a "did you mean" hint."""
+def check_choice(
+    key: str, value: Any, choices: Sequence[str], aliases: Mapping[str, str] | None = None
+) -> str:
+    """``value`` if it is one of ``choices``, else a ConfigError with a hint: the choice that
+    ``aliases`` maps the word to (another name for it, such as the paper's "nonlinear" for
+    ``paper``), or else the closest spelling."""
     if not isinstance(value, str) or value not in choices:
         import difflib  # start-up
 
         hint = ""
         if isinstance(value, str):
+            target = (aliases or {}).get(value.strip().lower())
             close = difflib.get_close_matches(value, list(choices), n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            if target is not None:
+                hint = f" (for '{value}' use '{target}')"
+            elif close:
+                hint = f" (did you mean '{close[0]}'?)"
         raise ConfigError(key, "one of " + ", ".join(repr(c) for c in choices) + hint, value)
     return value
 
@@ -212,7 +220,8 @@ class Param:
     ratio from 0 to below 1 or a list of them), ``mapping`` (a table of numbers ``>= 0`` keyed
     by ``choices``), ``callable`` and ``custom`` (checked by ``parser(key, value)``, described
     by ``what``: e.g. the functions of time of :mod:`spinbeam.timefunctions`).
-    ``optional`` fields also accept ``None``.
+    ``optional`` fields also accept ``None``. A choice's ``aliases`` map other words for a
+    choice (lower case) to it, for the hint of the error: they are not accepted.
     """
 
     kind: str = "number"
@@ -222,6 +231,7 @@ class Param:
     strict: bool = True
     maximum: float | None = None
     choices: tuple[str, ...] | Callable[[], Sequence[str]] | None = None
+    aliases: Mapping[str, str] | Callable[[], Mapping[str, str]] | None = None
     optional: bool = False
     shown_default: str | None = None
     config: bool = True
@@ -284,7 +294,8 @@ class Param:
         if kind == "bool":
             return check_bool(key, value)
         if kind == "choice":
-            return check_choice(key, value, self.choice_list())
+            aliases = self.aliases() if callable(self.aliases) else self.aliases
+            return check_choice(key, value, self.choice_list(), aliases)
         if kind == "numbers":
             return check_numbers(key, value, unit=self.unit)
         if kind == "ratios":

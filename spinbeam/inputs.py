@@ -338,6 +338,7 @@ class ModelOptions(Section):
         "paper",
         kind="choice",
         choices=VARIANTS.names,
+        aliases=VARIANTS.aliases,
         help="`linear`: no θ̇² terms; `softening`: spin softening only; `paper`: softening + "
         "geometric stiffening (the paper's eqs. 29/30); `full`: `paper` + deformation-"
         "dependent hub inertia.",

@@ -85,7 +85,16 @@ class Registry(Generic[T]):
 
     def get(self, name: Any) -> T:
         """The entry of ``name``; a ConfigError on :attr:`key` if there is none."""
-        return self._entries[check_choice(self.key, name, self.names())]
+        return self._entries[check_choice(self.key, name, self.names(), self.aliases())]
+
+    def aliases(self) -> dict[str, str]:
+        """Other words for the entries (an entry's ``also_called``, lower case) → the name:
+        the error for such a word points to the entry, e.g. "nonlinear" to ``paper``."""
+        return {
+            word.lower(): name
+            for name, entry in self._entries.items()
+            for word in getattr(entry, "also_called", ())
+        }
 
     def items(self) -> Iterator[tuple[str, T]]:
         return iter(self._entries.items())

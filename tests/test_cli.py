@@ -76,13 +76,15 @@ def test_the_case_options_are_on_every_command_that_builds_a_case():
     [
         (["--preset", "paper-hL0.10", "--dt", "-1"], "argument --dt: expected a finite number > 0"),
         (["--preset", "paper-hL0.10", "--terms", "0"], "argument --terms: expected a whole"),
-        (["--preset", "paper-hL0.10", "--variant", "nonlinear"], "--variant: invalid choice"),
         (["--preset", "nope"], "preset: expected one of"),
         (["--config", "missing.toml"], "--config: expected an existing TOML file"),
         (["--config", "bad.toml"], "beam.length: expected a finite number > 0"),
         (["--config", "unknown.toml"], "model.varient: expected a key of [model]"),
         (["--config", "."], "--config: expected a regular file"),
         ([], "one of the arguments --config --preset is required"),
+        # the paper's words for its models point to the variants
+        (["--preset", "paper-hL0.10", "--variant", "nonlinear"], "(for 'nonlinear' use 'paper')"),
+        (["--preset", "paper-hL0.10", "--variant", "papr"], "(did you mean 'paper'?)"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_no_file(cli, tmp_path, args, message):

@@ -82,6 +82,9 @@ def test_case_to_dict_round_trips():
     "config, message",
     [
         ({"beem": {}}, "^beem: expected one of the sections .*did you mean 'beam'"),
+        # "nonlinear" is the paper's name of the variant paper, not a misspelt "linear"
+        ({"model": {"variant": "nonlinear"}}, r"^model\.variant: .*for 'nonlinear' use 'paper'"),
+        ({"model": {"variant": "Stiffened"}}, r"\(for 'Stiffened' use 'paper'\)"),
         ({"preset": "paper-hL0.10", "beam": {"lenght": 1}}, r"^beam\.lenght: .*did you mean"),
         (
             {"preset": "paper-hL0.10", "beam": {"length": "long"}},

@@ -271,9 +271,13 @@ def add_case_options(
                 default=None,
                 help=help_text,
             )
-        elif p.kind == "choice":
+        elif p.kind == "choice":  # checked by the param: its hints (e.g. "nonlinear")
             parser.add_argument(
-                option.flag, dest=option.dest, choices=p.choice_list(), help=help_text
+                option.flag,
+                dest=option.dest,
+                type=param_type(p, option.flag),
+                metavar="{" + ",".join(p.choice_list()) + "}",
+                help=help_text,
             )
         else:
             unit = f" ({p.unit})" if p.unit else ""

@@ -28,7 +28,13 @@ from spinbeam.studies.study import MAX_CASES
 
 def _pair(text: str) -> tuple[str, str]:
     names = tuple(n.strip() for n in text.split(","))
-    if len(names) != 2 or names[0] == names[1] or not all(n in VARIANTS for n in names):
+    for name in names:  # an unknown name: the registry's error, with its hint
+        if name not in VARIANTS:
+            try:
+                VARIANTS.get(name)
+            except ConfigError as exc:
+                raise argparse.ArgumentTypeError(f"expected {exc.expected}, got {name!r}") from None
+    if len(names) != 2 or names[0] == names[1]:
         raise argparse.ArgumentTypeError(
             "expected two different variants, REFERENCE,OTHER, among "
             + ", ".join(VARIANTS.names())

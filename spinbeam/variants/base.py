@@ -26,6 +26,9 @@ class Variant:
     ----------
     name
         The config name (``model.variant``).
+    also_called
+        Other words for it (the source paper's, for instance): not accepted as its name, but
+        an error for one of them points to this variant.
     description
         One line for the docs and captions.
     rate_terms
@@ -52,6 +55,7 @@ class Variant:
     """
 
     name: ClassVar[str] = ""
+    also_called: ClassVar[tuple[str, ...]] = ()
     description: ClassVar[str] = ""
     rate_terms: ClassVar[bool] = True
     hub_inertia: ClassVar[bool] = False

@@ -27,6 +27,7 @@ class Exact(Variant):
     """
 
     name: ClassVar[str] = "exact"
+    also_called: ClassVar[tuple[str, ...]] = ("geometrically-exact", "large-deflection")
     description: ClassVar[str] = (
         "geometrically exact (Simo–Reissner) beam: large deflection, axial stretch, no "
         "assumed tension; conserves energy"

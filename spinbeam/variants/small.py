@@ -17,6 +17,7 @@ __all__ = ["Full", "Linear", "Paper", "Softening"]
 
 class Linear(Variant):
     name: ClassVar[str] = "linear"
+    also_called: ClassVar[tuple[str, ...]] = ("unstiffened",)
     description: ClassVar[str] = "no θ̇² terms: the paper's linear model"
     rate_terms: ClassVar[bool] = False
     conservative: ClassVar[bool] = True
@@ -55,6 +56,7 @@ class Softening(Variant):
 
 class Paper(Variant):
     name: ClassVar[str] = "paper"
+    also_called: ClassVar[tuple[str, ...]] = ("nonlinear", "stiffened", "stiffening")
     description: ClassVar[str] = (
         "softening + geometric stiffening: the paper's nonlinear model (eqs. 29/30)"
     )
@@ -66,6 +68,7 @@ class Paper(Variant):
 
 class Full(Paper):
     name: ClassVar[str] = "full"
+    also_called: ClassVar[tuple[str, ...]] = ()
     description: ClassVar[str] = (
         "paper + the deformation-dependent hub inertia; conserves energy exactly"
     )
