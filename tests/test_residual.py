@@ -100,8 +100,10 @@ def test_a_pd_law_and_the_same_law_as_a_callable_give_the_same_residual():
         theirs = {m.mode: m for m in y}
         for mode, m in mine.items():
             n = theirs[mode]
-            assert m.frequency_rad_s == pytest.approx(n.frequency_rad_s, rel=1e-9)
-            assert m.damping_ratio == pytest.approx(n.damping_ratio, rel=1e-9)
+            # eigenvalues of the same closed-loop matrices, formed by two paths: equal far
+            # beyond the printed digits, not to the last bit (numpy 1.24 differs at ~2e-9)
+            assert m.frequency_rad_s == pytest.approx(n.frequency_rad_s, rel=1e-7)
+            assert m.damping_ratio == pytest.approx(n.damping_ratio, rel=1e-7)
             # the two runs integrate the law by different paths (the linear part, the
             # remainder): their states differ by ~1e-6 of the hub mode's motion
             assert m.tip_amplitude == pytest.approx(n.tip_amplitude, rel=2e-3)

@@ -86,7 +86,7 @@ def announce_compilation(kernels: Sequence[Any], what: str, seconds: float) -> N
 
 
 #: Measured time to compile the integrator's kernels from a cold cache (2-core host, s).
-COMPILE_SECONDS = 20.0
+COMPILE_SECONDS = 15.0
 
 
 def supports(problem: ModalProblem) -> bool:

@@ -1,0 +1,291 @@
+"""Measure what the docs say about speed, and write it down once: ``benchmarks/results.md``.
+
+    python benchmarks/measure.py                  # single cases, the paper job, compilation
+    python benchmarks/measure.py --all            # also the default map, a 10 000-case
+                                                  # sweep, its memory and the test suite
+
+Every timing the README and the docs give comes from here: this script writes
+``benchmarks/results.json`` (the numbers), ``benchmarks/results.md`` (the table the docs link
+to) and the README's block between ``<!-- measured: begin -->`` and ``<!-- measured: end -->``
+(``tests/test_docs_numbers.py`` checks that block against the JSON). Run it on the machine you
+quote, with spinbeam installed as the README installs it; measurements not asked for this time
+keep their previous values, with their dates. The machine is shared and noisy: speed-ups are
+ratios measured in the same run, the absolute times are context.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import os
+import platform
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+RESULTS = HERE / "results.json"
+TABLE = HERE / "results.md"
+README = ROOT / "README.md"
+BEGIN, END = "<!-- measured: begin -->", "<!-- measured: end -->"
+CASES = [(p, d) for p in ("paper-hL0.10", "paper-hL0.05") for d in ("velocity", "torque")]
+
+
+def _spinbeam(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None) -> float:
+    """Wall time of ``spinbeam ARGS`` in a new process (s)."""
+    start = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "spinbeam", *args],
+        check=True,
+        env=env,
+        cwd=cwd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    return time.perf_counter() - start
+
+
+def single_cases() -> dict[str, Any]:
+    """``spinbeam.run`` of the paper's cases (best and median of 20) and the v0.1
+    integrator on the same cases (best of 3), in this process."""
+    import spinbeam
+
+    sys.path.insert(0, str(HERE))
+    import baseline_v01
+
+    spinbeam.run("paper-hL0.10")  # compiled kernels loaded
+    out = {}
+    for preset, drive in CASES:
+        config = {"preset": preset, "model": {"drive": drive}}
+        times = []
+        for _ in range(20):
+            start = time.perf_counter()
+            spinbeam.run(config)
+            times.append(time.perf_counter() - start)
+        times.sort()
+        case = spinbeam.load_config(config)
+        old = []
+        for _ in range(3):
+            start = time.perf_counter()
+            baseline_v01.run(case)
+            old.append(time.perf_counter() - start)
+        out[f"{preset} {drive}"] = {
+            "best_ms": 1e3 * times[0],
+            "median_ms": 1e3 * times[10],
+            "v01_ms": 1e3 * min(old),
+            "speedup_v01": min(old) / times[0],
+        }
+    return out
+
+
+def compilation() -> dict[str, Any]:
+    """The first run on a fresh install: the kernels compiled from an empty numba cache."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        with tempfile.TemporaryDirectory() as folder:
+            cold = _spinbeam("simulate", "--preset", "paper-hL0.10", "--drive", "torque",
+                             "--out", str(Path(folder) / "r.csv"), env=env)  # fmt: skip
+            warm = _spinbeam("simulate", "--preset", "paper-hL0.10", "--drive", "torque",
+                             "--out", str(Path(folder) / "r.csv"), env=env)  # fmt: skip
+    return {"first_run_s": cold, "second_run_s": warm, "compile_s": cold - warm}
+
+
+def paper_job() -> dict[str, Any]:
+    """``spinbeam paper --out DIR`` (figures included), warm, best of three."""
+    times = []
+    with tempfile.TemporaryDirectory() as folder:
+        for k in range(3):
+            times.append(_spinbeam("paper", "--out", str(Path(folder) / f"p{k}"), "--quiet"))
+    return {"best_s": min(times), "slowest_s": max(times)}
+
+
+def default_map() -> dict[str, Any]:
+    """The default stiffening map (30 × 30 × 2 drives × 2 variants) on the cores there are."""
+    with tempfile.TemporaryDirectory() as folder:
+        seconds = _spinbeam("stiffening-map", "--preset", "paper-hL0.10", "--out",
+                            str(Path(folder) / "m"), "--quiet")  # fmt: skip
+    return {"seconds": seconds, "cases": 3600}
+
+
+def sweep_10000() -> dict[str, Any]:
+    """benchmarks/bench_sweep.py's 10 000-case study on the cores there are."""
+    sys.path.insert(0, str(HERE))
+    import bench_sweep
+
+    import spinbeam
+
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        result = spinbeam.sweep(bench_sweep.study(50), Path(folder) / "s.zarr", quiet=True)
+        seconds = time.perf_counter() - start
+    return {"seconds": seconds, "cases": int(result.dataset["status"].size)}
+
+
+def memory() -> dict[str, Any]:
+    """benchmarks/bench_memory.py: the main process of a 10 000-case sweep with a history."""
+    out = subprocess.run(
+        [sys.executable, str(HERE / "bench_memory.py")], capture_output=True, text=True, check=True
+    ).stdout
+    peak = float(re.search(r"peaked at (\d+) MiB", out).group(1))  # type: ignore[union-attr]
+    return {"peak_mib": peak, "history_mb": 400}
+
+
+def suite() -> dict[str, Any]:
+    """The README's test command (without the install), on this checkout."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=ROOT, check=True,
+                   stdout=subprocess.DEVNULL)  # fmt: skip
+    return {"seconds": time.perf_counter() - start}
+
+
+def _host() -> dict[str, Any]:
+    import numba
+    import numpy
+    import scipy
+
+    import spinbeam
+
+    return {
+        "date": dt.date.today().isoformat(),
+        "cores": len(os.sched_getaffinity(0))
+        if hasattr(os, "sched_getaffinity")
+        else os.cpu_count(),
+        "python": platform.python_version(),
+        "spinbeam": spinbeam.__version__,
+        "numpy": numpy.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+    }
+
+
+def table(data: dict[str, Any]) -> str:
+    """``benchmarks/results.md`` from the measurements."""
+    lines = [
+        "# Measured speed",
+        "",
+        "<!-- generated by `python benchmarks/measure.py`; do not edit by hand -->",
+        "",
+        "What the README and the docs say about speed, measured by `benchmarks/measure.py`. "
+        "Each row says when and on what it was measured; speed-ups are ratios of times "
+        "measured in the same run (the machine is shared, so absolute times vary by tens of "
+        "per cent from one hour to the next).",
+        "",
+        "| what | measured | when, where |",
+        "|---|---|---|",
+    ]
+
+    def row(what: str, value: str, key: str) -> None:
+        host = data.get(key, {}).get("host", {})
+        where = (
+            f"{host.get('date', '?')}, {host.get('cores', '?')} cores, "
+            f"numba {host.get('numba', '?')}"
+        )
+        lines.append(f"| {what} | {value} | {where} |")
+
+    single = data.get("single", {}).get("values", {})
+    for name, v in sorted(single.items()):
+        row(
+            f"`spinbeam.run` of {name} (0.5 s, 5001 outputs, 12 terms)",
+            f"{v['best_ms']:.1f} ms best, {v['median_ms']:.1f} ms median of 20; "
+            f"{v['speedup_v01']:.0f}× the v0.1 integrator",
+            "single",
+        )
+    if "compilation" in data:
+        v = data["compilation"]["values"]
+        row(
+            "first run on a fresh install (the kernels compiled once)",
+            f"{v['first_run_s']:.0f} s (the next: {v['second_run_s']:.1f} s)",
+            "compilation",
+        )
+    if "paper" in data:
+        v = data["paper"]["values"]
+        row(
+            "`spinbeam paper --out DIR` (Figs. 2–9, figures included)",
+            f"{v['best_s']:.1f} s best of three (slowest {v['slowest_s']:.1f} s)",
+            "paper",
+        )
+    if "map" in data:
+        v = data["map"]["values"]
+        row("the default stiffening map (3600 runs)", f"{v['seconds']:.0f} s", "map")
+    if "sweep" in data:
+        v = data["sweep"]["values"]
+        row(f"`spinbeam sweep` of {v['cases']} paper-type cases", f"{v['seconds']:.0f} s", "sweep")
+    if "memory" in data:
+        v = data["memory"]["values"]
+        row("the main process of a 10 000-case sweep with a 5001-sample history (400 MB)",
+            f"{v['peak_mib']:.0f} MiB resident at its peak", "memory")  # fmt: skip
+    if "suite" in data:
+        v = data["suite"]["values"]
+        row("the test suite (`python -m pytest`, without the install)",
+            f"{v['seconds'] / 60:.1f} min", "suite")  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def readme_block(data: dict[str, Any]) -> str:
+    """The README's lines between the markers (what its text quotes)."""
+    single = data.get("single", {}).get("values", {})
+    velocity = [v["best_ms"] for k, v in single.items() if k.endswith("velocity")]
+    torque = [v["best_ms"] for k, v in single.items() if k.endswith("torque")]
+    parts = []
+    if velocity and torque:
+        parts.append(
+            f"a paper case takes {min(velocity):.0f} to {max(velocity):.0f} ms under the velocity "
+            f"drive and {min(torque):.0f} to {max(torque):.0f} ms under the torque drive"
+        )
+    if "paper" in data:
+        parts.append(f"`spinbeam paper` {data['paper']['values']['best_s']:.0f} s")
+    if "compilation" in data:
+        parts.append(
+            f"the first run after installing {data['compilation']['values']['first_run_s']:.0f} s "
+            "(numba compiles the kernels once)"
+        )
+    if "suite" in data:
+        parts.append(f"the test suite {data['suite']['values']['seconds'] / 60:.0f} min")
+    date = data.get("single", {}).get("host", {}).get("date", "?")
+    return (
+        f"Measured on {date} on 2 cores ([benchmarks/results.md](benchmarks/results.md)): "
+        + "; ".join(parts)
+        + "."
+    )
+
+
+def write(data: dict[str, Any]) -> None:
+    RESULTS.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+    TABLE.write_text(table(data), encoding="utf-8")
+    text = README.read_text(encoding="utf-8")
+    if BEGIN in text and END in text:
+        head, rest = text.split(BEGIN, 1)
+        _old, tail = rest.split(END, 1)
+        README.write_text(head + BEGIN + "\n" + readme_block(data) + "\n" + END + tail,
+                          encoding="utf-8")  # fmt: skip
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--all", action="store_true", help="also the slow measurements")
+    parser.add_argument("--only", nargs="*", default=None, help="just these measurements")
+    args = parser.parse_args()
+    quick = {"single": single_cases, "compilation": compilation, "paper": paper_job}
+    slow = {"map": default_map, "sweep": sweep_10000, "memory": memory, "suite": suite}
+    chosen = {**quick, **(slow if args.all else {})}
+    if args.only:
+        chosen = {k: v for k, v in {**quick, **slow}.items() if k in args.only}
+    data = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.is_file() else {}
+    host = _host()
+    for name, measure in chosen.items():
+        print(f"measuring {name} ...", flush=True)
+        data[name] = {"values": measure(), "host": host}
+        write(data)
+    print(TABLE.read_text(encoding="utf-8"))
+
+
+if __name__ == "__main__":
+    shutil.which("spinbeam")  # (the subprocesses use this interpreter's spinbeam)
+    main()
