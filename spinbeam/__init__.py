@@ -14,6 +14,7 @@ Quick use::
 Nothing is computed at import time; plotting imports matplotlib only when called.
 """
 
+import spinbeam.profiles
 import spinbeam.variants  # noqa: F401  (registers the built-in variants)
 from spinbeam.batch import run_batch
 from spinbeam.config import case_to_dict, load_config
@@ -33,6 +34,7 @@ from spinbeam.initial import Initial
 from spinbeam.inputs import Beam, Case, Hub, ModelOptions, SimulationOptions, Tip
 from spinbeam.linearize import LinearModel, linearize
 from spinbeam.loads import Loads
+from spinbeam.maneuver_design import Design, design
 from spinbeam.maneuvers import ConstantRate, FunctionManeuver, Maneuver, Quintic, SpinUp, Table
 from spinbeam.matrices import RitzMatrices, assemble
 from spinbeam.modal import ModalResult, campbell, natural_frequencies
@@ -52,6 +54,7 @@ __all__ = [
     "Control",
     "ControlState",
     "Damping",
+    "Design",
     "FunctionManeuver",
     "Hub",
     "Initial",
@@ -80,6 +83,7 @@ __all__ = [
     "check",
     "clamped_frequencies",
     "clamped_modes",
+    "design",
     "linearize",
     "load_config",
     "load_result",

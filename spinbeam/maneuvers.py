@@ -62,6 +62,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 QUANTITIES = ("theta", "torque")
+#: Other header names a table column of a quantity may have.
+COLUMN_ALIASES = {"torque": ("hub_torque",)}
 
 
 class Maneuver(ABC):
@@ -421,12 +423,15 @@ def _read_table(
             "a header row with a 't' column and a 'theta' or 'torque' column",
             ",".join(rows[0]),
         )
-    wanted = [quantity] if quantity else [q for q in QUANTITIES if q in header]
-    if not wanted or wanted[0] not in header:
+    # a column may also carry its signal's name (``hub_torque``, as spinbeam writes it)
+    columns = {q: next((c for c in (q, *COLUMN_ALIASES.get(q, ())) if c in header), None)
+               for q in QUANTITIES}  # fmt: skip
+    wanted = [quantity] if quantity else [q for q in QUANTITIES if columns[q]]
+    if not wanted or columns[wanted[0]] is None:
         what = f"a '{quantity}' column" if quantity else "a 'theta' or 'torque' column"
         raise ConfigError("maneuver.file", what, ",".join(rows[0]))
     column = wanted[0]
-    it, iv = header.index("t"), header.index(column)
+    it, iv = header.index("t"), header.index(str(columns[column]))
     times, values = [], []
     for line_no, row in enumerate(rows[1:], start=2):
         try:
@@ -536,7 +541,8 @@ class Table(Maneuver):
 
     @classmethod
     def from_csv(cls, path: str | Path, quantity: str | None = None) -> Table:
-        """Read a CSV with a header row ``t,theta`` or ``t,torque`` (extra columns ignored).
+        """Read a CSV with a header row ``t,theta`` or ``t,torque`` (extra columns ignored;
+        ``hub_torque`` is read as ``torque``, so a ``spinbeam design`` table reads directly).
 
         ``quantity`` picks the column when the file has both.
         """

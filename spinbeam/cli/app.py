@@ -14,6 +14,7 @@ from typing import Any
 from spinbeam.cli import (  # noqa: F401  (each module registers its command)
     animate,
     converge,
+    design,
     linearize,
     modes,
     paper,
@@ -47,6 +48,7 @@ ORDER = (
     "converge",
     "sweep",
     "stiffening-map",
+    "design",
     "presets",
 )
 
