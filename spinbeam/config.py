@@ -62,6 +62,7 @@ __all__ = [
     "input_files",
     "load_config",
     "nest",
+    "params_table",
     "path_keys",
     "read_toml",
 ]
@@ -507,6 +508,20 @@ def _row(name: str, f: dataclasses.Field[Any] | None, p: Param, required: bool) 
     if p.kind == "int":
         meaning += f" From {int(p.minimum)} to {int(p.maximum or 0)}."
     return f"| `{name}` | {p.unit or '—'} | {_default_text(f, p, required)} | {meaning} |"
+
+
+def params_table(cls: type) -> list[str]:
+    """The Markdown table (key, unit, default, meaning) of the :func:`~spinbeam.checks.param`
+    fields of dataclass ``cls``."""
+    lines = ["| key | unit | default | meaning |", "|---|---|---|---|"]
+    for name, (f, p) in params(cls).items():
+        required = (
+            f.default is dataclasses.MISSING
+            and f.default_factory is dataclasses.MISSING
+            and not p.optional
+        )
+        lines.append(_row(name, f, p, required))
+    return lines
 
 
 def config_reference() -> str:

@@ -47,6 +47,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import json
 import math
 import time
@@ -59,7 +60,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.checks import check_choice, check_finite, check_number
+from spinbeam.checks import (
+    Param,
+    check_choice,
+    check_finite,
+    check_number,
+    param,
+    params,
+    validate_fields,
+)
 from spinbeam.config import case_to_dict, case_to_toml, load_config
 from spinbeam.errors import ConfigError, SpinbeamWarning
 from spinbeam.inputs import Case
@@ -82,10 +91,12 @@ __all__ = [
     "BASES_OF_FREQUENCY",
     "METHODS",
     "Design",
+    "DesignSettings",
     "Limits",
     "Sensitivity",
     "Verification",
     "design",
+    "design_keys",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -132,6 +143,95 @@ class Limits:
 
     def to_dict(self) -> dict[str, float | None]:
         return dataclasses.asdict(self)
+
+
+#: What each design setting means (the docs table of the keys is made from these).
+_HELP = {
+    "method": "`optimal`, or an input shaper.",
+    "variant": "The variant designed on (default: the case's; not `exact`).",
+    "angle": "θ_f (default: the case's maneuver angle).",
+    "duration": "t_c (default: the case's maneuver time).",
+    "min_time": "Find the shortest maneuver that reaches `residual`.",
+    "residual": "The residual peak |w(L)| that `min_time` must reach.",
+    "max_torque": "Limit of the peak hub torque.",
+    "max_rate": "Limit of the peak hub rate.",
+    "max_acceleration": "Limit of the peak hub acceleration.",
+    "base": "Shapers: the profile shaped.",
+    "basis": "Shapers: the frequencies shaped (default: clamped under the velocity drive, "
+    "free under the torque drive).",
+    "modes": "Shapers: how many modes are shaped.",
+    "tolerance": "EI: the vibration allowed at the design frequency.",
+    "robust": "Optimal: the relative frequency error it is made insensitive to.",
+    "coefficients": "Optimal: the correction's coefficients (default 12; 20 when robust).",
+}
+
+
+@dataclass(frozen=True)
+class DesignSettings:
+    """The inputs of :func:`design` as config keys: a study's ``[design]`` section and its
+    ``design.*`` axes (see docs/sweeps.md). One declaration gives the keys, their checks and
+    the docs table; :meth:`design` designs a case with them."""
+
+    method: str = param("optimal", kind="choice", choices=METHODS, help=_HELP["method"])
+    variant: str | None = param(
+        None, kind="choice", choices=VARIANTS.names, aliases=VARIANTS.aliases, optional=True,
+        help=_HELP["variant"],
+    )  # fmt: skip
+    angle: float | None = param(None, kind="finite", unit="rad", optional=True,
+                                help=_HELP["angle"])  # fmt: skip
+    duration: float | None = param(None, unit="s", optional=True, help=_HELP["duration"])
+    min_time: bool = param(False, kind="bool", help=_HELP["min_time"])
+    residual: float | None = param(None, unit="m", optional=True, help=_HELP["residual"])
+    max_torque: float | None = param(None, unit="N m", optional=True, help=_HELP["max_torque"])
+    max_rate: float | None = param(None, unit="rad/s", optional=True, help=_HELP["max_rate"])
+    max_acceleration: float | None = param(None, unit="rad/s^2", optional=True,
+                                           help=_HELP["max_acceleration"])  # fmt: skip
+    base: str = param("quintic", kind="choice", choices=tuple(BASES), help=_HELP["base"])
+    basis: str | None = param(None, kind="choice", choices=BASES_OF_FREQUENCY, optional=True,
+                              help=_HELP["basis"])  # fmt: skip
+    modes: int = param(1, kind="int", minimum=1, maximum=10, help=_HELP["modes"])
+    tolerance: float = param(0.05, maximum=0.99, help=_HELP["tolerance"])
+    robust: float = param(0.0, strict=False, maximum=0.5, help=_HELP["robust"])
+    coefficients: int | None = param(None, kind="int", minimum=2, maximum=60, optional=True,
+                                     help=_HELP["coefficients"])  # fmt: skip
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "design")
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any], section: str = "design") -> DesignSettings:
+        """Settings from ``{name: value}``; an unknown name is a ConfigError naming it."""
+        known = params(cls)
+        for name in values:
+            if name not in known:
+                close = difflib.get_close_matches(str(name), list(known), n=1)
+                hint = f" (did you mean '{close[0]}'?)" if close else ""
+                raise ConfigError(f"{section}.{name}", "a design key" + hint)
+        return cls(**dict(values))
+
+    def design(self, case: Any) -> Design:
+        """:func:`design` of ``case`` with these settings."""
+        return design(
+            case,
+            angle=self.angle,
+            duration=self.duration,
+            method=self.method,
+            design_variant=self.variant,
+            limits=Limits(self.max_torque, self.max_rate, self.max_acceleration),
+            base=self.base,
+            basis=self.basis,
+            modes=self.modes,
+            tolerance=self.tolerance,
+            robust=self.robust,
+            coefficients=self.coefficients,
+            min_time=self.min_time,
+            residual=self.residual,
+        )
+
+
+def design_keys() -> dict[str, Param]:
+    """Every design setting as ``design.name`` → its :class:`~spinbeam.checks.Param`."""
+    return {f"design.{name}": p for name, (_f, p) in params(DesignSettings).items()}
 
 
 @dataclass(frozen=True)

@@ -437,6 +437,10 @@ claim("default-terms-velocity", "bound")(lambda: _ritz_convergence("velocity"))
 
 #: Numbers of each page that need no computation, with the reason.
 DEFINED: dict[str, dict[str, str]] = {
+    "docs/sweeps.md": {
+        "0.004": "an axis value of the study shown (its infeasibility: tests/test_sweep.py::"
+        "test_a_study_of_designed_maneuvers_matches_single_designs)",
+    },
     "README.md": {
         "1 %": "the level the text asks about (stiffening 'matters at the 1 % level')",
     },

@@ -30,6 +30,7 @@ GENERATED = {
     "docs/stiffening.md",
     "docs/large-deflection.md",
     "docs/paper-results.md",
+    "docs/maneuver-design.md",
     "benchmarks/results.md",
 }
 HAND_WRITTEN = [

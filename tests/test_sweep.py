@@ -306,3 +306,74 @@ def test_an_invalid_combination_is_recorded_wherever_it_falls_in_the_order(tmp_p
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert "simulation.dt: expected an output step no larger than t_end = 0.0002 s" in r.stderr
     assert not (tmp_path / "none.zarr").exists()
+
+
+# ---------------------------------------------------------------- designed maneuvers
+DESIGNED = """
+base = "paper-hL0.05"
+[set]
+"model.variant" = "paper"
+[design]
+variant = "linear"
+[axes]
+"design.method" = ["zv", "zvd"]
+"maneuver.duration" = [0.004, 0.05, 0.1]
+[simulation]
+t_end = 0.3
+"""
+
+
+@pytest.mark.filterwarnings("ignore::spinbeam.SmallDeflectionWarning")
+def test_a_study_of_designed_maneuvers_matches_single_designs(tmp_path):
+    from spinbeam.maneuver_design import design
+
+    path = tmp_path / "designed.toml"
+    path.write_text(DESIGNED)
+    result = spinbeam.sweep(path, out=tmp_path / "d.zarr", workers=0)
+    ds = result.dataset
+    # 4 ms is shorter than a ZV/ZVD shaper of this beam: recorded as invalid, with the reason
+    short = ds["status"].sel({"maneuver.duration": 0.004}).values.tolist()
+    assert short == ["invalid", "invalid"]
+    assert "design.duration: expected more than" in str(
+        ds["message"].sel({"design.method": "zvd", "maneuver.duration": 0.004}).values
+    )
+    config = {"preset": "paper-hL0.05", "model": {"variant": "paper"},
+              "simulation": {"t_end": 0.3}}  # fmt: skip
+    for method in ("zv", "zvd"):
+        for duration in (0.05, 0.1):
+            made = design({**config, "maneuver": {"duration": duration}}, method=method,
+                          design_variant="linear")  # fmt: skip
+            single = spinbeam.run(made.case.with_model(variant="paper"))
+            stored = ds["peak_tip_deflection_after"].sel(
+                {"design.method": method, "maneuver.duration": duration}
+            )
+            assert float(stored) == pytest.approx(
+                single.summary()["peak_tip_deflection_after"], rel=1e-6
+            )
+
+
+def test_the_design_settings_are_part_of_the_study_fingerprint():
+    from spinbeam.studies.study import load_study
+
+    a = load_study({"base": "paper-hL0.05", "design": {"method": "zv"}})
+    b = load_study({"base": "paper-hL0.05", "design": {"method": "zvd"}})
+    plain = load_study({"base": "paper-hL0.05"})
+    assert len({a.fingerprint, b.fingerprint, plain.fingerprint}) == 3
+    assert a.designs and not plain.designs
+
+
+@pytest.mark.parametrize(
+    "study, message",
+    [
+        ({"design": {"metod": "zv"}}, 'design."metod": expected a design key (did you mean '),
+        ({"design": {"method": "zx"}}, "design.method: expected one of 'optimal', 'zv'"),
+        ({"axes": {"design.modes": [0, 1]}}, 'axes."design.modes" value: expected a whole number'),
+    ],
+)  # fmt: skip
+def test_bad_design_keys_name_the_key(study, message):
+    from spinbeam.errors import ConfigError
+    from spinbeam.studies.study import load_study
+
+    with pytest.raises(ConfigError) as info:
+        load_study({"base": "paper-hL0.05", **study})
+    assert message in str(info.value)

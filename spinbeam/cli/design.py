@@ -6,11 +6,9 @@ import argparse
 import json
 import math
 
-from spinbeam.checks import Param
+from spinbeam.checks import Param, params
 from spinbeam.cli.base import (
     COMMANDS,
-    FINITE,
-    POSITIVE,
     Command,
     RunFiles,
     add_case_options,
@@ -21,16 +19,13 @@ from spinbeam.maneuver_design import (
     BASES_OF_FREQUENCY,
     DEFAULT_VERIFY,
     METHODS,
-    Limits,
-    design,
+    DesignSettings,
 )
 from spinbeam.profiles import BASES
 from spinbeam.registry import VARIANTS
 
-MODES = Param(kind="int", minimum=1, maximum=10)
-COEFFICIENTS = Param(kind="int", minimum=2, maximum=60)
-FRACTION = Param(kind="number", minimum=0.0, maximum=0.99)
-ROBUST = Param(kind="number", minimum=0.0, strict=False, maximum=0.5)
+#: The design keys' declarations (the same checks as a study's ``[design]`` section).
+KEYS = {name: p for name, (_f, p) in params(DesignSettings).items()}
 
 
 def _choice(name: str, choices: tuple[str, ...]) -> Param:
@@ -50,57 +45,55 @@ def arguments(sub: argparse.ArgumentParser) -> None:
     sub.add_argument("--out", required=True, metavar="DIR", help="output folder")
     sub.add_argument(
         "--method",
-        type=param_type(_choice("method", METHODS), "--method"),
+        type=param_type(KEYS["method"], "--method"),
         default="optimal",
         metavar="{" + ",".join(METHODS) + "}",
         help="optimal (default: least vibration in the design variant) or an input shaper",
     )
     sub.add_argument(
         "--design-variant",
-        type=param_type(
-            Param(kind="choice", choices=VARIANTS.names, aliases=VARIANTS.aliases),
-            "--design-variant",
-        ),
+        type=param_type(KEYS["variant"], "--design-variant"),
         default=None,
         metavar="VARIANT",
         help="the model it is designed on (default: the case's variant)",
     )
-    sub.add_argument("--angle", type=param_type(FINITE, "--angle"), metavar="RAD",
+    sub.add_argument("--angle", type=param_type(KEYS["angle"], "--angle"), metavar="RAD",
                      help="θ_f (default: the case's maneuver angle)")  # fmt: skip
-    sub.add_argument("--duration", type=param_type(POSITIVE, "--duration"), metavar="S",
+    sub.add_argument("--duration", type=param_type(KEYS["duration"], "--duration"), metavar="S",
                      help="maneuver time t_c (default: the case's)")  # fmt: skip
     sub.add_argument("--min-time", action="store_true",
                      help="the shortest maneuver whose residual is at most --residual")  # fmt: skip
-    sub.add_argument("--residual", type=param_type(POSITIVE, "--residual"), metavar="M",
+    sub.add_argument("--residual", type=param_type(KEYS["residual"], "--residual"), metavar="M",
                      help="the residual |w(L)| to reach (m)")  # fmt: skip
     for flag, unit in (("--max-torque", "N m"), ("--max-rate", "rad/s"),
                        ("--max-acceleration", "rad/s²")):  # fmt: skip
-        sub.add_argument(flag, type=param_type(POSITIVE, flag), metavar="X",
+        key = flag[2:].replace("-", "_")
+        sub.add_argument(flag, type=param_type(KEYS[key], flag), metavar="X",
                          help=f"limit of the designed maneuver ({unit})")  # fmt: skip
     sub.add_argument(
         "--base",
-        type=param_type(_choice("base", tuple(BASES)), "--base"),
+        type=param_type(KEYS["base"], "--base"),
         default="quintic",
         metavar="{" + ",".join(BASES) + "}",
         help="shapers: the base command (default quintic)",
     )
     sub.add_argument(
         "--basis",
-        type=param_type(_choice("basis", BASES_OF_FREQUENCY), "--basis"),
+        type=param_type(KEYS["basis"], "--basis"),
         default=None,
         metavar="{" + ",".join(BASES_OF_FREQUENCY) + "}",
         help="shapers: the frequencies designed at (default: clamped for the velocity drive, "
         "free for the torque drive)",
     )
-    sub.add_argument("--modes", type=param_type(MODES, "--modes"), default=1, metavar="K",
+    sub.add_argument("--modes", type=param_type(KEYS["modes"], "--modes"), default=1, metavar="K",
                      help="shapers: the number of modes shaped (default 1)")  # fmt: skip
-    sub.add_argument("--tolerance", type=param_type(FRACTION, "--tolerance"), default=0.05,
+    sub.add_argument("--tolerance", type=param_type(KEYS["tolerance"], "--tolerance"), default=0.05,
                      metavar="V", help="ei: the vibration allowed at the design frequency "
                      "(default 0.05)")  # fmt: skip
-    sub.add_argument("--robust", type=param_type(ROBUST, "--robust"), default=0.0,
+    sub.add_argument("--robust", type=param_type(KEYS["robust"], "--robust"), default=0.0,
                      metavar="DELTA", help="optimal: insensitive to a frequency error of ±DELTA "
                      "(e.g. 0.1)")  # fmt: skip
-    sub.add_argument("--coefficients", type=param_type(COEFFICIENTS, "--coefficients"),
+    sub.add_argument("--coefficients", type=param_type(KEYS["coefficients"], "--coefficients"),
                      default=None, metavar="N",
                      help="optimal: the correction's coefficients (12; 20 --robust)")  # fmt: skip
     sub.add_argument(
@@ -127,22 +120,23 @@ def run(args: argparse.Namespace) -> int:
     case = load_case(args)
     files.case(args, case)
     files.check()
-    d = design(
-        case,
+    d = DesignSettings(
+        method=args.method,
+        variant=args.design_variant,
         angle=args.angle,
         duration=args.duration,
-        method=args.method,
-        design_variant=args.design_variant,
-        limits=Limits(args.max_torque, args.max_rate, args.max_acceleration),
+        min_time=args.min_time,
+        residual=args.residual,
+        max_torque=args.max_torque,
+        max_rate=args.max_rate,
+        max_acceleration=args.max_acceleration,
         base=args.base,
         basis=args.basis,
         modes=args.modes,
         tolerance=args.tolerance,
         robust=args.robust,
         coefficients=args.coefficients,
-        min_time=args.min_time,
-        residual=args.residual,
-    )
+    ).design(case)
     written = d.save(out, variants=args.verify, force=args.force, sensitivity=args.sensitivity)
     if not args.quiet:
         summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))

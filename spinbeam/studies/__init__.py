@@ -212,6 +212,7 @@ def sweep(
     fixed: Mapping[str, Any] | None = None,
     simulation: Mapping[str, Any] | None = None,
     histories: list[str] | tuple[str, ...] = (),
+    design: Mapping[str, Any] | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
     force: bool = False,
@@ -228,10 +229,11 @@ def sweep(
     ----------
     study
         A study file (path), a dict of the same structure, or a :class:`Study`.
-    base, axes, fixed, simulation, histories
+    base, axes, fixed, simulation, histories, design
         Instead of ``study``: its parts as arguments (``base`` a preset name, a config file
         or a config dict; ``fixed`` is the ``[set]`` table, ``histories`` the ``[output]``
-        one).
+        one, ``design`` the ``[design]`` one: every case's maneuver designed for it, see
+        :class:`~spinbeam.maneuver_design.DesignSettings`).
     out
         The Zarr store to write (created, or resumed if it holds this study). ``None``: a
         temporary store, loaded into memory and removed.
@@ -270,8 +272,10 @@ def sweep(
             parts["simulation"] = dict(simulation)
         if histories:
             parts["output"] = {"histories": list(histories)}
+        if design:
+            parts["design"] = dict(design)
         study = parts
-    elif base is not None or axes is not None or fixed is not None or simulation is not None:
+    elif any(x is not None for x in (base, axes, fixed, simulation, design)):
         raise ConfigError("base", "either a study or its parts (base=, axes=, ...), not both")
     _require("xarray", "zarr")
     if scheduler is not None:

@@ -14,6 +14,12 @@ t_end = 0.3
 histories = ["tip_deflection"]   # signals stored on the common output grid
 ```
 
+A ``[design]`` section (the keys of :class:`~spinbeam.maneuver_design.DesignSettings`,
+e.g. ``method = "zvd"``) makes every case's maneuver a designed one, made for that case's
+beam (in the worker, from the case's own maneuver angle and time unless ``angle`` or
+``duration`` are set); its keys can be axes as ``"design.method"``, ``"design.duration"``.
+A design that is infeasible for a case records that case as invalid, with the reason.
+
 Any config key can be an axis: numbers as ``{start, stop, num, scale}`` (``scale`` is
 ``"linear"`` or ``"log"``) or an explicit list, strings as a list. Cases are numbered in C
 order over the axes as the file lists them (the last axis varies fastest). Every error is a
@@ -23,6 +29,7 @@ order over the axes as the file lists them (the last axis varies fastest). Every
 from __future__ import annotations
 
 import copy
+import dataclasses
 import difflib
 import hashlib
 import itertools
@@ -39,6 +46,7 @@ from spinbeam.checks import Param
 from spinbeam.config import case_to_dict, dotted_keys, input_files, load_config, nest, read_toml
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Case
+from spinbeam.maneuver_design import DesignSettings, design_keys
 from spinbeam.presets import preset_names
 from spinbeam.signals import check_signal_names
 from spinbeam.version import MODEL_VERSION
@@ -50,7 +58,9 @@ MAX_CASES = 1_000_000
 #: How many cases, in C order, are tried for a valid one before a study whose first cases
 #: are all invalid combinations is refused (at about 0.3 ms a case, a few seconds at most).
 SCAN_CASES = 10_000
-_TOP = ("base", "set", "axes", "simulation", "output")
+#: The prefix of the design keys (a study of designed maneuvers, docs/maneuver-design.md).
+DESIGN = "design."
+_TOP = ("base", "set", "axes", "simulation", "output", "design")
 #: Config keys that cannot be axes, and what to do instead.
 _FIXED_KEYS = {
     "preset": "a key other than preset (the study's base names the preset)",
@@ -249,7 +259,19 @@ class Study:
         values = dict(self.fixed)
         for (name, axis), k in zip(self.axes.items(), index, strict=True):
             values[name] = axis[k]
-        return load_config(self._source(), overrides=nest(values))
+        wanted = {k[len(DESIGN) :]: v for k, v in values.items() if k.startswith(DESIGN)}
+        config = {k: v for k, v in values.items() if not k.startswith(DESIGN)}
+        case = load_config(self._source(), overrides=nest(config))
+        if not self.designs:
+            return case
+        # a designed study: each case's maneuver is designed for it (in the worker)
+        made = DesignSettings.from_mapping(wanted).design(case)
+        return dataclasses.replace(case, maneuver=made.maneuver)
+
+    @property
+    def designs(self) -> bool:
+        """Whether each case's maneuver is designed (a ``[design]`` section or axis)."""
+        return any(k.startswith(DESIGN) for k in (*self.fixed, *self.axes))
 
     def indices(self) -> Iterator[tuple[int, ...]]:
         """Every multi-index, in C order."""
@@ -376,7 +398,7 @@ def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_C
             close = difflib.get_close_matches(str(name), _TOP, n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise ConfigError(
-                str(name), "one of base, [set], [axes], [simulation], [output]" + hint
+                str(name), "one of base, [set], [axes], [simulation], [output], [design]" + hint
             )
     if "base" not in data:
         raise ConfigError("base", "a preset name or a config file (the key is missing)")
@@ -394,18 +416,19 @@ def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_C
             base_is_file = True
     elif not isinstance(base, Mapping):
         raise ConfigError("base", "a preset name, a config file or a config dict", base)
-    keys = dotted_keys()
+    keys = {**dotted_keys(), **design_keys()}
     fixed: dict[str, Any] = {}
-    for section in ("set", "simulation"):
+    for section in ("set", "simulation", "design"):
         table = data.get(section, {})
         if not isinstance(table, Mapping):
             raise ConfigError(section, f"a table [{section}] of keys", table)
         for name, value in table.items():
-            dotted = name if section == "set" else f"simulation.{name}"
+            dotted = name if section == "set" else f"{section}.{name}"
             if dotted not in keys:
                 close = difflib.get_close_matches(dotted, list(keys), n=1)
                 hint = f" (did you mean '{close[0]}'?)" if close else ""
-                raise ConfigError(f'{section}."{name}"', "a config key" + hint)
+                what = "a design key" if section == "design" else "a config key"
+                raise ConfigError(f'{section}."{name}"', what + hint)
             fixed[dotted] = value
     raw_axes = data.get("axes", {})
     if not isinstance(raw_axes, Mapping):
