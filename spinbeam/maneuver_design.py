@@ -73,7 +73,7 @@ from spinbeam.config import case_to_dict, case_to_toml, load_config
 from spinbeam.errors import ConfigError, SpinbeamWarning
 from spinbeam.inputs import Case
 from spinbeam.io import atomic_folder, csv_text, write_csv
-from spinbeam.maneuvers import Maneuver, Quintic
+from spinbeam.maneuvers import Maneuver, Quintic, Table
 from spinbeam.modal import natural_frequencies
 from spinbeam.plotting import figure, image_metadata
 from spinbeam.profiles import BASES, Shaped, Spline, correction_acceleration
@@ -118,6 +118,14 @@ MAX_EVALUATIONS = 200
 SCAN_POINTS = 16
 #: Where a robust design samples its band of frequency errors (in units of ``robust``).
 ROBUST_SAMPLES = np.array([-1.0, -0.6, -0.25, 0.25, 0.6, 1.0])
+#: How closely a run of ``maneuver.csv`` reproduces the design's residual (relative) ...
+TABLE_AGREEMENT = 0.01
+#: ... where both runs are made at this tolerance ...
+TABLE_RTOL = 1e-10
+#: ... and a residual below this fraction of the peak deflection counts as that fraction.
+TABLE_FLOOR = 1e-9
+#: The most rows of ``maneuver.csv``.
+MAX_SAMPLES = 320_001
 #: The variants a design is verified in by default.
 DEFAULT_VERIFY = ("linear", "paper", "full")
 
@@ -382,6 +390,31 @@ class Design:
         top.legend(fontsize="small")
         return fig
 
+    def table(self) -> tuple[Table, dict[str, FloatArray], float]:
+        """The maneuver as ``maneuver.csv`` tabulates it: a :class:`~spinbeam.maneuvers.Table`
+        of θ (velocity drive; its θ̈ is linear between rows) or of the hub torque (torque
+        drive), its samples, and how closely a run of it reproduces the design's residual
+        (relative, or in units of :data:`TABLE_FLOOR` × the peak deflection where the
+        residual is below that). The rows start from :func:`_sample_count` and double until
+        the agreement is :data:`TABLE_AGREEMENT` or better (both runs at ``rtol`` =
+        :data:`TABLE_RTOL`, so that the integrator's own error does not count), up to
+        :data:`MAX_SAMPLES`."""
+        tight = self.case.with_simulation(rtol=TABLE_RTOL)
+        exact = verify(tight, self.maneuver, self.design_variant)
+        floor = TABLE_FLOOR * max(exact.peak_during, 1e-300)
+        count = _sample_count(self)
+        while True:
+            samples = self.samples(count)
+            column = "hub_torque" if self.drive == "torque" else "theta"
+            table = Table(times=tuple(samples["t"]), values=tuple(samples[column]),
+                          quantity="torque" if self.drive == "torque" else "theta")  # fmt: skip
+            check = verify(tight, table, self.design_variant)
+            gap = abs(check.residual_after - exact.residual_after)
+            agreement = gap / max(exact.residual_after, floor)
+            if agreement <= TABLE_AGREEMENT or count >= MAX_SAMPLES:
+                return table, samples, agreement
+            count = min(MAX_SAMPLES, 2 * count - 1)
+
     def samples(self, count: int | None = None) -> dict[str, FloatArray]:
         """``t, theta, theta_dot, theta_ddot, hub_torque`` on ``[0, t_c]`` (SI units): the
         profile exactly, the torque from a run in the design variant (under the velocity
@@ -402,10 +435,10 @@ class Design:
         }
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write :meth:`samples` to ``path`` with its provenance sidecar."""
+        """Write the rows of :meth:`table` to ``path`` with its provenance sidecar."""
 
         info = record(self.case, what=f"spinbeam design: the {self.method} maneuver")
-        return write_csv(path, self.samples(), info)
+        return write_csv(path, self.table()[1], info)
 
     def summary(self, variants: Sequence[str] = DEFAULT_VERIFY) -> dict[str, Any]:
         """The design's figures and its verification, against the quintic of the same time
@@ -459,7 +492,8 @@ class Design:
         summary = self.summary(variants)
         curve = self.sensitivity(sensitivity)
         summary["sensitivity"] = {"parameter": curve.parameter, **curve.to_dict()}
-        samples = self.samples()
+        _table, samples, agreement = self.table()
+        summary["table"] = {"samples": int(samples["t"].size), "residual_agreement": agreement}
         toml = (
             f"# spinbeam design: {self.method}, designed on '{self.design_variant}' "
             f"({self.maneuver.describe()})\n"

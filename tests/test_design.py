@@ -193,13 +193,21 @@ def test_the_optimal_design_leaves_the_stiffened_beam_still(preset, drive, ratio
     d.save(tmp_path / "d", variants=("paper",))
     again = load_config(tmp_path / "d" / "design.toml")
     assert again.maneuver == d.maneuver
-    # the sampled maneuver (θ̈ interpolated linearly, another code path than the profile's),
-    # at a tighter tolerance; SciPy's Radau on it agrees with this to 4 digits (measured:
-    # 7.586e-8 and 4.456e-4 of the quintic at 4 terms) but takes minutes, so it is not run here
+    # the sampled maneuver (θ̈ interpolated linearly: another code path than the profile's)
+    # reproduces the design's residual to 1 %, both runs at a tolerance tight enough that
+    # the integrator's error does not count; SciPy's Radau on the table agrees with ETD to
+    # 4 digits (measured: 7.586e-8 and 4.456e-4 of the quintic at 4 terms) but takes
+    # minutes, so it is not run here
     table = Table.from_csv(tmp_path / "d" / "maneuver.csv",
                            quantity="theta" if drive == "velocity" else "torque")  # fmt: skip
-    sampled = verify(d.case.with_simulation(rtol=1e-8), table, "paper")
-    assert sampled.residual_after <= 2e-3 * quintic
+    tight = d.case.with_simulation(rtol=1e-10)
+    exact = verify(tight, d.maneuver, "paper")
+    sampled = verify(tight, table, "paper")
+    scale = max(exact.residual_after, 1e-9 * exact.peak_during)
+    assert abs(sampled.residual_after - exact.residual_after) <= 0.01 * scale
+    assert sampled.residual_after <= 1e-3 * quintic
+    summary = json.loads((tmp_path / "d" / "summary.json").read_text())
+    assert summary["table"]["residual_agreement"] <= 0.01
 
 
 def test_stiffening_matters_for_design():
