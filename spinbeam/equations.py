@@ -43,7 +43,7 @@ from spinbeam.errors import ConfigError
 from spinbeam.matrices import RitzMatrices
 from spinbeam.piecewise import BatchPiecewise, linear_combination
 from spinbeam.solvers.linear import Oscillators, oscillators
-from spinbeam.solvers.problem import KnownForcing, ModalProblem
+from spinbeam.solvers.problem import CompiledRemainder, KnownForcing, ModalProblem
 
 if TYPE_CHECKING:
     from spinbeam.inputs import Case
@@ -873,6 +873,33 @@ class RitzRemainder:
             torque_poly=polys("torque_poly"),
             torque_functions=[f for p in parts for f in p.torque_functions],
         )
+
+    def compiled(self) -> CompiledRemainder | None:
+        """The compiled kernel's form of this one-case remainder, or ``None`` where the
+        kernel cannot take it: non-classical damping (a transform), state-dependent external
+        forcing (loads, feedback), a θ̇(t) or M(t) the terms need but without a polynomial."""
+        if self.kc.shape[0] != 1 or self.transform is not None or self.external is not None:
+            return None
+        has_rate, full = bool(self.has_rate[0]), bool(self.full[0])
+        if has_rate and not self.free_hub and self.rate_poly is None:
+            return None
+        if full and self.torque_poly is None:
+            return None
+
+        def table(poly: BatchPiecewise | None) -> tuple[FloatArray, FloatArray]:
+            if poly is None:
+                return np.full(2, np.inf), np.zeros((1, 1))
+            return np.ascontiguousarray(poly.breaks[0]), np.ascontiguousarray(poly.table[0])
+
+        n = self.kc.shape[1]
+        cdiag = np.diag(self.cdamp[0]) if self.cdamp is not None else np.zeros(n)
+        return CompiledRemainder(
+            self.free_hub, has_rate, full,
+            np.ascontiguousarray(self.kc[0]), np.ascontiguousarray(self.ainv[0]),
+            np.ascontiguousarray(self.lam[:, 0]), np.ascontiguousarray(self.hub[:, 0]),
+            float(self.hub_norm[0]), np.ascontiguousarray(cdiag),
+            *table(self.rate_poly), *table(self.torque_poly),
+        )  # fmt: skip
 
     def _scalar(
         self, poly: BatchPiecewise | None, functions: list[Any], t: FloatArray, cases: IntArray

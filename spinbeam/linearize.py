@@ -351,12 +351,12 @@ def linearize(
         model = {**model, "drive": drive}
     case = _case(config, model)
     drive = case.model.drive
-    if case.model.variant == "exact":
+    if not VARIANTS.get(case.model.variant).linearisable:
         raise ConfigError(
             "model.variant",
             "a small-deflection variant (linear, softening, paper, full): the exact beam is "
             "linearised by its 'paper' stiffness K + Ω²(K_σ − M); use variant 'paper'",
-            "exact",
+            case.model.variant,
         )
     input_names = _names("inputs", inputs, INPUTS[drive])
     output_names = _names("outputs", outputs, OUTPUTS[drive])

@@ -191,8 +191,7 @@ def report_html(config: str | Path | Mapping[str, Any] | Case) -> str:
     # validity
     limit = case.simulation.small_deflection_limit
     ratio = float(np.max(np.abs(result.tip_deflection))) / case.beam.length if result.t.size else 0
-    exact = getattr(result.matrices, "exact", False) or m.variant == "exact"
-    if exact:
+    if VARIANTS.get(m.variant).large_deflection:
         verdict = "no limit: the geometrically exact beam"
     else:
         verdict = f"{'within' if ratio <= limit else 'BEYOND'} the limit {limit:g} L"

@@ -57,6 +57,9 @@ def _problem(omegas, force=None, *, polynomial=None, vector=None, u0=None, zeta=
             def evaluate(self, t, u, cases):
                 return np.concatenate([np.zeros((n, u.shape[1])), force(t, u[:n], u[n:])])
 
+            def compiled(self):
+                return None  # the NumPy integrator runs it
+
         remainder = R()
     return ModalProblem(
         omega=omegas[:, None],
@@ -220,6 +223,9 @@ def test_a_batch_equals_its_cases_run_one_by_one():
     class R:
         def evaluate(self, tt, u, which):
             return np.concatenate([np.zeros((n, u.shape[1])), _duffing(tt, u[:n], u[n:])])
+
+        def compiled(self):
+            return None
 
     batch = ModalProblem(
         omega=np.array([c[0] for c in cases], dtype=float).T,

@@ -1,9 +1,11 @@
 """Numba-compiled kernels of the fast path (imported only by :mod:`spinbeam.solvers.kernel`).
 
-They implement, for one case of the small-deflection Ritz model, exactly what the NumPy
-reference does (:mod:`.etd`, :mod:`.controller`, :mod:`.driver`, ``RitzRemainder``): the
-ETDRK4 step with exact polynomial forcing and its embedded error estimate, the local error
-control on the step-size ladder, stops, the divergence monitor, and the dense output.
+They implement, for one case, exactly what the NumPy reference does (:mod:`.etd`,
+:mod:`.controller`, :mod:`.driver`): the ETDRK4 step with exact polynomial forcing and its
+embedded error estimate, the local error control on the step-size ladder, stops, the
+divergence monitor, and the dense output, with the remainder given in the form of
+:class:`~spinbeam.solvers.problem.CompiledRemainder` (built by the physics side, which
+decides whether its remainder has that form).
 ``tests/test_kernel.py`` pins the two to agree.
 """
 

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from spinbeam.solvers.driver import Status
 from spinbeam.solvers.etd import ETDRK4, first_step, max_step
-from spinbeam.solvers.problem import ModalProblem
+from spinbeam.solvers.problem import CompiledRemainder, ModalProblem
 
 __all__ = [
     "CompiledSolution",
@@ -95,16 +95,7 @@ def supports(problem: ModalProblem) -> bool:
         return False
     if problem.degree() > _MAX_DEGREE or np.any(problem.zeta >= 1.0):  # overdamped: NumPy
         return False
-    r: Any = problem.remainder
-    if r is None:
-        return True
-    if type(r).__name__ != "RitzRemainder" or r.transform is not None:
-        return False
-    if getattr(r, "external", None) is not None:  # state-dependent loads or feedback: NumPy
-        return False
-    if bool(r.has_rate[0]) and not r.free_hub and r.rate_poly is None:
-        return False
-    return not (bool(r.full[0]) and r.torque_poly is None)
+    return problem.remainder is None or problem.remainder.compiled() is not None
 
 
 @dataclass
@@ -118,12 +109,6 @@ class CompiledSolution:
     steps: int
     rejected: int
     seconds: float
-
-
-def _table(poly: Any) -> tuple[FloatArray, FloatArray]:
-    if poly is None:
-        return np.full(2, np.inf), np.zeros((1, 1))
-    return np.ascontiguousarray(poly.breaks[0]), np.ascontiguousarray(poly.table[0])
 
 
 #: Rows of the step record a staged problem starts with (it grows fourfold when full).
@@ -178,24 +163,9 @@ def integrate_compiled(
         fvec, pbreaks, ptable, pdeg = fvec[:0], pbreaks[:0], ptable[:0], pdeg[:0]
     else:
         nf_used = nf
-    r: Any = problem.remainder
-    if r is None:
-        free_hub = has_rate = full = False
-        kc = ainv = np.zeros((n, n))
-        lam2 = hub = cdiag = np.zeros(n)
-        hub_norm = 0.0
-        rb, rt = _table(None)
-        qb, qt = _table(None)
-    else:
-        free_hub, has_rate, full = bool(r.free_hub), bool(r.has_rate[0]), bool(r.full[0])
-        kc = np.ascontiguousarray(r.kc[0])
-        ainv = np.ascontiguousarray(r.ainv[0])
-        lam2 = np.ascontiguousarray(r.lam[:, 0])
-        hub = np.ascontiguousarray(r.hub[:, 0])
-        hub_norm = float(r.hub_norm[0])
-        cdiag = np.ascontiguousarray(np.diag(r.cdamp[0])) if r.cdamp is not None else np.zeros(n)
-        rb, rt = _table(r.rate_poly)
-        qb, qt = _table(r.torque_poly)
+    r = problem.remainder
+    form = CompiledRemainder.none(n) if r is None else r.compiled()
+    assert form is not None, "integrate_compiled needs supports(problem)"
     stops = [*sorted({float(x) for x in problem.stops[0] if 0.0 < x < t_end}), t_end]
     stop_array = np.asarray(stops)
     zero_after = float(problem.zero_after[0]) if problem.zero_after is not None else math.inf
@@ -224,10 +194,10 @@ def integrate_compiled(
     resume = np.zeros(8)
     u_resume = np.empty(2 * n)
     start_u = u0
+    advance: Any = k.advance
     while True:
-        code, steps, rejected, t_reached = k.advance(
-            omega, zeta, wel, wrig, start_u, fvec, pbreaks, ptable, pdeg,
-            free_hub, has_rate, full, kc, ainv, lam2, hub, hub_norm, cdiag, rb, rt, qb, qt,
+        code, steps, rejected, t_reached = advance(
+            omega, zeta, wel, wrig, start_u, fvec, pbreaks, ptable, pdeg, *form.arguments(),
             zero_after, stop_array, mon, limit, rtol, floor, max_steps, h0, hmax, top,
             rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay, resume, u_resume,
         )  # fmt: skip

@@ -26,10 +26,59 @@ from numpy.typing import NDArray
 
 from spinbeam.piecewise import BatchPiecewise, PiecewisePolynomial
 
-__all__ = ["KnownForcing", "ModalProblem", "Remainder"]
+__all__ = ["CompiledRemainder", "KnownForcing", "ModalProblem", "Remainder"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
+
+
+@dataclass(frozen=True, eq=False)
+class CompiledRemainder:
+    """A one-case remainder in the form the compiled kernel evaluates
+    (:mod:`spinbeam.solvers._compiled`): ``r = [0; g]`` with
+
+        g = −(θ̇² K_c x) − (hub coupling)
+
+    given by its matrices and scalar tables, whatever physics produced them. The physics
+    side builds it (:meth:`Remainder.compiled`); the solver layer only reads it.
+
+    ``free_hub``: the hub acceleration follows from a torque (hub row ``hub``, its norm
+    ``hub_norm``); ``has_rate``: the θ̇² terms act (``kc``, the modal ``K_c``); ``full``: the
+    deformation-dependent hub inertia (``ainv``); ``lam2`` the modal ω², ``cdiag`` the modal
+    damping's diagonal; ``rate_*``/``torque_*`` the piecewise-polynomial θ̇(t) (velocity
+    drive) and M(t) (torque drive) as break and coefficient tables (``inf`` breaks: none).
+    """
+
+    free_hub: bool
+    has_rate: bool
+    full: bool
+    kc: FloatArray
+    ainv: FloatArray
+    lam2: FloatArray
+    hub: FloatArray
+    hub_norm: float
+    cdiag: FloatArray
+    rate_breaks: FloatArray
+    rate_table: FloatArray
+    torque_breaks: FloatArray
+    torque_table: FloatArray
+
+    @classmethod
+    def none(cls, n: int) -> CompiledRemainder:
+        """The form of "no remainder" for ``n`` modes."""
+        zero = np.zeros(n)
+        square = np.zeros((n, n))
+        no_breaks, no_table = np.full(2, np.inf), np.zeros((1, 1))
+        return cls(False, False, False, square, square, zero, zero, 0.0, zero,
+                   no_breaks, no_table, no_breaks, no_table)  # fmt: skip
+
+    def arguments(self) -> tuple[Any, ...]:
+        """The kernel's remainder arguments, in its order."""
+        return (
+            self.free_hub, self.has_rate, self.full, self.kc, self.ainv, self.lam2, self.hub,
+            self.hub_norm, self.cdiag, self.rate_breaks, self.rate_table, self.torque_breaks,
+            self.torque_table,
+        )  # fmt: skip
 
 
 class Remainder(Protocol):
@@ -37,6 +86,11 @@ class Remainder(Protocol):
 
     def evaluate(self, t: FloatArray, u: FloatArray, cases: IntArray) -> FloatArray:
         """``r`` at per-column times ``t`` (P,), states ``u`` (2N, P) of cases ``cases``."""
+        ...
+
+    def compiled(self) -> CompiledRemainder | None:
+        """This (one-case) remainder in the compiled kernel's form, or ``None`` if it has
+        none (the NumPy integrator then runs it)."""
         ...
 
 

@@ -52,6 +52,9 @@ class Variant:
         modes by the exponential integrator: its cases can be stacked into batches and run
         through the compiled kernels. ``False``: each case is integrated on its own by the
         variant's own stepper.
+    linearisable
+        Its equations linearise about steady spin (``spinbeam linearize``, ``modes`` at a
+        spin rate); ``False``: ask for the small-deflection variant its linearisation equals.
     """
 
     name: ClassVar[str] = ""
@@ -63,6 +66,7 @@ class Variant:
     conservative: ClassVar[bool] = False
     large_deflection: ClassVar[bool] = False
     modal: ClassVar[bool] = True
+    linearisable: ClassVar[bool] = True
 
     def matrices(self, case: Case) -> RitzMatrices:
         """The discretised model of ``case`` that this variant's equations are written on."""
