@@ -1,9 +1,10 @@
-"""Regenerate the key reference embedded in docs/config.md (between its markers).
+"""Regenerate the reference blocks embedded in the docs (between their markers): the key
+reference of docs/config.md and the summary values of docs/sweeps.md.
 
     python docs/config_reference.py
 
-The reference is generated from the input dataclasses' field metadata and the registries;
-``tests/test_config.py`` fails when the embedded copy is out of date.
+They are generated from the input dataclasses' field metadata and the registries;
+``tests/test_config.py`` fails when an embedded copy is out of date.
 """
 
 from __future__ import annotations
@@ -12,17 +13,24 @@ from pathlib import Path
 
 from spinbeam.config import config_reference
 from spinbeam.io import write_text
+from spinbeam.summary import summary_table
 
 BEGIN, END = "<!-- begin reference -->\n", "<!-- end reference -->"
+#: (page, its markers, what goes between them)
+BLOCKS = (
+    ("config.md", (BEGIN, END), config_reference),
+    ("sweeps.md", ("<!-- begin summaries -->\n", "<!-- end summaries -->"), summary_table),
+)
 
 
 def main() -> int:
-    path = Path(__file__).with_name("config.md")
-    text = path.read_text(encoding="utf-8")
-    head, rest = text.split(BEGIN, 1)
-    _old, tail = rest.split(END, 1)
-    write_text(path, head + BEGIN + config_reference().strip() + "\n" + END + tail)
-    print(f"wrote {path}")
+    for name, (begin, end), make in BLOCKS:
+        path = Path(__file__).with_name(name)
+        text = path.read_text(encoding="utf-8")
+        head, rest = text.split(begin, 1)
+        _old, tail = rest.split(end, 1)
+        write_text(path, head + begin + make().strip() + "\n" + end + tail)
+        print(f"wrote {path}")
     return 0
 
 

@@ -51,26 +51,14 @@ from spinbeam.solvers import (
     kernel,
     max_step,
 )
+from spinbeam.summary import SUMMARIES, SUMMARY_UNITS
 
 __all__ = ["SUMMARY_UNITS", "CaseOutcome", "nan_values", "run_batch", "summarize"]
 
 FloatArray = NDArray[np.float64]
 
-#: The summary quantities of a case, with their units (the data variables of a sweep).
-SUMMARY_UNITS = {
-    "peak_tip_deflection": "m",
-    "peak_tip_deflection_during": "m",
-    "peak_tip_deflection_after": "m",
-    "peak_theta_dot": "rad/s",
-    "residual_frequency_rad_s": "rad/s",
-    "residual_frequency_hz": "Hz",
-    "peak_root_moment": "N m",
-    "peak_hub_torque": "N m",
-    "max_tip_over_length": "1",
-}
-
-#: Signals every case of a batch computes (what the summary needs).
-_NEEDED = ("theta", "theta_dot", "tip_deflection", "tip_acceleration", "root_moment", "hub_torque")
+#: Signals every case of a batch computes besides those the summaries read.
+_BASE = ("theta", "theta_dot", "tip_deflection")
 #: Cases stacked into one NumPy batch at most (bounds the memory of the dense output).
 STACK = 64
 
@@ -88,15 +76,8 @@ class CaseOutcome:
 
 
 def summarize(result: SimulationResult) -> dict[str, float]:
-    """:meth:`SimulationResult.summary` plus the peak root moment and hub torque and the
-    largest tip deflection over the length."""
-    values = {k: v for k, v in result.summary().items() if k != "status"}  # status: its own
-    peaks = result.peaks(("root_moment", "hub_torque"))
-    for name, key in (("root_moment", "peak_root_moment"), ("hub_torque", "peak_hub_torque")):
-        values[key] = peaks.get(name, math.nan)
-    length = result.case.beam.length if result.case is not None else math.nan
-    values["max_tip_over_length"] = values["peak_tip_deflection"] / length
-    return values
+    """:meth:`SimulationResult.summary` without the status (a case's outcome has its own)."""
+    return {k: v for k, v in result.summary().items() if k != "status"}
 
 
 def nan_values() -> dict[str, float]:
@@ -105,7 +86,9 @@ def nan_values() -> dict[str, float]:
 
 
 def _signals(histories: tuple[str, ...]) -> tuple[str, ...]:
-    return tuple(dict.fromkeys((*_NEEDED, *histories)))
+    """The signals a case computes: those the summaries read, and the histories asked for."""
+    needed = [s for _name, entry in SUMMARIES.items() for s in entry.signals]
+    return tuple(dict.fromkeys((*_BASE, *needed, *histories)))
 
 
 def _outcome(

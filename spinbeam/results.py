@@ -28,7 +28,7 @@ from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
 from spinbeam.residual import Residual, ResidualMode, residual_vibration
 from spinbeam.signals import SIGNALS
-from spinbeam.summary import peak
+from spinbeam.summary import SUMMARIES, peak
 
 if TYPE_CHECKING:
     import matplotlib.axes
@@ -217,7 +217,7 @@ class SimulationResult:
     def refined_at(self, index: NDArray[np.intp], note: str) -> SimulationResult:
         """This result (computed at more times than the outputs) at the outputs ``index``,
         keeping the summary and peaks of all its times."""
-        refined = {k: v for k, v in self.summary().items() if k != "status"}
+        refined: dict[str, Any] = self.peak_summary()
         refined.update({f"peak:{k}": v for k, v in self.peaks().items()})
         return replace(
             self.subset(index),
@@ -226,16 +226,29 @@ class SimulationResult:
         )
 
     def summary(self) -> dict[str, Any]:
-        """Peak ``|w_L|`` (overall, during and after the maneuver), the peak hub rate, the
-        frequency (rad/s and Hz) of the mode that rings most at the tip after the maneuver
-        (:meth:`residual`), and the run's ``status`` (a summary of a diverged run is of the
-        part computed). Peaks are refined between samples (:func:`spinbeam.summary.peak`), or
+        """Every value of :data:`spinbeam.summary.SUMMARIES` (peak ``|w_L|`` overall, during
+        and after the maneuver, the peak hub rate, the frequency of the mode that rings most
+        at the tip after the maneuver (:meth:`residual`), the peak root moment and hub
+        torque, ...) and the run's ``status`` (a summary of a diverged run is of the part
+        computed). Peaks are refined between samples (:func:`spinbeam.summary.peak`), or
         taken from a finer sampling when the outputs do not resolve the response.
         """
+        out: dict[str, Any] = {name: entry.compute(self) for name, entry in SUMMARIES.items()}
+        out["status"] = self.status
+        return out
+
+    def peak_summary(self) -> dict[str, float]:
+        """The peaks of the tip deflection and hub rate and the residual frequency (the
+        values the built-in summaries read; computed once per result)."""
+        cached = self.__dict__.get("_peak_summary")
+        if cached is None:
+            cached = self._peak_summary()
+            object.__setattr__(self, "_peak_summary", cached)
+        return dict(cached)
+
+    def _peak_summary(self) -> dict[str, float]:
         if self.refined is not None:
-            out = {k: v for k, v in self.refined.items() if not k.startswith("peak:")}
-            out["status"] = self.status
-            return out
+            return {k: v for k, v in self.refined.items() if not k.startswith("peak:")}
         end = self.maneuver_end
         w = self.tip_deflection
         wd = self.rate("tip_deflection")
@@ -258,7 +271,6 @@ class SimulationResult:
             "peak_theta_dot": float(np.max(np.abs(self.theta_dot))) if w.size else math.nan,
             "residual_frequency_rad_s": freq,
             "residual_frequency_hz": freq / (2.0 * math.pi),
-            "status": self.status,
         }
 
     def residual(self, count: int = 3) -> list[ResidualMode]:

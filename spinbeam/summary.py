@@ -14,6 +14,12 @@ cubic Hermite interpolant (``h⁴/384 · max|y⁗|``); other signals the parabol
 largest sample and its neighbours (the sampled maximum understates a peak by up to
 ``(ω dt)²/8`` relative; for one sinusoid the parabola leaves ``O((ω dt)⁴)``).
 
+**The summary values** of a run (:meth:`SimulationResult.summary`, a sweep's data variables,
+the tables of docs/sweeps.md) are the entries of :data:`SUMMARIES`: one
+:class:`SummaryValue` each, with its unit, its meaning, the signals it reads and how it is
+computed from a result. A plug-in adds one with :func:`register_summary`; every output that
+lists summaries reads the registry when it runs.
+
 **The residual vibration** after a maneuver is free vibration of the system's linear part:
 its modal amplitudes at the end of the maneuver say what rings and how much, without
 spectral estimation (which picks a different mode when two are close in size). The tip
@@ -25,23 +31,124 @@ amplitude.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from spinbeam.registry import Registry
 from spinbeam.solvers import kernel
 
 __all__ = [
+    "SUMMARIES",
+    "SUMMARY_UNITS",
     "ResidualMode",
+    "SummaryValue",
     "hermite_peak",
     "peak",
     "peak_step",
     "quintic_peak",
+    "register_summary",
     "residual_modes",
+    "summary_table",
 ]
 
 FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SummaryValue:
+    """One scalar of a run's summary.
+
+    ``compute(result)`` gives it from a :class:`~spinbeam.results.SimulationResult` (NaN when
+    undefined); ``signals`` are the signals it reads (a batch computes them for every case).
+    """
+
+    name: str
+    unit: str
+    description: str
+    compute: Callable[[Any], float]
+    signals: tuple[str, ...] = ()
+
+
+#: Every summary value, in the order of the outputs.
+SUMMARIES: Registry[SummaryValue] = Registry("summary", "summary value")
+
+
+def register_summary(value: SummaryValue) -> SummaryValue:
+    """Add ``value`` to :data:`SUMMARIES` (or replace the entry of its name)."""
+    return SUMMARIES.register(value.name, value)
+
+
+class _Units(Mapping[str, str]):
+    """``{name: unit}`` of :data:`SUMMARIES`, read when used (plug-ins included)."""
+
+    def __getitem__(self, name: str) -> str:
+        if name not in SUMMARIES.names():
+            raise KeyError(name)
+        return SUMMARIES.get(name).unit
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(SUMMARIES.names())
+
+    def __len__(self) -> int:
+        return len(SUMMARIES.names())
+
+
+#: The summary values' units by name (a live view of :data:`SUMMARIES`).
+SUMMARY_UNITS: Mapping[str, str] = _Units()
+
+
+def _core(name: str) -> Callable[[Any], float]:
+    return lambda result: float(result.peak_summary()[name])
+
+
+def _peak_of(signal: str) -> Callable[[Any], float]:
+    return lambda result: float(result.peaks((signal,)).get(signal, math.nan))
+
+
+def _over_length(result: Any) -> float:
+    length = result.case.beam.length if result.case is not None else math.nan
+    return float(result.peak_summary()["peak_tip_deflection"]) / length
+
+
+def summary_table() -> str:
+    """The Markdown table of :data:`SUMMARIES` (variable, unit, meaning) for the docs."""
+    lines = ["| variable | unit | meaning |", "|---|---|---|"]
+    for name, entry in SUMMARIES.items():
+        meaning = entry.description.replace("|", "\\|")
+        lines.append(f"| `{name}` | {entry.unit} | {meaning} |")
+    return "\n".join(lines)
+
+
+_TIP = ("tip_deflection", "tip_acceleration")
+for _value in (
+    SummaryValue("peak_tip_deflection", "m", "peak |w(L)| over the run",
+                 _core("peak_tip_deflection"), _TIP),
+    SummaryValue("peak_tip_deflection_during", "m", "peak |w(L)| during the maneuver",
+                 _core("peak_tip_deflection_during"), _TIP),
+    SummaryValue("peak_tip_deflection_after", "m",
+                 "peak |w(L)| after the maneuver (the residual vibration)",
+                 _core("peak_tip_deflection_after"), _TIP),
+    SummaryValue("peak_theta_dot", "rad/s", "peak |θ̇|", _core("peak_theta_dot"),
+                 ("theta_dot",)),
+    SummaryValue("residual_frequency_rad_s", "rad/s",
+                 "frequency of the beam mode that rings most at the tip after the maneuver",
+                 _core("residual_frequency_rad_s"), ("theta", "theta_dot")),
+    SummaryValue("residual_frequency_hz", "Hz", "the same frequency in Hz",
+                 _core("residual_frequency_hz"), ("theta", "theta_dot")),
+    SummaryValue("peak_root_moment", "N m", "peak |EIψ'(0)|, the root bending moment",
+                 _peak_of("root_moment"), ("root_moment",)),
+    SummaryValue("peak_hub_torque", "N m", "peak |M| (prescribed or needed)",
+                 _peak_of("hub_torque"),
+                 ("hub_torque",)),
+    SummaryValue("max_tip_over_length", "1",
+                 "peak |w(L)|/L: above `simulation.small_deflection_limit` the case is beyond "
+                 "small-deflection theory", _over_length, _TIP),
+):  # fmt: skip
+    register_summary(_value)
 
 
 def peak(

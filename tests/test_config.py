@@ -193,3 +193,13 @@ def test_config_reference_in_docs_is_current():
     assert begin in text and end in text
     embedded = text.split(begin, 1)[1].split(end, 1)[0]
     assert embedded.strip() == config_reference().strip()
+
+
+def test_summary_table_in_docs_is_current():
+    # docs/sweeps.md embeds the table of the summary values' registry
+    from spinbeam.summary import summary_table
+
+    text = (ROOT / "docs" / "sweeps.md").read_text(encoding="utf-8")
+    begin, end = "<!-- begin summaries -->\n", "<!-- end summaries -->"
+    embedded = text.split(begin, 1)[1].split(end, 1)[0]
+    assert embedded.strip() == summary_table().strip()

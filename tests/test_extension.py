@@ -14,9 +14,10 @@ import pytest
 import spinbeam
 from spinbeam.registry import FAMILIES, PROFILES, VARIANTS
 from spinbeam.signals import SIGNALS
+from spinbeam.summary import SUMMARIES, summary_table
 
 PLUGIN = '''
-"""A plug-in: one family, one maneuver, one variant and one signal."""
+"""A plug-in: one family, one maneuver, one variant, one signal and one summary value."""
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -28,6 +29,7 @@ from spinbeam.maneuvers import Maneuver
 from spinbeam.piecewise import PiecewisePolynomial
 from spinbeam.registry import FAMILIES, PROFILES, VARIANTS
 from spinbeam.signals import Signal, register
+from spinbeam.summary import SummaryValue, register_summary
 from spinbeam.variants import Paper
 
 
@@ -43,12 +45,12 @@ class Shifted(IntegratedLegendre):
 FAMILIES.register("reversed-legendre", lambda n, problem: Shifted(n, problem.shear))
 
 
-@PROFILES.register("bang-bang")
+@PROFILES.register("plugin-bang-bang")
 @dataclass(frozen=True)
 class BangBang(Maneuver):
     """Constant acceleration for half the time, constant deceleration for the rest."""
 
-    profile: ClassVar[str] = "bang-bang"
+    profile: ClassVar[str] = "plugin-bang-bang"
     summary: ClassVar[str] = "bang-bang rest-to-rest"
     angle: float = param(1.0, kind="finite", unit="rad", help="Total angle.")
     duration: float = param(0.1, unit="s", help="Maneuver time.")
@@ -106,6 +108,16 @@ register(
         compute=lambda ctx: ctx.rows["tip_deflection"] @ ctx.e_dot,
     )
 )
+
+register_summary(
+    SummaryValue(
+        "peak_tip_velocity",
+        "m/s",
+        "peak |dw(L)/dt|",
+        compute=lambda result: float(np.max(np.abs(result.signals["tip_velocity"]))),
+        signals=("tip_velocity",),
+    )
+)
 '''
 
 
@@ -119,10 +131,13 @@ def plugin(tmp_path):
     spec.loader.exec_module(module)
     yield module
     FAMILIES.unregister("reversed-legendre")
-    PROFILES.unregister("bang-bang")
+    PROFILES.unregister("plugin-bang-bang")
     VARIANTS.unregister("half-stiffened")
     SIGNALS.pop("tip_velocity", None)
+    SUMMARIES.unregister("peak_tip_velocity")
     sys.modules.pop("myplugin", None)
+    # a plug-in adds names: it must not have replaced (and the teardown removed) a built-in
+    assert "bang-bang" in PROFILES.names()
 
 
 def test_a_plug_in_works_from_toml_through_the_cli_to_the_saved_result(plugin, cli, tmp_path):
@@ -130,7 +145,7 @@ def test_a_plug_in_works_from_toml_through_the_cli_to_the_saved_result(plugin, c
     config.write_text(
         'preset = "paper-hL0.10"\n'
         '[model]\ntrial_functions = "reversed-legendre"\nterms = 8\n'
-        '[maneuver]\nprofile = "bang-bang"\nangle = 0.5\nduration = 0.08\n'
+        '[maneuver]\nprofile = "plugin-bang-bang"\nangle = 0.5\nduration = 0.08\n'
         "[simulation]\nt_end = 0.2\ndt = 2e-4\n"
     )
     out = tmp_path / "run.npz"
@@ -152,7 +167,7 @@ def test_a_plug_in_works_from_toml_through_the_cli_to_the_saved_result(plugin, c
         {
             "preset": "paper-hL0.10",
             "model": {"terms": 8, "variant": "half-stiffened"},
-            "maneuver": {"profile": "bang-bang", "angle": 0.5, "duration": 0.08},
+            "maneuver": {"profile": "plugin-bang-bang", "angle": 0.5, "duration": 0.08},
             "simulation": {"t_end": 0.2, "dt": 2e-4},
         }
     )
@@ -178,7 +193,7 @@ def test_the_config_reference_documents_a_plug_in(plugin):
 
     text = config_reference()
     assert '"reversed-legendre"' in text and '"half-stiffened"' in text
-    assert '#### `profile = "bang-bang"`' in text
+    assert '#### `profile = "plugin-bang-bang"`' in text
 
 
 def test_registries_refuse_unknown_names_with_a_hint():
@@ -186,3 +201,16 @@ def test_registries_refuse_unknown_names_with_a_hint():
         spinbeam.ModelOptions(variant="papr")
     with pytest.raises(spinbeam.ConfigError, match=r"^maneuver\.profile: expected one of"):
         spinbeam.load_config({"preset": "paper-hL0.10", "maneuver": {"profile": "sine"}})
+
+
+def test_a_plug_in_summary_value_reaches_runs_sweeps_and_the_docs_table(plugin, tmp_path):
+    config = {"preset": "paper-hL0.10", "simulation": {"dt": 1e-3}}
+    run = spinbeam.run(config)
+    expected = float(np.max(np.abs(run.signals["tip_velocity"])))
+    assert run.summary()["peak_tip_velocity"] == expected
+    study = spinbeam.sweep(base=config, axes={"model.variant": ["linear", "paper"]},
+                           workers=0, out=tmp_path / "s.zarr")  # fmt: skip
+    stored = study.dataset["peak_tip_velocity"]
+    assert stored.attrs["units"] == "m/s"
+    assert float(stored.sel({"model.variant": "paper"})) == pytest.approx(expected, rel=1e-6)
+    assert "`peak_tip_velocity` | m/s |" in summary_table()
