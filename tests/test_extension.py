@@ -14,15 +14,18 @@ import pytest
 import spinbeam
 from spinbeam.registry import FAMILIES, PROFILES, VARIANTS
 from spinbeam.signals import SIGNALS
+from spinbeam.cli.base import COMMANDS
 from spinbeam.summary import SUMMARIES, summary_table
 
 PLUGIN = '''
-"""A plug-in: one family, one maneuver, one variant, one signal and one summary value."""
+"""A plug-in: one family, one maneuver, one variant, one signal, one summary value and one
+command."""
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
+import spinbeam
 from spinbeam.basis.polynomial import IntegratedLegendre
 from spinbeam.checks import param, validate_fields
 from spinbeam.maneuvers import Maneuver
@@ -109,6 +112,24 @@ register(
     )
 )
 
+from spinbeam.checks import Param
+from spinbeam.cli.base import COMMANDS, Command, add_case_options, load_case, param_type
+
+
+def _arguments(sub):
+    add_case_options(sub)
+    sub.add_argument("--at", type=param_type(Param(unit="s"), "--at"), required=True)
+
+
+def _run(args):
+    result = spinbeam.run(load_case(args))
+    index = int(np.argmin(np.abs(result.t - args.at)))
+    print(f"w(L) at t = {result.t[index]:.6g} s: {result.tip_deflection[index]:.6e} m")
+    return 0
+
+
+COMMANDS.register("tip-at", Command("tip-at", "the tip deflection at one time", _arguments, _run))
+
 register_summary(
     SummaryValue(
         "peak_tip_velocity",
@@ -135,6 +156,7 @@ def plugin(tmp_path):
     VARIANTS.unregister("half-stiffened")
     SIGNALS.pop("tip_velocity", None)
     SUMMARIES.unregister("peak_tip_velocity")
+    COMMANDS.unregister("tip-at")
     sys.modules.pop("myplugin", None)
     # a plug-in adds names: it must not have replaced (and the teardown removed) a built-in
     assert "bang-bang" in PROFILES.names()
@@ -214,3 +236,15 @@ def test_a_plug_in_summary_value_reaches_runs_sweeps_and_the_docs_table(plugin, 
     assert stored.attrs["units"] == "m/s"
     assert float(stored.sel({"model.variant": "paper"})) == pytest.approx(expected, rel=1e-6)
     assert "`peak_tip_velocity` | m/s |" in summary_table()
+
+
+def test_a_plug_in_command_runs_checks_its_options_and_is_listed(plugin, cli):
+    r = cli("tip-at", "--preset", "paper-hL0.10", "--at", "0.05")
+    assert r.returncode == 0, r.stderr
+    expected = spinbeam.run("paper-hL0.10")
+    index = int(np.argmin(np.abs(expected.t - 0.05)))
+    assert f"{expected.tip_deflection[index]:.6e} m" in r.stdout
+    bad = cli("tip-at", "--preset", "paper-hL0.10", "--at", "-1")
+    assert bad.returncode == 2
+    assert "argument --at: expected" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+    assert "tip-at" in cli("--help").stdout
