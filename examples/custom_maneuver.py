@@ -1,4 +1,7 @@
-"""A tabulated torque profile and a Python-function maneuver, from a dict config.
+"""A maneuver of your own
+======================
+
+A tabulated torque profile and a Python-function maneuver, from a dict config.
 
 Run: ``python examples/custom_maneuver.py``.
 """

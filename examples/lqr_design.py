@@ -1,4 +1,7 @@
-"""An LQR slew controller designed on spinbeam's exported model with python-control.
+"""An LQR design on the exported plant
+===================================
+
+An LQR slew controller designed on spinbeam's exported model with python-control.
 
 1. Export the plant: the paper's beam on its hub, torque drive, linearised at rest
    (:func:`spinbeam.linearize`), and a design model truncated to two elastic modes.

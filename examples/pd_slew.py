@@ -1,4 +1,7 @@
-"""A PD slew of the paper's beam to π/2, against the paper's open-loop torque.
+"""A PD slew of the flexible arm
+=============================
+
+A PD slew of the paper's beam to π/2, against the paper's open-loop torque.
 
 The hub torque is the PD law tracking the paper's quintic, with the open-loop torque as
 feed-forward: ``M = μ θ̈_ref + k_p (θ_ref − θ) + k_d (θ̇_ref − θ̇)``, gains from a

@@ -1,4 +1,7 @@
-"""Simulate the paper's velocity maneuver on the h/L = 0.10 beam and compare the models.
+"""Quick start: both models on the paper's maneuver
+================================================
+
+Simulate the paper's velocity maneuver on the h/L = 0.10 beam and compare the models.
 
 Run: ``python examples/quickstart.py`` (writes quickstart.png next to where you run it).
 """

@@ -19,7 +19,7 @@ __all__ = ["window_peak"]
 
 @numba.njit(cache=True)
 def window_peak(t, y, v, a, quintic, lo, hi):
-    """The largest |p(t)| over [lo, hi] of the Hermite interpolant of (y, v[, a]); NaN if
+    """The largest ``|p(t)|`` over [lo, hi] of the Hermite interpolant of (y, v[, a]); NaN if
     the window holds no sample and no interval."""
     n = t.size
     best = -1.0

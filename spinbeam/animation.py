@@ -44,7 +44,7 @@ FORMATS = (".gif", ".mp4")
 
 
 def magnification(result: SimulationResult, fraction: float = 0.15) -> float:
-    """The deflection factor that makes the largest |w(L)| ``fraction`` of L (1 if the beam
+    """The deflection factor that makes the largest ``|w(L)|`` ``fraction`` of L (1 if the beam
     does not deflect, or already deflects more)."""
     length = result.case.beam.length if result.case is not None else 1.0
     peak = float(np.max(np.abs(result.tip_deflection))) if result.t.size else 0.0

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -50,6 +51,7 @@ __all__ = [
     "check_number",
     "check_numbers",
     "check_ratios",
+    "documented",
     "param",
     "params",
     "validate_fields",
@@ -114,7 +116,7 @@ def check_number(
 
 
 def check_finite(key: str, value: Any, *, unit: str = "", maximum: float = MAX_MAGNITUDE) -> float:
-    """``value`` as a float if it is a finite number of any sign (|value| ≤ ``maximum``)."""
+    """``value`` as a float if it is a finite number of any sign (``|value|`` ≤ ``maximum``)."""
     what = "a finite number" + (f" ({unit})" if unit else "")
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ConfigError(key, what, value)
@@ -327,6 +329,32 @@ def param(
     """A dataclass field declared with its :class:`Param` (see the module docstring)."""
     metadata = {PARAM: Param(kind=kind, unit=unit, help=help, **options)}
     return dataclasses.field(default=default, metadata=metadata)
+
+
+def documented(cls: type) -> type:
+    """Class decorator (above ``@dataclass``): append to the class docstring a numpydoc
+    ``Parameters`` section made from its :func:`param` fields (help, unit, default), so that
+    the declaration that checks a field also documents it. Fields without a ``Param`` and a
+    docstring that already has a Parameters section are left as they are."""
+    doc = inspect.cleandoc(cls.__doc__ or "")
+    if "\nParameters\n----------" in doc:
+        return cls
+    lines = ["", "Parameters", "----------"]
+    for f in dataclasses.fields(cls):
+        p = f.metadata.get(PARAM)
+        if p is None or not f.init:
+            continue
+        text = p.help_text().strip().replace("|", "\\|") or "See the config reference."
+        if p.unit:
+            text += f" Unit: {p.unit}."
+        if f.default is not dataclasses.MISSING:
+            text += f" Default: {f.default!r}."
+        elif f.default_factory is not dataclasses.MISSING:
+            text += f" Default: {f.default_factory()!r}."
+        lines += [f.name, "    " + text]
+    if len(lines) > 3:
+        cls.__doc__ = doc + "\n" + "\n".join(lines) + "\n"
+    return cls
 
 
 def params(cls: Any) -> dict[str, tuple[dataclasses.Field[Any], Param]]:

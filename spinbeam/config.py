@@ -383,9 +383,20 @@ def input_files(case: Case) -> list[tuple[str, Path]]:
 
 def case_to_dict(case: Case, *, inline: bool = False) -> dict[str, Any]:
     """The config dict of ``case``; :func:`load_config` turns it back into an equal case
-    (a callable maneuver is kept as the callable). ``inline``: a table read from a file is
-    given by its data (``times`` and ``values``), not by the file's path (for a result file,
-    which must carry data only)."""
+    (a callable maneuver is kept as the callable).
+
+    Parameters
+    ----------
+    case
+        The case.
+    inline
+        Give a table read from a file by its data (``times`` and ``values``), not by the
+        file's path (for a result file, which must carry data only).
+
+    Returns
+    -------
+    dict
+        Sections of keys, as in a TOML config file."""
     out: dict[str, Any] = {"name": case.name}
     for cls in Case.SECTIONS:
         out[cls.section] = getattr(case, cls.section).to_config()

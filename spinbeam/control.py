@@ -31,7 +31,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.checks import param, validate_fields
+from spinbeam.checks import documented, param, validate_fields
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Section
 from spinbeam.registry import PROFILES
@@ -110,6 +110,7 @@ class ControlState:
         )
 
 
+@documented
 @dataclass(frozen=True)
 class Control(Section):
     """A feedback torque law (see the module docstring)."""

@@ -28,13 +28,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from spinbeam.checks import Param, param, validate_fields
+from spinbeam.checks import Param, documented, param, validate_fields
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Section
 
 __all__ = ["Damping"]
 
 
+@documented
 @dataclass(frozen=True)
 class Damping(Section):
     """Modal damping ratios ``modal`` or Rayleigh coefficients (see the module docstring)."""

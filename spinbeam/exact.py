@@ -350,5 +350,19 @@ def clamped_modes(
     rotary_inertia: bool = True,
 ) -> ExactModes:
     """Exact frequencies and mode shapes of the first ``count`` modes (see
-    :class:`ExactModes`). Results are cached per beam, so repeated calls are cheap."""
+    :class:`ExactModes`). Results are cached per beam, so repeated calls are cheap.
+
+    Parameters
+    ----------
+    beam, tip
+        The beam and its tip body (``None``: none).
+    count
+        How many modes.
+    shear, rotary_inertia
+        Keep Timoshenko shear deformation and the sections' rotary inertia.
+
+    Returns
+    -------
+    ExactModes
+        Frequencies (rad/s) and mode shapes of the non-rotating clamped beam."""
     return _modes(_section(beam, tip or Tip(), shear, rotary_inertia), int(count))

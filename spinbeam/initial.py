@@ -26,13 +26,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from spinbeam.checks import param, validate_fields
+from spinbeam.checks import documented, param, validate_fields
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Section
 
 __all__ = ["Initial"]
 
 
+@documented
 @dataclass(frozen=True)
 class Initial(Section):
     """The state at t = 0 (see the module docstring)."""

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.checks import Param, check_number, param, params, validate_fields
+from spinbeam.checks import Param, check_number, documented, param, params, validate_fields
 from spinbeam.errors import ConfigError
 from spinbeam.registry import FAMILIES, VARIANTS
 
@@ -247,6 +247,7 @@ class Beam(Section):
         return math.sqrt(self.bending_stiffness / (self.mass_per_length * self.length**4))
 
 
+@documented
 @dataclass(frozen=True)
 class Hub(Section):
     """The rigid hub: inertia ``I_h`` about its axis (kg m²) and radius ``R`` (m)."""
@@ -264,6 +265,7 @@ class Hub(Section):
         validate_fields(self, "hub")
 
 
+@documented
 @dataclass(frozen=True)
 class Tip(Section):
     """The rigid tip body: mass ``m_t`` (kg) and rotary inertia ``J_t`` (kg m²) about its
@@ -302,6 +304,7 @@ class Tip(Section):
         return cls(**values)
 
 
+@documented
 @dataclass(frozen=True)
 class ModelOptions(Section):
     """Which equations to solve and how to discretise them.
@@ -385,6 +388,7 @@ class ModelOptions(Section):
         return self.quadrature_points or 2 * self.terms + 24
 
 
+@documented
 @dataclass(frozen=True)
 class SimulationOptions(Section):
     """Time span, output grid and integrator settings.
@@ -477,6 +481,22 @@ class Case:
 
     Build it from a TOML file or dict with :func:`spinbeam.load_config`, from a preset
     with :func:`spinbeam.preset`, or directly.
+
+    Parameters
+    ----------
+    beam, hub, tip
+        The beam, the rigid hub and the tip body (``[beam]``, ``[hub]``, ``[tip]``).
+    model
+        The variant, the drive and the discretisation (``[model]``).
+    maneuver
+        The prescribed hub motion or torque (``[maneuver]``); ``None`` with a control law.
+    simulation
+        Time span, output step, tolerance and method (``[simulation]``).
+    name
+        A label for captions.
+    initial, loads, damping, control
+        The initial state, the external loads, the structural damping and the hub's
+        control law (``None``: none).
     """
 
     beam: Beam

@@ -38,7 +38,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from spinbeam.checks import check_numbers, param, validate_fields
+from spinbeam.checks import check_numbers, documented, param, validate_fields
 from spinbeam.errors import ConfigError
 from spinbeam.inputs import Section
 from spinbeam.timefunctions import EXPECTED, Constant, TimeFunction, TimeTable, time_function
@@ -57,6 +57,7 @@ def _distribution(key: str, value: Any) -> tuple[float, ...] | Callable[[Any], A
     return out
 
 
+@documented
 @dataclass(frozen=True)
 class Loads(Section):
     """External loads (see the module docstring); ``None`` fields are absent."""

@@ -65,6 +65,7 @@ from spinbeam.checks import (
     check_choice,
     check_finite,
     check_number,
+    documented,
     param,
     params,
     validate_fields,
@@ -174,6 +175,7 @@ _HELP = {
 }
 
 
+@documented
 @dataclass(frozen=True)
 class DesignSettings:
     """The inputs of :func:`design` as config keys: a study's ``[design]`` section and its

@@ -46,7 +46,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from spinbeam.checks import Param, check_choice, param, params, validate_fields
+from spinbeam.checks import Param, check_choice, documented, param, params, validate_fields
 from spinbeam.errors import ConfigError
 from spinbeam.piecewise import PiecewisePolynomial
 from spinbeam.registry import PROFILES
@@ -158,6 +158,7 @@ class Maneuver(ABC):
 
 
 @PROFILES.register("quintic")
+@documented
 @dataclass(frozen=True)
 class Quintic(Maneuver):
     """Rest-to-rest quintic ``θ = θ_f (10τ³ − 15τ⁴ + 6τ⁵)``, ``τ = t/t_c`` (the paper's eq. 31).
@@ -242,6 +243,7 @@ class Quintic(Maneuver):
 
 
 @PROFILES.register("constant")
+@documented
 @dataclass(frozen=True)
 class ConstantRate(Maneuver):
     """Spin at a constant rate from ``t = 0`` (the beam starts undeformed).
@@ -289,6 +291,7 @@ class ConstantRate(Maneuver):
 
 
 @PROFILES.register("spin-up")
+@documented
 @dataclass(frozen=True)
 class SpinUp(Maneuver):
     """Spin-up of Kane, Ryan & Banerjee (1987):
@@ -447,6 +450,7 @@ def _read_table(
 
 
 @PROFILES.register("table")
+@documented
 @dataclass(frozen=True)
 class Table(Maneuver):
     """A tabulated time series: ``theta`` (rad) for the velocity drive or ``torque``

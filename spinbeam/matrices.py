@@ -294,7 +294,20 @@ def _symmetric(a: FloatArray) -> FloatArray:
 
 
 def assemble(beam: Beam, hub: Hub, tip: Tip, model: ModelOptions) -> RitzMatrices:
-    """Assemble the Ritz matrices (module docstring) for the given inputs and options."""
+    """Assemble the Ritz matrices (module docstring) for the given inputs and options.
+
+    Parameters
+    ----------
+    beam, hub, tip
+        The beam, the hub and the tip body.
+    model
+        The discretisation and the physics kept (terms, trial functions, bending plane,
+        shear, rotary inertia).
+
+    Returns
+    -------
+    RitzMatrices
+        Mass, stiffness, the centrifugal parts, the couplings and the output rows."""
     functions = build(
         model.trial_functions,
         model.terms,

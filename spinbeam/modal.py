@@ -296,7 +296,7 @@ class ModalResult(_Spectrum):
     def plot_shapes(
         self, ax: matplotlib.axes.Axes | None = None, count: int = 3
     ) -> matplotlib.axes.Axes:
-        """The first ``count`` elastic mode shapes ``w(x)`` (scaled to max |w| = 1)."""
+        """The first ``count`` elastic mode shapes ``w(x)`` (scaled to max ``|w|`` = 1)."""
         x = np.linspace(0.0, self.matrices.beam.length, 201)
         w, _ = self.shapes(x)
         elastic = [k for k, kind in enumerate(self.kinds) if kind == "elastic"][:count]
@@ -577,13 +577,17 @@ def campbell(
 
     Parameters
     ----------
-    config, free_hub, **model
+    config
         As for :func:`natural_frequencies`.
     spin_rates
         Increasing spin rates (rad/s). Steps small enough that shapes change little between
         neighbours make the tracking reliable; ``mac`` reports how well each step matched.
+    free_hub
+        As for :func:`natural_frequencies`.
     count
         Number of elastic branches to report (default: all).
+    **model
+        As for :func:`natural_frequencies`.
     """
     free_hub, model = _legacy(free_hub, model)
     count = _check_count(count)

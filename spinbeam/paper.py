@@ -14,7 +14,7 @@ Fig. 9       tip deflection                        velocity drive, h = 0.0725 m 
 Each of Figs. 4–9 compares the ``linear`` model with the paper's "nonlinear" model (variant
 ``paper``). The captions give h and h/L as Table 1 has them, and the ratio the paper's own
 caption printed (ten times smaller; see ``docs/interpretations.md``). For every figure a
-PNG, a CSV of the plotted data and a table of peak |tip deflection| during and after the
+PNG, a CSV of the plotted data and a table of peak ``|tip deflection|`` during and after the
 maneuver and of the dominant residual frequency are written.
 """
 

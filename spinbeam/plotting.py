@@ -357,7 +357,7 @@ def plot_shapes(
     labels: list[str],
     ax: matplotlib.axes.Axes | None = None,
 ) -> matplotlib.axes.Axes:
-    """Mode shapes ``w`` (one row per mode, scaled to max |w| = 1) along ``x`` (m)."""
+    """Mode shapes ``w`` (one row per mode, scaled to max ``|w|`` = 1) along ``x`` (m)."""
     ax = new_axes(ax)
     for row, label in zip(w, labels, strict=True):
         ax.plot(x, row, label=label)

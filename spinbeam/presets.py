@@ -114,7 +114,17 @@ def _built(name: str) -> Case:
 
 def preset(name: str) -> Case:
     """The named case (see the module docstring). Cases are immutable, so each preset is
-    built once."""
+    built once.
+
+    Parameters
+    ----------
+    name
+        One of :func:`preset_names`.
+
+    Returns
+    -------
+    Case
+        The case."""
     if not isinstance(name, str) or name not in _PRESETS:
         raise ConfigError("preset", "one of " + ", ".join(repr(p) for p in _PRESETS), name)
     return _built(name)

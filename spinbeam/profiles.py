@@ -35,7 +35,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from spinbeam.checks import param, validate_fields
+from spinbeam.checks import documented, param, validate_fields
 from spinbeam.errors import ConfigError
 from spinbeam.maneuvers import Maneuver, Quintic
 from spinbeam.piecewise import PiecewisePolynomial, linear_combination
@@ -100,13 +100,13 @@ class RestToRest(Maneuver):
 
     @property
     def peak_rate(self) -> float:
-        """Largest |θ̇| (rad/s), on a fine grid."""
+        """Largest ``|θ̇|`` (rad/s), on a fine grid."""
         t = np.linspace(0.0, self.active_until, 4001)
         return float(np.max(np.abs(self.kinematics(t)[1])))
 
     @property
     def peak_acceleration(self) -> float:
-        """Largest |θ̈| (rad/s²), on a fine grid and at the breaks."""
+        """Largest ``|θ̈|`` (rad/s²), on a fine grid and at the breaks."""
         t = np.union1d(np.linspace(0.0, self.active_until, 4001), self._polys[2].breaks[:-1])
         return float(np.max(np.abs(self.kinematics(t)[2])))
 
@@ -116,6 +116,7 @@ def _pieces(breaks: list[float], rows: list[tuple[float, ...]]) -> PiecewisePoly
 
 
 @PROFILES.register("bang-bang")
+@documented
 @dataclass(frozen=True)
 class BangBang(RestToRest):
     """θ̈ = +a for ``t < t_c/2``, −a after, ``a = 4θ_f/t_c²``: the rigid body's fastest slew
@@ -144,6 +145,7 @@ class BangBang(RestToRest):
 
 
 @PROFILES.register("trapezoid")
+@documented
 @dataclass(frozen=True)
 class Trapezoid(RestToRest):
     """A trapezoidal rate: accelerate for ``ramp·t_c``, coast, decelerate for ``ramp·t_c``."""
@@ -199,6 +201,7 @@ def _shifted(p: PiecewisePolynomial, delay: float) -> PiecewisePolynomial:
 
 
 @PROFILES.register("shaped")
+@documented
 @dataclass(frozen=True)
 class Shaped(RestToRest):
     """A base profile (``quintic``, ``bang-bang`` or ``trapezoid``, of ``angle`` in
@@ -264,6 +267,7 @@ class Shaped(RestToRest):
 
 
 @PROFILES.register("spline")
+@documented
 @dataclass(frozen=True)
 class Spline(RestToRest):
     """The quintic plus a correction: ``θ(t) = θ_f q(t/t_c) + Σ_j c_j B_j(t)``, with ``B_j``

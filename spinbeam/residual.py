@@ -145,9 +145,9 @@ def residual_vibration(
 ) -> Residual:
     """The residual vibration of a run with equations ``eom`` and outputs ``t`` (the hub
     motion and the beam's coordinates ``e`` (T, N) and rates), projected at the first output
-    at or after the maneuver's end; ``peak_after`` (the observed peak of |w(L)| after it)
+    at or after the maneuver's end; ``peak_after`` (the observed peak of ``|w(L)|`` after it)
     is checked against the amplitudes of a large-deflection model; ``largest`` (the run's
-    largest |w(L)|) sets how well the amplitudes are known (:attr:`Residual.uncertainty`)."""
+    largest ``|w(L)|``) sets how well the amplitudes are known (:attr:`Residual.uncertainty`)."""
     maneuver = case.maneuver
     end = maneuver.active_until if maneuver is not None else None
     if end is None:

@@ -505,6 +505,16 @@ def load_result(path: str | Path) -> SimulationResult:
     :meth:`~SimulationResult.deflection` works) when it can be; a Python-callable maneuver
     cannot be stored, and a table file may have moved: then ``case`` is ``None`` and a line in
     ``warnings`` says why.
+
+    Parameters
+    ----------
+    path
+        A file written by :meth:`SimulationResult.save` (``.npz``).
+
+    Returns
+    -------
+    SimulationResult
+        The result, its signals and its case.
     """
     try:
         with np.load(Path(path), allow_pickle=False) as data:

@@ -616,6 +616,17 @@ def check(result: SimulationResult) -> CheckReport:
     terms (at most the package's limit) and half the tolerance, and compare the summaries;
     for a conservative variant, also check that the Jacobi integral changes by the hub work.
 
+    Parameters
+    ----------
+    result
+        A result of :func:`run` that keeps its case.
+
+    Returns
+    -------
+    CheckReport
+        The relative change of every summary value, the refined settings, the energy
+        balance's error (conservative variants) and a note.
+
     Examples
     --------
     >>> import spinbeam
@@ -624,6 +635,8 @@ def check(result: SimulationResult) -> CheckReport:
     >>> report.refined_terms, report.worst < 1e-4
     (18, True)
     """
+    if not isinstance(result, SimulationResult):
+        raise ConfigError("result", "a SimulationResult (of spinbeam.run)", type(result).__name__)
     case = result.case
     if case is None:
         raise ConfigError("result", "a result that keeps its case (this one has none)")
@@ -700,6 +713,9 @@ def run(
         Raise :class:`~spinbeam.errors.SimulationError` instead of returning a result that
         diverged, failed or carries a warning (beyond small-deflection theory, outputs that
         do not resolve the response, ...).
+    check
+        Also estimate the run's numerical error (:func:`check`) and keep the report in
+        ``result.check_report``.
 
     Returns
     -------

@@ -155,7 +155,7 @@ class StiffeningMap:
     notes: list[str] = dataclasses.field(default_factory=list)
 
     def thresholds(self, levels: Sequence[float] = (0.01, 0.05)) -> list[dict[str, Any]]:
-        """For each drive, window and ω₁t_c: the rate ratio at which |difference| first
+        """For each drive, window and ω₁t_c: the rate ratio at which ``|difference|`` first
         exceeds each level (log-interpolated between grid points; NaN if never). A value at
         the grid's lowest rate ratio means "at or below it" (``at_floor_{level}`` says so)."""
         rows = []
@@ -218,7 +218,7 @@ class StiffeningMap:
         return "\n".join(lines)
 
     def plot(self, path: str | Path | None = None) -> Any:
-        """One panel per drive and window: |difference| with contours at 1, 5 and 10 %, the
+        """One panel per drive and window: ``|difference|`` with contours at 1, 5 and 10 %, the
         unresolved points shaded, and the paper's maneuver (π/2 in 0.1 s) on this beam
         marked; a grid with one value along an axis is drawn as curves along the other.
         Returns the figure (saved if ``path``)."""

@@ -250,12 +250,13 @@ def test_a_robust_design_tolerates_a_tip_mass_error_of_ten_per_cent_in_frequency
 
 @pytest.mark.slow
 def test_limits_are_respected_on_the_verified_run_and_infeasible_ones_refused():
-    config = _map_case("paper-hL0.10", "velocity", 0.3, 20.0)
+    config = _map_case("paper-hL0.10", "velocity", 0.3, 10.0)
     q = load_config(config).maneuver
-    free = design(config).verify("paper").peak_rate  # the unconstrained design's peak rate
+    # six coefficients keep the constrained solve to seconds
+    free = design(config, coefficients=6).verify("paper").peak_rate  # unconstrained peak rate
     limit = 0.95 * free
     assert limit > q.angle / q.duration  # still above the rigid body's bound
-    d = design(config, max_rate=limit)
+    d = design(config, max_rate=limit, coefficients=6)
     v = d.verify("paper")
     assert v.peak_rate <= limit * 1.001
     assert v.residual_after <= 1e-3 * d.verify_reference("paper").residual_after

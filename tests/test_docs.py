@@ -24,8 +24,15 @@ from pathlib import Path
 import pytest
 from conftest import ROOT
 
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.S | re.M)
+PAGES = [
+    ROOT / "README.md",
+    *sorted((ROOT / "docs").glob("*.md")),
+    *sorted((ROOT / "docs" / "tutorials").glob("*.md")),
+    *sorted((ROOT / "docs" / "api").glob("*.md")),
+]
+#: MyST directives (```{toctree}, ```{eval-rst}): read by the site's build, not run here
+DIRECTIVE = re.compile(r"\{[\w-]+\}")
+FENCE = re.compile(r"^```(\{[\w-]+\}|\w*)\n(.*?)^```", re.S | re.M)
 #: Run by CI itself (see the module docstring).
 CI_RUNS = (
     re.compile(r"^python -m pip install [^&;]*(&&\s*)?"),
@@ -69,8 +76,11 @@ def _environment() -> dict[str, str]:
 
 
 def _runnable(page: Path) -> bool:
-    return any((lang not in SHOWN and lang != "toml") or _file_block(lang, body) for lang, body, _
-               in blocks(page))  # fmt: skip
+    return any(
+        (lang not in SHOWN and lang != "toml" and not DIRECTIVE.fullmatch(lang))
+        or _file_block(lang, body)
+        for lang, body, _ in blocks(page)
+    )
 
 
 def _file_block(lang: str, body: str) -> str | None:
@@ -106,14 +116,15 @@ def test_every_command_and_snippet_of_the_page_runs(page, tmp_path, monkeypatch)
             matplotlib.use("Agg")
             code = compile(body, where, "exec")
             exec(code, namespace)
-        elif lang not in SHOWN and lang != "toml":
+        elif lang not in SHOWN and lang != "toml" and not DIRECTIVE.fullmatch(lang):
             raise AssertionError(f"{where}: a ```{lang} block: fence it as bash, python or text")
 
 
 def test_every_block_is_of_a_known_kind():
     for page in PAGES:
         for lang, body, line in blocks(page):
-            assert lang in ("bash", "python", "toml", *SHOWN), f"{page.name}:{line}: ```{lang}"
+            known = lang in ("bash", "python", "toml", *SHOWN) or DIRECTIVE.fullmatch(lang)
+            assert known, f"{page.name}:{line}: ```{lang}"
             if lang == "bash":
                 for command in commands(body):
                     # a command that cannot run here belongs in a text block

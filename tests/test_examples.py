@@ -17,7 +17,10 @@ def _load(path: Path):
 
 
 def test_every_example_is_tested():
-    assert {p.stem for p in EXAMPLES} >= {"quickstart", "custom_maneuver", "pd_slew", "lqr_design"}
+    assert {p.stem for p in EXAMPLES} >= {
+        "quickstart", "custom_maneuver", "pd_slew", "lqr_design", "campbell", "sweep_in_xarray",
+        "stiffening_of_your_beam", "vibration_free_slew", "animation",
+    }  # fmt: skip
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
@@ -41,3 +44,15 @@ def test_example_runs(path, tmp_path, monkeypatch):
         assert out["closed_loop_stable"] == 1.0
         assert out["prediction_gap"] < 1e-4  # python-control's prediction = spinbeam's run
         assert out["lqr_late_residual"] < 0.5 * out["open_loop_late_residual"]
+    if path.stem == "campbell":
+        assert (tmp_path / "campbell.png").exists()
+        assert out["spinning"] > out["at_rest"]  # geometric stiffening
+    if path.stem == "sweep_in_xarray":
+        assert (tmp_path / "sweep.png").exists() and out["cases"] == 12
+    if path.stem == "stiffening_of_your_beam":
+        assert (tmp_path / "stiffening.png").exists() and out["omega1"] > 0
+    if path.stem == "vibration_free_slew":
+        assert out["optimal on paper"] <= 1e-3 * out["quintic"]
+        assert out["ZV on linear"] >= 10 * out["optimal on paper"]
+    if path.stem == "animation":
+        assert (tmp_path / "slew.gif").exists() and out["bytes"] > 0

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import spinbeam
+from spinbeam.cli.base import COMMANDS
 from spinbeam.registry import FAMILIES, PROFILES, VARIANTS
 from spinbeam.signals import SIGNALS
-from spinbeam.cli.base import COMMANDS
 from spinbeam.summary import SUMMARIES, summary_table
 
 PLUGIN = '''

@@ -586,7 +586,7 @@ def advance(
 
 @numba.njit(cache=True)
 def _taylor_radii(top, fact):
-    """radii[m]: the largest |z| for which m Taylor terms give φ_top to 1e-17 relative."""
+    """radii[m]: the largest ``|z|`` for which m Taylor terms give φ_top to 1e-17 relative."""
     radii = np.empty(_TERMS + 1)
     radii[0] = 0.0
     for m in range(1, _TERMS + 1):
@@ -596,7 +596,7 @@ def _taylor_radii(top, fact):
 
 @numba.njit(cache=True)
 def _phis_short(z, top, terms, inv_fact, out):
-    """φ_0(z) … φ_top(z) by a Taylor series of ``terms`` terms (|z| < _SMALL); ``inv_fact``
+    """φ_0(z) … φ_top(z) by a Taylor series of ``terms`` terms (``|z|`` < _SMALL); ``inv_fact``
     holds 1/k! (the same numbers as dividing here, without the divisions)."""
     phi = complex(inv_fact[top + terms])
     for m in range(terms - 1, -1, -1):
@@ -620,8 +620,8 @@ def dense(
     the remainder's stage combinations (weights 1, 1/h, 2/h² for j = 1, 2, 3), formed once
     per step. ``e^{sλ}`` is advanced along equally spaced outputs of a step by one complex
     multiplication per mode, ``e^{λ(s+δ)} = e^{λs} e^{λδ}`` (recomputed exactly every 256
-    outputs); the φ_j follow from it by their recurrence, or, for |sλ| < 1.5, from a Taylor
-    series with as many terms as |sλ| needs.
+    outputs); the φ_j follow from it by their recurrence, or, for ``|sλ|`` < 1.5, from a Taylor
+    series with as many terms as ``|sλ|`` needs.
     """
     n = omega.size
     nf = fvec.shape[0]

@@ -229,14 +229,14 @@ def sweep(
     ----------
     study
         A study file (path), a dict of the same structure, or a :class:`Study`.
+    out
+        The Zarr store to write (created, or resumed if it holds this study). ``None``: a
+        temporary store, loaded into memory and removed.
     base, axes, fixed, simulation, histories, design
         Instead of ``study``: its parts as arguments (``base`` a preset name, a config file
         or a config dict; ``fixed`` is the ``[set]`` table, ``histories`` the ``[output]``
         one, ``design`` the ``[design]`` one: every case's maneuver designed for it, see
         :class:`~spinbeam.maneuver_design.DesignSettings`).
-    out
-        The Zarr store to write (created, or resumed if it holds this study). ``None``: a
-        temporary store, loaded into memory and removed.
     workers
         Worker processes (default: every core available; 0 runs in this process; more than
         the cores only with ``oversubscribe=True``).
@@ -248,10 +248,14 @@ def sweep(
         Also write a netCDF copy (h5netcdf engine).
     task_size
         Cases per task (and per Zarr chunk).
+    max_cases
+        The largest study accepted (default :data:`~spinbeam.studies.study.MAX_CASES`).
     progress
         ``progress(done, total)`` after every task.
     quiet
         No progress output (the command line sets it from ``--quiet``).
+    oversubscribe
+        Allow more workers than the cores available.
 
     Examples
     --------
@@ -361,7 +365,17 @@ def sweep(
 
 
 def open_sweep(path: str | Path) -> SweepResult:
-    """Open the store of a study written by :func:`sweep`."""
+    """Open the store of a study written by :func:`sweep`.
+
+    Parameters
+    ----------
+    path
+        The Zarr store (a folder).
+
+    Returns
+    -------
+    SweepResult
+        Its dataset (lazy), counts and failures."""
     _require("xarray", "zarr")
     import xarray as xr  # optional
 
