@@ -137,5 +137,8 @@ html_theme_options = {
     "show_toc_level": 2,
     "secondary_sidebar_items": ["page-toc"],
 }
-html_static_path: list[str] = []
+html_context = {"default_mode": "auto"}
+html_static_path = ["_static"]
+html_favicon = "_static/spinbeam.svg"
+html_logo = "_static/spinbeam.svg"
 html_show_sourcelink = False

@@ -437,6 +437,10 @@ claim("default-terms-velocity", "bound")(lambda: _ritz_convergence("velocity"))
 
 #: Numbers of each page that need no computation, with the reason.
 DEFINED: dict[str, dict[str, str]] = {
+    "docs/tutorials/researcher.md": {
+        "1 %": "the levels the stiffening map reports thresholds at (its defaults)",
+        "5 %": "the levels the stiffening map reports thresholds at (its defaults)",
+    },
     "docs/sweeps.md": {
         "0.004": "an axis value of the study shown (its infeasibility: tests/test_sweep.py::"
         "test_a_study_of_designed_maneuvers_matches_single_designs)",

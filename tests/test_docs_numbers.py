@@ -38,6 +38,7 @@ HAND_WRITTEN = [
     for p in [
         ROOT / "README.md",
         *sorted((ROOT / "docs").glob("*.md")),
+        *sorted((ROOT / "docs" / "tutorials").glob("*.md")),
         ROOT / "benchmarks" / "README.md",
     ]
     if str(p.relative_to(ROOT)) not in GENERATED
