@@ -367,6 +367,12 @@ class ExactEquations(RitzEquations):
         o = self.offset
         self._elastic_mass = np.ascontiguousarray(self.mass[o:, o:])
         self._elastic_stiffness = np.ascontiguousarray(self.stiffness[o:, o:])
+        # [damping]: C_e of the linearised modes about the undeformed, non-rotating state
+        # (modal ratios or Rayleigh α M + β K of the straight beam, axial block included),
+        # a viscous force −C_e ė in the beam's coordinates
+        self._elastic_damping = (
+            None if self.damping is None else np.ascontiguousarray(self.damping[o:, o:])
+        )
         self._kernels: Any = _compiled_kernels()
         if self._kernels is not None:
             qd = matrices.quadrature
@@ -560,6 +566,8 @@ class ExactEquations(RitzEquations):
         rate, accel = self._hub_rates(t, yd, ydd)
         e, ed, ee = (np.ascontiguousarray(a[o:]) for a in (y, yd, ydd))
         elastic = self._elastic_residual(e, ed, ee, rate, accel)
+        if self._elastic_damping is not None:
+            elastic = elastic + self._elastic_damping @ ed
         if not self.free_hub:
             return elastic
         m = self.exact
@@ -582,8 +590,9 @@ class ExactEquations(RitzEquations):
         rate, accel = self._hub_rates(t, yd, ydd)
         e = np.ascontiguousarray(y[o:])
         elastic = self._elastic_tangents(e, rate, accel)
+        damping = 0.0 if self._elastic_damping is None else self._elastic_damping
         if not self.free_hub:
-            c_t = 2.0 * rate[:, None, None] * m.skew
+            c_t = 2.0 * rate[:, None, None] * m.skew + damping
             return np.broadcast_to(self.mass, (count, d, d)), elastic, c_t
         ed, ee = yd[o:], ydd[o:]
         g = m.first_moment[:, None] + m.translational @ e  # (N, S)
@@ -592,7 +601,7 @@ class ExactEquations(RitzEquations):
         # the hub row's dependence on e, the mass matrix's own included
         k_t[:, 0, 1:] = (2.0 * g * accel - m.skew @ ee + 2.0 * rate * (m.translational @ ed)).T
         c_t = np.zeros((count, d, d))
-        c_t[:, 1:, 1:] = 2.0 * rate[:, None, None] * m.skew
+        c_t[:, 1:, 1:] = 2.0 * rate[:, None, None] * m.skew + damping
         c_t[:, 0, 0] = 2.0 * _dot(g, ed)
         c_t[:, 0, 1:] = (2.0 * rate * g).T
         c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
@@ -608,8 +617,8 @@ class ExactEquations(RitzEquations):
         """The compiled Newton iteration of one implicit step (numba, both drives), or
         ``None``: then :class:`~spinbeam.solvers.implicit.CollocationStepper` runs its own
         NumPy loop over :meth:`residual` and :meth:`tangents`."""
-        if self._kernels is None:
-            return None
+        if self._kernels is None or self._elastic_damping is not None:
+            return None  # the compiled iteration has no damping term: NumPy's loop has
         return self._collocation_step
 
     def _kernel_model(self) -> tuple[Any, ...]:

@@ -306,3 +306,43 @@ def test_the_compiled_newton_iteration_takes_the_steps_of_the_numpy_loop(monkeyp
     assert np.max(np.abs(compiled.theta - reference.theta)) <= 1e-6 * np.max(
         np.abs(reference.theta)
     )
+
+
+# ---------------------------------------------------------------- damping
+#: measured: 6.8e-7 (velocity) and 1e-4 of the energy scale (torque, at rtol 1e-7: the
+#: L-stable integrator's own, as undamped)
+DAMPED_BALANCE = {"velocity": 1e-5, "torque": 5e-4}
+
+
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+@pytest.mark.parametrize(
+    "damping", [{"modal": 0.05}, {"rayleigh": {"mass": 0.5, "stiffness": 1e-3}}],
+    ids=["modal", "rayleigh"],
+)  # fmt: skip
+def test_damped_exact_balances_energy_with_the_dissipated_work(drive, damping):
+    """E(t) − E(0) = ∫ M θ̇ dt − ∫ ėᵀC_e ė dt, C_e of the modes about the undeformed state;
+    without the dissipated work the balance fails: the damping is real."""
+    r = _run_case({"preset": "paper-hL0.10", "damping": damping,
+                   "model": {"variant": "exact", "drive": drive, "terms": 8},
+                   "simulation": {"rtol": 1e-7, "t_end": 0.5, "dt": 5e-4}})  # fmt: skip
+    assert r.ok
+    balance = r.energy - r.energy[0] - r.work + r.dissipated_work
+    scale = max(np.abs(r.work).max(), np.abs(r.energy).max())
+    assert np.abs(balance).max() <= DAMPED_BALANCE[drive] * scale
+    assert r.dissipated_work[-1] > 0.0
+    assert np.abs(balance - r.dissipated_work).max() > 10 * np.abs(balance).max()
+
+
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+def test_damped_exact_equals_damped_full_at_small_amplitude(drive):
+    """At small amplitude the exact beam is the small-deflection one, damping included
+    (measured: 3e-7 and 5e-8 of the peaks)."""
+    peaks = {}
+    for variant in ("full", "exact"):
+        r = _run_case({"preset": "paper-hL0.10", "damping": {"modal": 0.05},
+                       "model": {"variant": variant, "drive": drive, "terms": 8},
+                       "maneuver": {"profile": "quintic", "angle": 0.05, "duration": 0.1},
+                       "simulation": {"rtol": 1e-8, "t_end": 0.3, "dt": 2e-4}})  # fmt: skip
+        s = r.summary()
+        peaks[variant] = np.array([s["peak_tip_deflection_during"], s["peak_tip_deflection_after"]])
+    assert np.all(np.abs(peaks["exact"] / peaks["full"] - 1.0) < 1e-5)

@@ -49,13 +49,13 @@ class Exact(Variant):
 
     def check(self, case: Case) -> None:
         require_exact_options(case.model)
-        for section in ("damping", "loads", "control"):
+        for section in ("loads", "control"):
             if getattr(case, section) is not None:
                 raise ConfigError(
                     section,
-                    f"no [{section}] section with variant 'exact' (damping, loads and feedback "
-                    "laws are available for the small-deflection variants: linear, softening, "
-                    "paper, full)",
+                    f"no [{section}] section with variant 'exact' (loads and feedback laws are "
+                    "available for the small-deflection variants: linear, softening, paper, "
+                    "full)",
                 )
         if case.initial is not None and case.initial.deformed:
             raise ConfigError(
