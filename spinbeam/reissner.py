@@ -398,6 +398,54 @@ class ExactEquations(RitzEquations):
             return value
         return super()._kinematics(t)
 
+    def static_tip_load(self, tip_deflection: float, steps: int = 10) -> tuple[FloatArray, float]:
+        """The exact static equilibrium of the beam (hub at rest) under a tip force of fixed
+        direction, perpendicular to the undeformed beam, that deflects the tip by
+        ``tip_deflection`` (m): the coordinates ``e`` and the force ``P`` (N).
+
+        Newton's method on ``f(e) = P r`` with ``r·e = w(L)`` (``f = ∂V/∂e`` the exact
+        internal force, ``r`` the tip deflection's row), the target reached in ``steps``
+        equal increments; a ConfigError if it does not converge (a beam folded over)."""
+        m = self.exact
+        row = np.asarray(m.rows["tip_deflection"], dtype=float)
+        stiffness = self._elastic_stiffness
+        n = row.size
+        e = np.zeros(n)
+        force = 0.0
+        scale = float(np.max(np.abs(np.diag(stiffness)))) * max(abs(tip_deflection), 1e-300)
+        for k in range(1, steps + 1):
+            target = tip_deflection * k / steps
+            for _ in range(50):
+                internal = stiffness @ e + internal_force_nonlinear(m, e[:, None])[:, 0]
+                r1 = internal - force * row
+                r2 = float(row @ e) - target
+                if np.max(np.abs(r1)) <= 1e-13 * scale and abs(r2) <= 1e-14 * abs(target):
+                    break
+                jac = np.zeros((n + 1, n + 1))
+                jac[:n, :n] = internal_tangent(m, e)
+                jac[:n, n] = -row
+                jac[n, :n] = row
+                step = np.linalg.solve(jac, -np.concatenate([r1, [r2]]))
+                e = e + step[:n]
+                force += float(step[n])
+            else:
+                raise ConfigError(
+                    "initial.tip_deflection",
+                    "a tip deflection the beam can hold under a tip force (Newton's method "
+                    "did not converge)",
+                    tip_deflection,
+                )
+        return e, force
+
+    def initial_shape(self) -> tuple[FloatArray, FloatArray]:
+        """``[initial]``'s ``e`` and ``ė``: a ``tip_deflection`` is the exact static shape
+        under a tip force (:meth:`static_tip_load`, right at any amplitude); modal amplitudes
+        and velocities are of the linear modes about the undeformed state."""
+        e0, ed0 = super().initial_shape()
+        if self.initial is not None and self.initial.tip_deflection is not None:
+            e0 = self.static_tip_load(float(self.initial.tip_deflection))[0]
+        return e0, ed0
+
     def remainder_vanishes_after(self) -> float:
         """Never: the elastic forces are nonlinear even at rest."""
         return float(np.inf)

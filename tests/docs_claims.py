@@ -454,7 +454,10 @@ DEFINED: dict[str, dict[str, str]] = {
     },
     "docs/control.md": {
         # the tolerances of the tests the text names next to them
-        "1e-4": "tests/test_damping.py::test_logarithmic_decrement_of_a_released_mode",
+        "1e-4": "tests/test_damping.py::test_logarithmic_decrement_of_a_released_mode; "
+        "tests/test_large_deflection.py::test_a_large_static_tip_load_is_the_elastica",
+        "0.3": "the initial tip deflection (an input) of tests/test_large_deflection.py::"
+        "test_released_from_a_large_static_shape_the_exact_beam_conserves_energy",
         "1e-5": "tests/test_control.py (a callable PD against the built-in one)",
         "1e-6": "tests/test_initial_loads.py, tests/test_damping.py, tests/test_linearize.py",
         "1e-7": "tests/test_damping.py (the exponential integrator against Radau)",

@@ -346,3 +346,76 @@ def test_damped_exact_equals_damped_full_at_small_amplitude(drive):
         s = r.summary()
         peaks[variant] = np.array([s["peak_tip_deflection_during"], s["peak_tip_deflection_after"]])
     assert np.all(np.abs(peaks["exact"] / peaks["full"] - 1.0) < 1e-5)
+
+
+# ---------------------------------------------------------------- initial deformation
+def _elastica(load: float, ei: float, length: float) -> tuple[float, float]:
+    """Euler's elastica of a cantilever under a tip force ``load`` of fixed direction,
+    perpendicular to the undeformed axis (inextensible, shear-rigid), by shooting on the root
+    curvature: ``θ'' = −(P/EI) cos θ``, ``θ(0) = 0``, ``θ'(L) = 0``. Returns the tip's
+    (x, y)."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    a = load / ei
+
+    def rhs(s, y):
+        return [y[1], -a * np.cos(y[0]), np.cos(y[0]), np.sin(y[0])]
+
+    def end(k0):
+        return solve_ivp(rhs, (0, length), [0.0, k0, 0.0, 0.0], rtol=1e-12, atol=1e-14).y[:, -1]
+
+    k0 = brentq(lambda k: end(k)[1], 1e-9, a * length * (1 + 1e-7), xtol=1e-15)
+    _, _, x, y = end(k0)
+    return float(x), float(y)
+
+
+def test_the_reference_elastica_gives_the_published_deflection():
+    # Bisshopp & Drucker, Q. Appl. Math. 3 (1945) 272-275: PL²/EI = 1 deflects the tip by
+    # 0.3017 L
+    _x, y = _elastica(1.0, 1.0, 1.0)
+    assert round(y, 4) == 0.3017
+
+
+@pytest.mark.parametrize("fraction", [0.1, 0.3, 0.5])
+def test_a_large_static_tip_load_is_the_elastica(fraction):
+    """The exact beam's static shape under a tip force (the start ``initial.tip_deflection``
+    gives it) against Euler's elastica at the same force: within 1e-4 L in both directions
+    (measured 7e-6 to 3.4e-5 L: the Timoshenko beam's shear and stretch, which the elastica
+    neglects, on the slender beam h/L = 0.01)."""
+    from spinbeam.registry import VARIANTS
+
+    case = load_config({"preset": "paper-hL0.10", "beam": {"height": 0.00725},
+                        "model": {"variant": "exact", "terms": 8}})  # fmt: skip
+    length = case.beam.length
+    eom = VARIANTS.get("exact").equations(case)
+    e, load = eom.static_tip_load(fraction * length)
+    u = float(eom.exact.rows["tip_axial_displacement"] @ e)
+    x, y = _elastica(load, case.beam.youngs_modulus * case.beam.area_moment, length)
+    assert abs(fraction * length - y) <= 1e-4 * length
+    assert abs(u - (x - length)) <= 1e-4 * length
+
+
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+def test_released_from_a_large_static_shape_the_exact_beam_conserves_energy(drive):
+    r = _run_case({"preset": "paper-hL0.10", "beam": {"height": 0.00725},
+                   "maneuver": {"profile": "constant", "rate": 0.0},
+                   "initial": {"tip_deflection": 0.3 * 0.725},
+                   "model": {"variant": "exact", "drive": drive, "terms": 8},
+                   "simulation": {"t_end": 0.1, "dt": 1e-3, "rtol": 1e-7}})  # fmt: skip
+    assert r.ok and r.tip_deflection[0] == pytest.approx(0.3 * 0.725, rel=1e-9)
+    balance = r.energy - r.energy[0] - r.work
+    assert np.abs(balance).max() <= 1e-4 * np.abs(r.energy).max()  # measured 7e-6, 4e-5
+
+
+@pytest.mark.parametrize("initial", [{"tip_deflection": 1e-4}, {"modal_amplitudes": [1e-4, 2e-5]}])
+def test_from_a_small_initial_deformation_exact_follows_full(initial):
+    runs = {}
+    simulation = {"t_end": 0.05, "dt": 1e-5, "rtol": 1e-8}
+    for variant in ("full", "exact"):
+        runs[variant] = _run_case({"preset": "paper-hL0.10", "initial": initial,
+                                   "maneuver": {"profile": "constant", "rate": 0.0},
+                                   "model": {"variant": variant, "drive": "torque", "terms": 8},
+                                   "simulation": simulation})  # fmt: skip
+    a, b = runs["full"].tip_deflection, runs["exact"].tip_deflection
+    assert np.abs(a - b).max() <= 1e-4 * np.abs(a).max()  # measured 2e-5 to 3.4e-5

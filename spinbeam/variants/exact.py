@@ -57,13 +57,6 @@ class Exact(Variant):
                     "available for the small-deflection variants: linear, softening, paper, "
                     "full)",
                 )
-        if case.initial is not None and case.initial.deformed:
-            raise ConfigError(
-                "initial",
-                "an undeformed start with variant 'exact' (an initial beam deformation is "
-                "available for the small-deflection variants); initial.angle and "
-                "initial.rate apply",
-            )
 
     def equations(self, case: Case, matrices: RitzMatrices | None = None) -> Any:
         m = matrices if isinstance(matrices, ExactMatrices) else self.matrices(case)
