@@ -93,6 +93,7 @@ __all__ = [
     "METHODS",
     "Design",
     "DesignSettings",
+    "DesignWarning",
     "Limits",
     "Sensitivity",
     "Verification",
@@ -770,6 +771,27 @@ def _basis_rows(count: int, duration: float, t: FloatArray) -> tuple[FloatArray,
     return rate, accel
 
 
+class DesignWarning(SpinbeamWarning):
+    """A design that does not do what it was made for (see :func:`design`)."""
+
+
+def _warn_if_not_better(d: Design) -> None:
+    """Warn when the optimal design leaves more than a tenth of the quintic's residual in
+    the model it was designed on: the optimiser did not converge. Measured: the ``full``
+    variant under the torque drive (its hub equation is nonlinear in the deformation), where
+    a design on ``paper`` is the better choice."""
+    mine = d.verify().residual_after
+    quintic = d.verify_reference().residual_after
+    if quintic > 0.0 and mine > 0.1 * quintic:
+        warnings.warn(
+            f"the optimal design leaves {mine / quintic:.2g} of the quintic's residual in "
+            f"'{d.design_variant}' (the optimiser did not converge); under the torque drive "
+            "design on 'paper', or give a longer --duration",
+            DesignWarning,
+            stacklevel=3,
+        )
+
+
 def _optimal(
     case: Case,
     variant: str,
@@ -1011,6 +1033,8 @@ def design(
 
     if not min_time:
         d = make(duration)
+        if method == "optimal":
+            _warn_if_not_better(d)
         if limits.any():
             over = _within(d.verify(), limits)
             if over:

@@ -333,3 +333,17 @@ def test_limits_reject_bad_values():
         Limits(max_rate=0.0)
     assert Limits(max_torque=5.0).any() and not Limits().any()
     assert Quintic().peak_rate == pytest.approx(1.875 * math.pi / 2 / 0.1)
+
+
+def test_an_optimal_design_that_did_not_converge_says_so(monkeypatch):
+    # measured on the full variant under the torque drive (paper-hL0.05, 0.4, 50): the
+    # optimiser stops at 3.2 times the quintic's residual; here an optimiser that returns the
+    # quintic itself stands in for it
+    import spinbeam.maneuver_design as md
+
+    def no_correction(case, variant, angle, duration, **options):
+        return Spline(angle=angle, duration=duration, correction=(0.0,) * 4), {}
+
+    monkeypatch.setattr(md, "_optimal", no_correction)
+    with pytest.warns(md.DesignWarning, match=r"leaves 1 of the quintic's residual"):
+        design(_map_case("paper-hL0.10", "velocity", 0.3, 20.0))
