@@ -208,11 +208,15 @@ def test_bad_damping_is_refused_naming_the_key(damping, key):
     assert info.value.key == key, str(info.value)
 
 
-def test_the_exact_variant_refuses_damping_clearly():
-    with pytest.raises(ConfigError, match="damping"):
-        spinbeam.run(
-            {"preset": "paper-hL0.10", "model": {"variant": "exact"}, "damping": {"modal": 0.01}}
-        )
+def test_the_exact_variant_takes_damping_and_refuses_loads_and_control_clearly():
+    # damping with `exact` is checked in tests/test_large_deflection.py (energy, small
+    # amplitude); loads and feedback laws are refused in one line naming the section
+    base = {"preset": "paper-hL0.10", "model": {"variant": "exact", "drive": "torque"}}
+    load_config({**base, "damping": {"modal": 0.01}})
+    with pytest.raises(ConfigError, match=r"^loads: expected no \[loads\] section"):
+        spinbeam.run({**base, "loads": {"tip_force": 1.0}})
+    with pytest.raises(ConfigError, match=r"^control: expected no \[control\] section"):
+        spinbeam.run({**base, "control": {"kp": 100.0}})
 
 
 def test_the_check_counts_the_dissipated_and_the_load_work():
