@@ -14,6 +14,7 @@ Python, NumPy, SciPy, xarray, matplotlib and python-control are kept in ``docs/_
 
 from __future__ import annotations
 
+import shutil
 import sys
 from pathlib import Path
 
@@ -113,8 +114,18 @@ def _outside_pages(app, docname, source):  # type: ignore[no-untyped-def]
     source[0] = text
 
 
+def _clean_examples(app, exception):  # type: ignore[no-untyped-def]
+    """The gallery runs the examples in examples/, where they write what they make (a
+    study's store): remove it after the build, so that the build leaves the sources alone."""
+    for leftover in (ROOT / "examples").glob("*.zarr"):
+        shutil.rmtree(leftover, ignore_errors=True)
+    for lock in (ROOT / "examples").glob(".*.lock"):
+        lock.unlink(missing_ok=True)
+
+
 def setup(app):  # type: ignore[no-untyped-def]
     app.connect("source-read", _outside_pages)
+    app.connect("build-finished", _clean_examples)
 
 
 sphinx_gallery_conf = {
