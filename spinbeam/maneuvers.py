@@ -67,7 +67,31 @@ COLUMN_ALIASES = {"torque": ("hub_torque",)}
 
 
 class Maneuver(ABC):
-    """Base class of hub maneuvers."""
+    """Base class of hub maneuvers.
+
+    A subclass that overrides a method without a docstring of its own takes the base
+    class's (the meaning is the same), so that the API reference documents it.
+    """
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        for name, value in list(vars(cls).items()):
+            if name.startswith("_"):
+                continue
+            base = getattr(Maneuver, name, None)
+            if base is None:
+                continue
+            target = value.fget if isinstance(value, property) else value
+            target = getattr(target, "__func__", target)
+            source = base.fget if isinstance(base, property) else base
+            source = getattr(source, "__func__", source)
+            if callable(target) and not getattr(target, "__doc__", None):
+                try:
+                    target.__doc__ = source.__doc__
+                except (AttributeError, TypeError):
+                    pass
+            if isinstance(value, property) and not value.__doc__:
+                setattr(cls, name, property(value.fget, value.fset, value.fdel, source.__doc__))
 
     #: Name of the profile in a config file (and in :data:`spinbeam.registry.PROFILES`).
     profile: ClassVar[str] = ""
@@ -82,8 +106,21 @@ class Maneuver(ABC):
 
     @classmethod
     def from_config(cls, values: dict[str, Any], context: dict[str, Any]) -> Maneuver:
-        """Build from checked config values. ``context`` has ``drive`` (the model's drive)
-        and ``base`` (the config file's folder, or ``None``)."""
+        """Build from checked config values.
+
+        Parameters
+        ----------
+        values
+            The ``[maneuver]`` keys, checked.
+        context
+            ``drive`` (the model's drive) and ``base`` (the config file's folder, or
+            ``None``).
+
+        Returns
+        -------
+        Maneuver
+            The maneuver.
+        """
         return cls(**values)
 
     def to_config(self) -> dict[str, Any]:
@@ -117,25 +154,84 @@ class Maneuver(ABC):
         return ()
 
     def supports(self, drive: str) -> bool:
-        """Whether this maneuver can drive ``drive`` (``"torque"`` or ``"velocity"``)."""
+        """Whether this maneuver can drive ``drive``.
+
+        Parameters
+        ----------
+        drive
+            ``"torque"`` or ``"velocity"``.
+
+        Returns
+        -------
+        bool
+            ``True`` if it can.
+        """
         return True
 
     # ------------------------------------------------------------------ values
     @abstractmethod
     def kinematics(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Hub angle (rad), rate (rad/s) and acceleration (rad/s²) at times ``t``."""
+        """Hub angle (rad), rate (rad/s) and acceleration (rad/s²) at times ``t``.
+
+        Parameters
+        ----------
+        t
+            Times (s), a number or an array.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            θ, θ̇ and θ̈ at ``t``.
+        """
 
     def torque(self, t: ArrayLike, rigid_inertia: float) -> FloatArray:
-        """Hub torque (N m) at times ``t``; by default ``μ θ̈_ref(t)``."""
+        """Hub torque (N m) at times ``t``; by default ``μ θ̈_ref(t)``.
+
+        Parameters
+        ----------
+        t
+            Times (s).
+        rigid_inertia
+            ``μ``, the rigid body's inertia about the hub axis (kg m²).
+
+        Returns
+        -------
+        numpy.ndarray
+            M at ``t``.
+        """
         return rigid_inertia * self.kinematics(t)[2]
 
     def at(self, t: float) -> tuple[float, float, float]:
-        """:meth:`kinematics` at one time, as floats (the integrator's fast path)."""
+        """:meth:`kinematics` at one time, as floats (the integrator's fast path).
+
+        Parameters
+        ----------
+        t
+            A time (s).
+
+        Returns
+        -------
+        tuple of float
+            θ, θ̇ and θ̈.
+        """
         theta, rate, accel = self.kinematics(float(t))
         return float(theta), float(rate), float(accel)
 
     def torque_at(self, t: float, rigid_inertia: float) -> float:
-        """:meth:`torque` at one time, as a float."""
+        """:meth:`torque` at one time, as a float.
+
+        Parameters
+        ----------
+        t
+            A time (s).
+        rigid_inertia
+            ``μ`` (kg m²).
+
+        Returns
+        -------
+        float
+            M (N m).
+        """
         return float(self.torque(float(t), rigid_inertia))
 
     # ------------------------------------------------------------------ exact forcing
@@ -148,7 +244,18 @@ class Maneuver(ABC):
         return None
 
     def torque_polynomial(self, rigid_inertia: float) -> PiecewisePolynomial | None:
-        """M(t) as a piecewise polynomial, or ``None``; by default ``μ θ̈_ref(t)``."""
+        """M(t) as a piecewise polynomial, or ``None``; by default ``μ θ̈_ref(t)``.
+
+        Parameters
+        ----------
+        rigid_inertia
+            ``μ`` (kg m²).
+
+        Returns
+        -------
+        PiecewisePolynomial or None
+            M(t).
+        """
         accel = self.acceleration_polynomial()
         return None if accel is None else accel.scaled(rigid_inertia)
 
