@@ -134,8 +134,17 @@ DEFAULT_VERIFY = ("linear", "paper", "full")
 
 @dataclass(frozen=True)
 class Limits:
-    """Limits on the designed maneuver: hub torque (N m), rate (rad/s), acceleration
-    (rad/s²); ``None``: no limit."""
+    """Limits on the designed maneuver (``None``: no limit), checked on the verified run.
+
+    Parameters
+    ----------
+    max_torque
+        Peak hub torque (N m).
+    max_rate
+        Peak hub rate (rad/s).
+    max_acceleration
+        Peak hub acceleration (rad/s²).
+    """
 
     max_torque: float | None = None
     max_rate: float | None = None
@@ -149,9 +158,11 @@ class Limits:
                 object.__setattr__(self, name, check_number(f"design.{name}", value, unit=unit))
 
     def any(self) -> bool:
+        """Whether any limit is set."""
         return any(v is not None for v in dataclasses.astuple(self))
 
     def to_dict(self) -> dict[str, float | None]:
+        """The limits by name (for ``summary.json``)."""
         return dataclasses.asdict(self)
 
 
@@ -211,7 +222,20 @@ class DesignSettings:
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any], section: str = "design") -> DesignSettings:
-        """Settings from ``{name: value}``; an unknown name is a ConfigError naming it."""
+        """Settings from ``{name: value}``; an unknown name is a ConfigError naming it.
+
+        Parameters
+        ----------
+        values
+            Design keys (without the ``design.`` prefix) and their values.
+        section
+            The name errors give the keys (``design``).
+
+        Returns
+        -------
+        DesignSettings
+            The checked settings.
+        """
         known = params(cls)
         for name in values:
             if name not in known:
@@ -221,7 +245,18 @@ class DesignSettings:
         return cls(**dict(values))
 
     def design(self, case: Any) -> Design:
-        """:func:`design` of ``case`` with these settings."""
+        """:func:`design` of ``case`` with these settings.
+
+        Parameters
+        ----------
+        case
+            A case, preset name, config file or dict.
+
+        Returns
+        -------
+        Design
+            The design.
+        """
         return design(
             case,
             angle=self.angle,
@@ -247,7 +282,23 @@ def design_keys() -> dict[str, Param]:
 
 @dataclass(frozen=True)
 class Verification:
-    """A maneuver simulated in one variant: its peaks, its residual, its status."""
+    """A maneuver simulated in one variant: its peaks, its residual, its status.
+
+    Parameters
+    ----------
+    variant, drive, status
+        The variant and drive simulated, and how the run ended.
+    peak_during
+        Peak ``|w(L)|`` during the maneuver (m).
+    residual_after
+        Peak ``|w(L)|`` over the first ``RESIDUAL_PERIODS`` periods after it (m).
+    peak_torque, peak_rate, peak_acceleration
+        Peaks of the hub torque (N m), rate (rad/s) and acceleration (rad/s²).
+    final_angle_error
+        Hub angle at the end minus the target (rad).
+    message
+        Why, when the status is not ``ok``.
+    """
 
     variant: str
     drive: str
@@ -261,12 +312,25 @@ class Verification:
     message: str = ""
 
     def to_dict(self) -> dict[str, Any]:
+        """The fields by name (for ``summary.json``)."""
         return dataclasses.asdict(self)
 
 
 @dataclass(frozen=True)
 class Sensitivity:
-    """Residual after the maneuver against a relative error of a parameter of the case."""
+    """Residual after the maneuver against a relative error of a parameter of the case.
+
+    Parameters
+    ----------
+    parameter
+        ``frequency`` or ``tip_mass``.
+    errors
+        The relative errors.
+    design, reference
+        The residuals (m) of the design and of the quintic of the same time and angle.
+    variant
+        The variant simulated.
+    """
 
     parameter: str  # "frequency" or "tip_mass"
     errors: FloatArray
@@ -275,6 +339,7 @@ class Sensitivity:
     variant: str
 
     def to_dict(self) -> dict[str, list[float]]:
+        """``error``, ``design`` and ``quintic`` as lists (for ``summary.json``)."""
         return {
             "error": self.errors.tolist(),
             "design": self.design.tolist(),
@@ -282,7 +347,18 @@ class Sensitivity:
         }
 
     def plot(self, ax: matplotlib.axes.Axes | None = None) -> matplotlib.axes.Axes:
-        """Residual of the design and of the quintic against the error (log scale)."""
+        """Residual of the design and of the quintic against the error (log scale).
+
+        Parameters
+        ----------
+        ax
+            Axes to draw on (default: a new figure's).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes.
+        """
         if ax is None:
             _fig, ax = figure()
         what = "first frequency" if self.parameter == "frequency" else "tip mass"
@@ -299,8 +375,20 @@ class Sensitivity:
 class Design:
     """A designed maneuver and what it was designed for.
 
-    ``case`` runs the maneuver (its maneuver, drive and the design variant); ``details``
-    records the frequencies, the shaper or the optimiser's figures.
+    Parameters
+    ----------
+    case
+        The case that runs the maneuver: its maneuver, drive and the design variant.
+    method
+        ``optimal`` or the shaper's name.
+    design_variant
+        The variant designed on.
+    limits
+        The limits it was designed within.
+    robust
+        The frequency error it was made insensitive to (0: none).
+    details
+        The frequencies, the shaper or the optimiser's figures.
     """
 
     case: Case
@@ -312,21 +400,25 @@ class Design:
 
     @property
     def maneuver(self) -> Maneuver:
+        """The designed maneuver (usable in any run, sweep or TOML file)."""
         assert self.case.maneuver is not None
         return self.case.maneuver
 
     @property
     def drive(self) -> str:
+        """The drive it was designed for."""
         return self.case.model.drive
 
     @property
     def duration(self) -> float:
+        """The maneuver time t_c (s)."""
         end = self.maneuver.active_until
         assert end is not None
         return float(end)
 
     @property
     def angle(self) -> float:
+        """The angle θ_f (rad)."""
         return float(getattr(self.maneuver, "angle", math.nan))
 
     def reference(self) -> Quintic:
@@ -339,15 +431,50 @@ class Design:
         return case_to_dict(self.case)
 
     def verify(self, variant: str | None = None) -> Verification:
-        """The design simulated in ``variant`` (default: the design variant)."""
+        """The design simulated in ``variant`` over its residual window.
+
+        Parameters
+        ----------
+        variant
+            The variant simulated (default: the design variant).
+
+        Returns
+        -------
+        Verification
+            Its peaks, residual and status.
+        """
         return verify(self.case, self.maneuver, variant or self.design_variant)
 
     def verify_reference(self, variant: str | None = None) -> Verification:
-        """The quintic of the same angle and time, simulated in ``variant``."""
+        """The quintic of the same angle and time, simulated in ``variant``.
+
+        Parameters
+        ----------
+        variant
+            The variant simulated (default: the design variant).
+
+        Returns
+        -------
+        Verification
+            Its peaks, residual and status.
+        """
         return verify(self.case, self.reference(), variant or self.design_variant)
 
     def run(self, variant: str | None = None, **simulation: Any) -> SimulationResult:
-        """The design's run in ``variant`` over its residual window (or ``simulation``)."""
+        """The design's run in ``variant`` over its residual window.
+
+        Parameters
+        ----------
+        variant
+            The variant simulated (default: the design variant).
+        **simulation
+            ``[simulation]`` keys instead of the residual window's (``t_end``, ``dt``, ...).
+
+        Returns
+        -------
+        SimulationResult
+            The run.
+        """
         return _run(self.case, self.maneuver, variant or self.design_variant, **simulation)
 
     def sensitivity(
@@ -356,9 +483,23 @@ class Design:
         errors: Sequence[float] | None = None,
         variant: str | None = None,
     ) -> Sensitivity:
-        """Residual against a relative ``errors`` (default ±30 %) of the first frequency
-        (the beam's moduli scaled by ``(1 + ε)²``) or of the tip mass (``parameter =
-        "tip_mass"``), for the design and the quintic of the same time and angle."""
+        """Residual against a relative error of the first frequency or the tip mass, for the
+        design and the quintic of the same time and angle.
+
+        Parameters
+        ----------
+        parameter
+            ``frequency`` (the beam's moduli scaled by ``(1 + ε)²``) or ``tip_mass``.
+        errors
+            The relative errors (default: −30 % to +30 % in steps of 5 %).
+        variant
+            The variant simulated (default: the design variant).
+
+        Returns
+        -------
+        Sensitivity
+            The two curves.
+        """
         check_choice("parameter", parameter, ("frequency", "tip_mass"))
         eps = np.asarray(np.linspace(-0.3, 0.3, 13) if errors is None else errors, dtype=float)
         if eps.ndim != 1 or eps.size == 0 or np.any(eps <= -1.0) or not np.all(np.isfinite(eps)):
@@ -373,7 +514,18 @@ class Design:
 
     def plot(self, variant: str | None = None) -> Any:
         """Two panels: the profile (θ̇, or the torque under the torque drive) and the tip
-        response of the design against the quintic. Returns the figure."""
+        response of the design against the quintic.
+
+        Parameters
+        ----------
+        variant
+            The variant simulated (default: the design variant).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure.
+        """
 
         variant = variant or self.design_variant
         fig, _ = figure(6.4, 5.6)
@@ -421,7 +573,18 @@ class Design:
     def samples(self, count: int | None = None) -> dict[str, FloatArray]:
         """``t, theta, theta_dot, theta_ddot, hub_torque`` on ``[0, t_c]`` (SI units): the
         profile exactly, the torque from a run in the design variant (under the velocity
-        drive, the torque that makes the hub follow; under the torque drive ``μθ̈``)."""
+        drive, the torque that makes the hub follow; under the torque drive ``μθ̈``).
+
+        Parameters
+        ----------
+        count
+            How many equally spaced rows (default: 40 per period of the third mode).
+
+        Returns
+        -------
+        dict of numpy.ndarray
+            The columns by name.
+        """
         count = count or _sample_count(self)
         t = np.linspace(0.0, self.duration, count)
         theta, rate, accel = self.maneuver.kinematics(t)
@@ -438,7 +601,18 @@ class Design:
         }
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the rows of :meth:`table` to ``path`` with its provenance sidecar."""
+        """Write the rows of :meth:`table` to ``path`` with its provenance sidecar.
+
+        Parameters
+        ----------
+        path
+            The CSV file.
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
 
         info = record(self.case, what=f"spinbeam design: the {self.method} maneuver")
         return write_csv(path, self.table()[1], info)
@@ -446,7 +620,18 @@ class Design:
     def summary(self, variants: Sequence[str] = DEFAULT_VERIFY) -> dict[str, Any]:
         """The design's figures and its verification, against the quintic of the same time
         and angle and (for the optimal method) the ZV and ZVD shapers designed on the linear
-        clamped frequencies, each in every variant of ``variants``."""
+        clamped frequencies, each in every variant of ``variants``.
+
+        Parameters
+        ----------
+        variants
+            The variants verified in (default: linear, paper, full).
+
+        Returns
+        -------
+        dict
+            What ``summary.json`` holds.
+        """
         variants = _checked_variants(variants)
         compared: dict[str, Maneuver] = {"design": self.maneuver, "quintic": self.reference()}
         if self.method == "optimal":
@@ -489,7 +674,24 @@ class Design:
         sensitivity: str = "frequency",
     ) -> list[Path]:
         """Write ``maneuver.csv`` (+ sidecar), ``design.toml``, ``summary.json``,
-        ``design.png`` and ``sensitivity.png`` into ``folder`` (replaced as a whole)."""
+        ``design.png`` and ``sensitivity.png`` into ``folder`` (replaced as a whole).
+
+        Parameters
+        ----------
+        folder
+            The output folder.
+        variants
+            The variants the summary verifies in.
+        force
+            Replace a folder that holds files spinbeam did not write.
+        sensitivity
+            The parameter of ``sensitivity.png``: ``frequency`` or ``tip_mass``.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written.
+        """
 
         info = record(self.case, what=f"spinbeam design ({self.method})")
         summary = self.summary(variants)
