@@ -160,7 +160,15 @@ class Control(Section):
         return callable(self.law)
 
     def check(self, drive: str, maneuver: Any) -> None:
-        """Raise a ConfigError if the law cannot drive this case."""
+        """Raise a ConfigError if the law cannot drive this case.
+
+        Parameters
+        ----------
+        drive
+            The model's drive.
+        maneuver
+            The ``[maneuver]`` (the reference), or ``None``.
+        """
         if drive != "torque":
             raise ConfigError(
                 "control.law",
@@ -196,7 +204,25 @@ class Control(Section):
         saturate: bool = True,
     ) -> FloatArray:
         """The hub torque at times ``t`` (P,) for states as columns (``e`` is (N, P));
-        ``saturate=False``: before the saturation."""
+        ``saturate=False``: before the saturation.
+
+        Parameters
+        ----------
+        t
+            Times (s), (P,).
+        theta, theta_dot
+            Hub angle (rad) and rate (rad/s), (P,).
+        e, e_dot
+            Ritz coordinates and their rates, (N, P).
+        rows
+            The output rows a callable law may read (``state.rows``).
+        maneuver
+            The reference maneuver.
+        rigid_inertia
+            ``μ`` (kg m²).
+        saturate
+            Apply the saturation.
+        """
         ref, ref_rate, ref_accel = (np.asarray(a, dtype=float) for a in maneuver.kinematics(t))
         if callable(self.law):
             law = self.law
@@ -227,7 +253,13 @@ class Control(Section):
         return self.saturate(values) if saturate else values
 
     def saturate(self, values: FloatArray) -> FloatArray:
-        """``values`` clipped to ``±saturation`` (unchanged without a saturation)."""
+        """``values`` clipped to ``±saturation`` (unchanged without a saturation).
+
+        Parameters
+        ----------
+        values
+            Torques (N m).
+        """
         if self.saturation is None:
             return values
         return np.clip(values, -self.saturation, self.saturation)
@@ -240,7 +272,17 @@ class Control(Section):
 
     def reference_forcing(self, t: FloatArray, maneuver: Any, rigid_inertia: float) -> FloatArray:
         """The PD law's terms that do not depend on the state,
-        ``k_p θ_ref + k_d θ̇_ref (+ μ θ̈_ref)``, at times ``t``."""
+        ``k_p θ_ref + k_d θ̇_ref (+ μ θ̈_ref)``, at times ``t``.
+
+        Parameters
+        ----------
+        t
+            Times (s).
+        maneuver
+            The reference maneuver.
+        rigid_inertia
+            ``μ`` (kg m²), for the feed-forward.
+        """
         ref, ref_rate, ref_accel = (np.asarray(a, dtype=float) for a in maneuver.kinematics(t))
         return self._reference_terms(ref, ref_rate, ref_accel, rigid_inertia)
 

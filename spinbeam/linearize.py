@@ -141,6 +141,20 @@ class LinearModel:
         """The state ``x`` of physical values: hub angle and rate, Ritz coordinates ``e``
         and ``ė`` (default 0), projected on the modes kept (``q = Φᵀ M y``).
 
+        Parameters
+        ----------
+        theta, theta_dot
+            Hub angle (rad) and rate (rad/s).
+        e, e_dot
+            Ritz coordinates and their rates (default 0).
+
+        Returns
+        -------
+        numpy.ndarray
+            The state vector.
+
+        Examples
+        --------
         >>> import numpy as np, spinbeam
         >>> model = spinbeam.linearize("paper-hL0.10", drive="torque", modes=2)
         >>> x0 = model.state(theta=0.1)
@@ -186,7 +200,13 @@ class LinearModel:
 
     def frequency_response(self, omega: ArrayLike) -> NDArray[np.complex128]:
         """``G(iω) = C (iωI − A)⁻¹ B + D`` at the frequencies ``omega`` (rad/s): an array of
-        shape (outputs, inputs, frequencies)."""
+        shape (outputs, inputs, frequencies).
+
+        Parameters
+        ----------
+        omega
+            Angular frequencies (rad/s).
+        """
         w = np.atleast_1d(np.asarray(omega, dtype=float))
         n = self.A.shape[0]
         out = np.empty((self.C.shape[0], self.B.shape[1], w.size), dtype=complex)
@@ -237,7 +257,13 @@ class LinearModel:
         }
 
     def save(self, path: str | Path) -> Path:
-        """Write the model to ``.npz`` (numpy) or ``.mat`` (MATLAB, via scipy.io), atomically."""
+        """Write the model to ``.npz`` (numpy) or ``.mat`` (MATLAB, via scipy.io), atomically.
+
+        Parameters
+        ----------
+        path
+            A ``.npz`` or ``.mat`` file.
+        """
         path = Path(path)
         suffix = path.suffix.lower()
         if suffix not in (".npz", ".mat"):

@@ -279,7 +279,13 @@ class ModalResult(_Spectrum):
     def shapes(self, x: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
         """``(w, ψ)`` of each mode on ``x`` (default 101 points), shape ``(modes, len(x))``,
         scaled to ``max |w| = 1`` with the largest deflection positive (rigid mode: the
-        rigid rotation itself, ``w = 0``, ``ψ = 0`` in the rotating frame)."""
+        rigid rotation itself, ``w = 0``, ``ψ = 0`` in the rotating frame).
+
+        Parameters
+        ----------
+        x
+            Stations along the beam (m); default 51 from root to tip.
+        """
         m = self.matrices
         xs = np.linspace(0.0, m.beam.length, 101) if x is None else np.asarray(x, float)
         e = self.vectors[1:] if self.free_hub else self.vectors
@@ -296,7 +302,15 @@ class ModalResult(_Spectrum):
     def plot_shapes(
         self, ax: matplotlib.axes.Axes | None = None, count: int = 3
     ) -> matplotlib.axes.Axes:
-        """The first ``count`` elastic mode shapes ``w(x)`` (scaled to max ``|w|`` = 1)."""
+        """The first ``count`` elastic mode shapes ``w(x)`` (scaled to max ``|w|`` = 1).
+
+        Parameters
+        ----------
+        count
+            How many modes.
+        ax
+            Axes to draw on (default: a new figure's).
+        """
         x = np.linspace(0.0, self.matrices.beam.length, 201)
         w, _ = self.shapes(x)
         elastic = [k for k, kind in enumerate(self.kinds) if kind == "elastic"][:count]
@@ -321,7 +335,17 @@ def damped_spectrum(
 ) -> tuple[FloatArray, NDArray[np.complex128]]:
     """Damping ratios and eigenvalues (one per mode) of ``M ÿ + C ẏ + K y = 0`` for the
     undamped ``modes`` of ``(K, M)`` and the elastic damping ``C_e`` (on ``e``; the hub row
-    of a free hub is undamped). Unstable modes get NaN."""
+    of a free hub is undamped). Unstable modes get NaN.
+
+    Parameters
+    ----------
+    modes
+        The undamped modes of ``(K, M)``.
+    damping
+        The elastic damping matrix ``C_e`` (on ``e``).
+    free_hub
+        Whether the hub row is a free hub's (undamped).
+    """
     n = modes.vectors.shape[0]
     c = np.zeros((n, n))
     c[n - damping.shape[0] :, n - damping.shape[0] :] = damping
@@ -644,6 +668,17 @@ def southwell(
 ) -> FloatArray:
     """Southwell coefficients ``φ_k = dω_k²/dΩ²`` at Ω = 0 (eigenvalue perturbation),
     for the first ``count`` elastic modes.
+
+    Parameters
+    ----------
+    config
+        As for :func:`natural_frequencies`.
+    free_hub
+        As for :func:`natural_frequencies`.
+    count
+        How many elastic modes.
+    **model
+        As for :func:`natural_frequencies`.
 
     Examples
     --------

@@ -154,12 +154,24 @@ class SimulationResult:
 
     def deflection(self, x: ArrayLike | None = None) -> FloatArray:
         """Deformed shape ``w(x, t)``, shape ``(len(t), len(x))``; ``x`` (m, from 0 at the
-        root to L at the tip) defaults to 51 points from root to tip."""
+        root to L at the tip) defaults to 51 points from root to tip.
+
+        Parameters
+        ----------
+        x
+            Stations along the beam (m, 0 at the root, L at the tip); default 51 from root to tip.
+        """
         return self.matrices.deflection(self._stations(x), self.coordinates)  # type: ignore[union-attr]
 
     def section_rotation(self, x: ArrayLike | None = None) -> FloatArray:
         """Section rotation ``ψ(x, t)``, shape ``(len(t), len(x))`` (``x`` as for
-        :meth:`deflection`)."""
+        :meth:`deflection`).
+
+        Parameters
+        ----------
+        x
+            Stations along the beam (m), as for :meth:`deflection`.
+        """
         return self.matrices.rotation(self._stations(x), self.coordinates)  # type: ignore[union-attr]
 
     # ------------------------------------------------------------------ summaries
@@ -172,7 +184,13 @@ class SimulationResult:
 
     def rate(self, name: str) -> FloatArray | None:
         """The rate of change of a signal linear in the beam's coordinates (its row times
-        ``ė``), at the outputs; ``None`` for any other signal."""
+        ``ė``), at the outputs; ``None`` for any other signal.
+
+        Parameters
+        ----------
+        name
+            A signal's name.
+        """
         if self.matrices is None or name not in self.matrices.rows or name not in self.signals:
             return None
         rates = self.coordinate_rates
@@ -184,7 +202,13 @@ class SimulationResult:
         """The peak ``|value|`` of every signal (or of ``names``), refined between samples:
         by the Hermite interpolant for a signal whose rate is known (see :meth:`rate`; the
         tip deflection's with its acceleration too), taken from a finer sampling when the
-        outputs are too coarse to resolve the response."""
+        outputs are too coarse to resolve the response.
+
+        Parameters
+        ----------
+        names
+            The signals (default: every signal of the result).
+        """
         wanted = list(self.signals) if names is None else [n for n in names if n in self.signals]
         if self.refined is not None:
             return {n: self.refined[f"peak:{n}"] for n in wanted if f"peak:{n}" in self.refined}
@@ -204,7 +228,13 @@ class SimulationResult:
         return out
 
     def subset(self, index: NDArray[np.intp]) -> SimulationResult:
-        """This result at the output times ``index`` only."""
+        """This result at the output times ``index`` only.
+
+        Parameters
+        ----------
+        index
+            Indices of the output times kept.
+        """
         index = index[index < self.t.size]
         return replace(
             self,
@@ -216,7 +246,15 @@ class SimulationResult:
 
     def refined_at(self, index: NDArray[np.intp], note: str) -> SimulationResult:
         """This result (computed at more times than the outputs) at the outputs ``index``,
-        keeping the summary and peaks of all its times."""
+        keeping the summary and peaks of all its times.
+
+        Parameters
+        ----------
+        index
+            Indices of the output times kept.
+        note
+            A warning to keep with the result (empty: none).
+        """
         refined: dict[str, Any] = self.peak_summary()
         refined.update({f"peak:{k}": v for k, v in self.peaks().items()})
         return replace(
@@ -277,7 +315,13 @@ class SimulationResult:
         """The beam's modes that ring after the maneuver, largest tip amplitude first (at most
         ``count``): :attr:`Residual.beam <spinbeam.residual.Residual.beam>` of
         :meth:`residual_vibration`. Empty if the maneuver never ends, the run stopped before,
-        or the amplitudes are not defined (:attr:`~spinbeam.residual.Residual.note`)."""
+        or the amplitudes are not defined (:attr:`~spinbeam.residual.Residual.note`).
+
+        Parameters
+        ----------
+        count
+            At most this many modes.
+        """
         return self.residual_vibration().largest(count)
 
     def residual_vibration(self) -> Residual:
@@ -308,7 +352,13 @@ class SimulationResult:
 
     def residual_lines(self, count: int = 3) -> list[str]:
         """The residual vibration in words (beam modes, hub modes apart, the static
-        deflection), for the command line and reports; amplitudes to three digits."""
+        deflection), for the command line and reports; amplitudes to three digits.
+
+        Parameters
+        ----------
+        count
+            At most this many modes.
+        """
         vibration = self.residual_vibration()
         if vibration.note and not vibration.beam:
             return [f"residual vibration after the maneuver: not given ({vibration.note})"]
@@ -346,7 +396,13 @@ class SimulationResult:
     def to_csv(self, path: str | Path) -> Path:
         """Write :meth:`columns` with a header row, and the provenance (version, resolved
         configuration, units) to the sidecar ``PATH.json``; the files appear only when
-        complete."""
+        complete.
+
+        Parameters
+        ----------
+        path
+            The CSV file (its provenance sidecar is written beside it).
+        """
         return write_csv(path, self.columns(), provenance=self.provenance())
 
     def to_dataframe(self) -> pandas.DataFrame:
@@ -441,17 +497,41 @@ class SimulationResult:
     def plot(
         self, signal: str = "tip_deflection", ax: matplotlib.axes.Axes | None = None, **kwargs: Any
     ) -> matplotlib.axes.Axes:
-        """Plot one named signal against time; returns the axes."""
+        """Plot one named signal against time; returns the axes.
+
+        Parameters
+        ----------
+        signal
+            The signal's name (default ``tip_deflection``).
+        ax
+            Axes to draw on (default: a new figure's).
+        **kwargs
+            Passed to :func:`spinbeam.plotting.plot_signal`.
+        """
         return plot_signal(self, signal, ax=ax, **kwargs)
 
     def animate(self, path: str | Path, **options: Any) -> Path:
         """Write an animation of the hub and the deformed beam (``.gif``, or ``.mp4`` with
         ffmpeg); options as :func:`spinbeam.animation.animate` (``frame="inertial"``,
-        ``scale=``, ``frames=``, ``fps=``, ``signals=``)."""
+        ``scale=``, ``frames=``, ``fps=``, ``signals=``).
+
+        Parameters
+        ----------
+        path
+            The animation file (``.gif``, or ``.mp4`` with ffmpeg).
+        **options
+            As for :func:`spinbeam.animation.animate`.
+        """
         return animate(self, path, **options)
 
     def save(self, path: str | Path) -> Path:
-        """Save arrays and metadata to a ``.npz`` archive (see :func:`load_result`)."""
+        """Save arrays and metadata to a ``.npz`` archive (see :func:`load_result`).
+
+        Parameters
+        ----------
+        path
+            The ``.npz`` archive.
+        """
         meta = {
             "status": self.status,
             "message": self.message,

@@ -198,7 +198,15 @@ def study_inputs(
     source: str | Path | Mapping[str, Any] | Study, *, max_cases: int = MAX_CASES
 ) -> list[tuple[str, Path]]:
     """The files a study reads (its base file, tables, path values), as (what, path): the
-    inputs no output of its sweep may replace (see :func:`spinbeam.io.check_clashes`)."""
+    inputs no output of its sweep may replace (see :func:`spinbeam.io.check_clashes`).
+
+    Parameters
+    ----------
+    source
+        A study file (path) or a dict of the same structure.
+    max_cases
+        The largest study accepted.
+    """
     study = source if isinstance(source, Study) else load_study(source, max_cases=max_cases)
     return study.input_files()
 

@@ -381,7 +381,15 @@ def _short(value: Any) -> str:
 
 
 def load_study(source: str | Path | Mapping[str, Any], *, max_cases: int = MAX_CASES) -> Study:
-    """Read and validate a study file (path) or dict of the same structure."""
+    """Read and validate a study file (path) or dict of the same structure.
+
+    Parameters
+    ----------
+    source
+        A study file (path) or a dict of the same structure.
+    max_cases
+        The largest study accepted.
+    """
     folder: Path | None = None
     text = ""
     if isinstance(source, str | Path):
