@@ -443,7 +443,7 @@ class Design:
         Verification
             Its peaks, residual and status.
         """
-        return verify(self.case, self.maneuver, variant or self.design_variant)
+        return self._verified("design", variant or self.design_variant)
 
     def verify_reference(self, variant: str | None = None) -> Verification:
         """The quintic of the same angle and time, simulated in ``variant``.
@@ -458,7 +458,18 @@ class Design:
         Verification
             Its peaks, residual and status.
         """
-        return verify(self.case, self.reference(), variant or self.design_variant)
+        return self._verified("quintic", variant or self.design_variant)
+
+    def _verified(self, which: str, variant: str) -> Verification:
+        """:func:`verify` of the design or the quintic in ``variant``, run once per design
+        (a design is verified by the search, the limits, the summary and the command)."""
+        cache = self.__dict__.setdefault("_verifications", {})
+        key = (which, variant)
+        if key not in cache:
+            maneuver = self.maneuver if which == "design" else self.reference()
+            cache[key] = verify(self.case, maneuver, variant)
+        result: Verification = cache[key]
+        return result
 
     def run(self, variant: str | None = None, **simulation: Any) -> SimulationResult:
         """The design's run in ``variant`` over its residual window.
@@ -655,7 +666,11 @@ class Design:
             "maneuvers": {},
         }
         for name, m in compared.items():
-            results = {v: verify(self.case, m, v).to_dict() for v in variants}
+            if name in ("design", "quintic"):
+                check = self.verify if name == "design" else self.verify_reference
+                results = {v: check(v).to_dict() for v in variants}
+            else:
+                results = {v: verify(self.case, m, v).to_dict() for v in variants}
             out["maneuvers"][name] = {"profile": m.to_config(), "verified": results}
         ratios = {}
         for v in variants:
