@@ -15,17 +15,8 @@ from spinbeam.cli.base import (
     load_case,
     param_type,
 )
-from spinbeam.maneuver_design import (
-    BASES_OF_FREQUENCY,
-    DEFAULT_VERIFY,
-    METHODS,
-    DesignSettings,
-)
-from spinbeam.profiles import BASES
+from spinbeam.maneuver_design import DEFAULT_VERIFY, DesignSettings
 from spinbeam.registry import VARIANTS
-
-#: The design keys' declarations (the same checks as a study's ``[design]`` section).
-KEYS = {name: p for name, (_f, p) in params(DesignSettings).items()}
 
 
 def _choice(name: str, choices: tuple[str, ...]) -> Param:
@@ -40,62 +31,35 @@ def _variants(text: str) -> tuple[str, ...]:
     return names
 
 
+#: Command-line flags whose name is not the key's (``--name-with-dashes``).
+FLAGS = {"variant": "--design-variant"}
+#: Metavars of the value options (a choice shows its choices).
+METAVARS = {"angle": "RAD", "duration": "S", "residual": "M", "modes": "K",
+            "tolerance": "V", "robust": "DELTA", "coefficients": "N"}  # fmt: skip
+
+
+def _flag(name: str) -> str:
+    return FLAGS.get(name, "--" + name.replace("_", "-"))
+
+
 def arguments(sub: argparse.ArgumentParser) -> None:
     add_case_options(sub)
     sub.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    sub.add_argument(
-        "--method",
-        type=param_type(KEYS["method"], "--method"),
-        default="optimal",
-        metavar="{" + ",".join(METHODS) + "}",
-        help="optimal (default: least vibration in the design variant) or an input shaper",
-    )
-    sub.add_argument(
-        "--design-variant",
-        type=param_type(KEYS["variant"], "--design-variant"),
-        default=None,
-        metavar="VARIANT",
-        help="the model it is designed on (default: the case's variant)",
-    )
-    sub.add_argument("--angle", type=param_type(KEYS["angle"], "--angle"), metavar="RAD",
-                     help="θ_f (default: the case's maneuver angle)")  # fmt: skip
-    sub.add_argument("--duration", type=param_type(KEYS["duration"], "--duration"), metavar="S",
-                     help="maneuver time t_c (default: the case's)")  # fmt: skip
-    sub.add_argument("--min-time", action="store_true",
-                     help="the shortest maneuver whose residual is at most --residual")  # fmt: skip
-    sub.add_argument("--residual", type=param_type(KEYS["residual"], "--residual"), metavar="M",
-                     help="the residual |w(L)| to reach (m)")  # fmt: skip
-    for flag, unit in (("--max-torque", "N m"), ("--max-rate", "rad/s"),
-                       ("--max-acceleration", "rad/s²")):  # fmt: skip
-        key = flag[2:].replace("-", "_")
-        sub.add_argument(flag, type=param_type(KEYS[key], flag), metavar="X",
-                         help=f"limit of the designed maneuver ({unit})")  # fmt: skip
-    sub.add_argument(
-        "--base",
-        type=param_type(KEYS["base"], "--base"),
-        default="quintic",
-        metavar="{" + ",".join(BASES) + "}",
-        help="shapers: the base command (default quintic)",
-    )
-    sub.add_argument(
-        "--basis",
-        type=param_type(KEYS["basis"], "--basis"),
-        default=None,
-        metavar="{" + ",".join(BASES_OF_FREQUENCY) + "}",
-        help="shapers: the frequencies designed at (default: clamped for the velocity drive, "
-        "free for the torque drive)",
-    )
-    sub.add_argument("--modes", type=param_type(KEYS["modes"], "--modes"), default=1, metavar="K",
-                     help="shapers: the number of modes shaped (default 1)")  # fmt: skip
-    sub.add_argument("--tolerance", type=param_type(KEYS["tolerance"], "--tolerance"), default=0.05,
-                     metavar="V", help="ei: the vibration allowed at the design frequency "
-                     "(default 0.05)")  # fmt: skip
-    sub.add_argument("--robust", type=param_type(KEYS["robust"], "--robust"), default=0.0,
-                     metavar="DELTA", help="optimal: insensitive to a frequency error of ±DELTA "
-                     "(e.g. 0.1)")  # fmt: skip
-    sub.add_argument("--coefficients", type=param_type(KEYS["coefficients"], "--coefficients"),
-                     default=None, metavar="N",
-                     help="optimal: the correction's coefficients (12; 20 --robust)")  # fmt: skip
+    # the design keys, one option each, from their declarations (DesignSettings)
+    for name, (f, p) in params(DesignSettings).items():
+        flag = _flag(name)
+        help_text = p.help_text().replace("%", "%%") + (f" ({p.unit})" if p.unit else "")
+        if p.kind == "bool":
+            sub.add_argument(flag, dest=name, action="store_true", help=help_text)
+            continue
+        if f.default is not None:
+            help_text += f" Default: {f.default}."
+        if p.kind == "choice":
+            metavar = "{" + ",".join(p.choice_list()) + "}"
+        else:
+            metavar = METAVARS.get(name, "X")
+        sub.add_argument(flag, dest=name, type=param_type(p, flag), default=f.default,
+                         metavar=metavar, help=help_text)  # fmt: skip
     sub.add_argument(
         "--verify",
         type=_variants,
@@ -120,23 +84,8 @@ def run(args: argparse.Namespace) -> int:
     case = load_case(args)
     files.case(args, case)
     files.check()
-    d = DesignSettings(
-        method=args.method,
-        variant=args.design_variant,
-        angle=args.angle,
-        duration=args.duration,
-        min_time=args.min_time,
-        residual=args.residual,
-        max_torque=args.max_torque,
-        max_rate=args.max_rate,
-        max_acceleration=args.max_acceleration,
-        base=args.base,
-        basis=args.basis,
-        modes=args.modes,
-        tolerance=args.tolerance,
-        robust=args.robust,
-        coefficients=args.coefficients,
-    ).design(case)
+    settings = DesignSettings(**{name: getattr(args, name) for name in params(DesignSettings)})
+    d = settings.design(case)
     written = d.save(out, variants=args.verify, force=args.force, sensitivity=args.sensitivity)
     if not args.quiet:
         summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
