@@ -48,6 +48,7 @@ from spinbeam.solvers.problem import CompiledRemainder, KnownForcing, ModalProbl
 if TYPE_CHECKING:
     from spinbeam.inputs import Case
     from spinbeam.signals import Context
+    from spinbeam.steady import SteadySpin
 
 __all__ = ["RitzEquations", "RitzRemainder"]
 
@@ -210,6 +211,32 @@ class RitzEquations:
             return
         self._modes = other.modes()
         self._critical_rate = other.critical_rate()
+
+    def about_spin(self, spin_rate: float) -> SteadySpin:
+        """The linear system about steady spin at ``spin_rate`` (rad/s) with this drive's hub
+        (clamped or free): :func:`spinbeam.steady.steady_spin` of the straight beam. The
+        geometrically exact beam overrides it with its linearisation about the stretched
+        equilibrium (:meth:`spinbeam.reissner.ExactEquations.about_spin`).
+
+        Parameters
+        ----------
+        spin_rate
+            The steady hub rate Ω (rad/s).
+        """
+        from spinbeam.steady import steady_spin
+
+        return steady_spin(self.case, spin_rate, free_hub=self.free_hub, matrices=self.matrices)
+
+    def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
+        """The angular momentum about the hub axis at one state of a free hub, ``μθ̇ + cᵀė``
+        (what the torque drive keeps once the torque is off).
+
+        Parameters
+        ----------
+        y, yd
+            The state ``[θ; e]`` and its rate.
+        """
+        return float(self.mass[0] @ yd)
 
     def elastic(self, y: FloatArray) -> FloatArray:
         """The elastic coordinates ``e`` inside ``y`` (rows)."""

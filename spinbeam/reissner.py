@@ -66,6 +66,7 @@ from spinbeam.solvers.problem import ModalProblem
 if TYPE_CHECKING:
     from spinbeam.inputs import Beam, Case, Hub, ModelOptions, Tip
     from spinbeam.signals import Context
+    from spinbeam.steady import SteadySpin
 
 __all__ = [
     "ExactEquations",
@@ -436,6 +437,97 @@ class ExactEquations(RitzEquations):
                     tip_deflection,
                 )
         return e, force
+
+    def spin_equilibrium(self, spin_rate: float, steps: int = 8) -> FloatArray:
+        """The beam's exact equilibrium in the hub frame at steady spin ``spin_rate``: the
+        coordinates ``e`` of ``K e + f_nl(e) = Ω² g(e)`` (the beam stretched by its own
+        centrifugal force and the tip body's, at rest relative to the hub).
+
+        Newton's method with the tangent ``∂f/∂e − Ω² M_t``, Ω² reached in ``steps`` equal
+        increments; a ValueError if it does not converge (a rate beyond the beam's
+        strength).
+
+        Parameters
+        ----------
+        spin_rate
+            The steady hub rate Ω (rad/s).
+        steps
+            Increments of Ω² (continuation).
+        """
+        m = self.exact
+        stiffness = self._elastic_stiffness
+        n = stiffness.shape[0]
+        e = np.zeros(n)
+        if spin_rate == 0.0:
+            return e
+        scale = float(np.max(np.abs(stiffness @ np.ones(n)))) + 1e-300
+        for k in range(1, steps + 1):
+            rate2 = spin_rate**2 * k / steps
+            for _ in range(50):
+                r = (
+                    stiffness @ e
+                    + internal_force_nonlinear(m, e[:, None])[:, 0]
+                    - rate2 * (m.first_moment + m.translational @ e)
+                )
+                if np.max(np.abs(r)) <= 1e-14 * scale * (1.0 + float(np.max(np.abs(e)))):
+                    break
+                e = e - np.linalg.solve(internal_tangent(m, e) - rate2 * m.translational, r)
+            else:
+                raise ValueError(f"no steady equilibrium of the exact beam at {spin_rate} rad/s")
+        return e
+
+    def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
+        """The angular momentum about the hub axis of the deformed beam, ``m(e)θ̇ + b(e)·ė``.
+
+        Parameters
+        ----------
+        y, yd
+            The state ``[θ; e]`` and its rate.
+        """
+        m = self.exact
+        e, ed = y[1:], yd[1:]
+        inertia = self.mu + 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
+        return inertia * float(yd[0]) + float((m.coupling + m.skew @ e) @ ed)
+
+    def about_spin(self, spin_rate: float) -> SteadySpin:
+        """The exact equations linearised about steady spin at ``spin_rate`` (rad/s): about
+        the stretched equilibrium :meth:`spin_equilibrium` ``e*``, with the tangent
+        stiffness ``∂f/∂e(e*) − Ω² M_t``, the Coriolis coupling ``2Ω S`` (gyroscopic, in
+        the damping slot with ``[damping]``'s ``C_e``) and, for a free hub, the hub row of
+        the deformed inertia ``m(e*)``, ``b(e*)`` and its Coriolis terms ``±2Ω g(e*)``.
+        The frequencies are those the beam rings at after a maneuver that ends at Ω.
+
+        Parameters
+        ----------
+        spin_rate
+            The steady hub rate Ω (rad/s).
+        """
+        from spinbeam.steady import SteadySpin
+
+        m = self.exact
+        rate = float(spin_rate)
+        e = self.spin_equilibrium(rate)
+        elastic = internal_tangent(m, e) - rate**2 * m.translational
+        gyro: FloatArray | None = 2.0 * rate * m.skew if rate != 0.0 else None
+        if self._elastic_damping is not None:
+            gyro = self._elastic_damping if gyro is None else gyro + self._elastic_damping
+        if not self.free_hub:
+            return SteadySpin(self._elastic_mass, gyro, elastic, rate, False, m, elastic)
+        n = e.size
+        stiffness = np.zeros((n + 1, n + 1))
+        stiffness[1:, 1:] = elastic
+        if gyro is None:  # at rest: the straight beam's linear model
+            return SteadySpin(self.mass, None, stiffness, rate, True, m, elastic)
+        g = m.first_moment + m.translational @ e
+        mass = self.mass.copy()
+        mass[0, 0] += 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
+        mass[0, 1:] += m.skew @ e
+        mass[1:, 0] += m.skew @ e
+        damping = np.zeros((n + 1, n + 1))
+        damping[1:, 1:] = gyro
+        damping[0, 1:] = 2.0 * rate * g
+        damping[1:, 0] = -2.0 * rate * g
+        return SteadySpin(mass, damping, stiffness, rate, True, m, elastic)
 
     def initial_shape(self) -> tuple[FloatArray, FloatArray]:
         """``[initial]``'s ``e`` and ``ė``: a ``tip_deflection`` is the exact static shape

@@ -25,10 +25,14 @@ amplitude first. Their amplitudes sum to at least the largest ``|w(L) − w_eq|`
 maneuver, ``w_eq`` the static tip deflection (:attr:`Residual.static_tip`), and each is at
 most that peak (for a linear response; the θ̇² terms make it approximate).
 
-The geometrically exact variant is linearised about the straight beam spinning at ``Ω_f``;
-where its motion after the maneuver is not small (beyond the small-deflection limit, or the
-amplitudes inconsistent with the observed peak), the amplitudes are omitted and
-:attr:`Residual.note` says why.
+The linear system is the equations' own (:meth:`~spinbeam.equations.RitzEquations.about_spin`).
+The geometrically exact variant is linearised about its stretched equilibrium at ``Ω_f``
+(:meth:`~spinbeam.reissner.ExactEquations.about_spin`: the tangent stiffness there, the
+Coriolis coupling of the axial and transverse motion, for a free hub the deformed inertia,
+``Ω_f`` from the angular momentum ``H = m(e*) Ω_f``), so its frequencies are those the
+spinning beam rings at. Where its motion after the maneuver is not small (beyond the
+small-deflection limit, or the amplitudes inconsistent with the observed peak), the
+amplitudes are omitted and :attr:`Residual.note` says why.
 """
 
 from __future__ import annotations
@@ -41,7 +45,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spinbeam.registry import VARIANTS
-from spinbeam.steady import steady_spin
 
 if TYPE_CHECKING:
     from spinbeam.inputs import Case
@@ -168,9 +171,16 @@ def residual_vibration(
         y, yd = e_k, ed_k
     if case.control is not None or not free_hub:
         rate = float(maneuver.final_rate) if maneuver is not None else 0.0
-    else:  # a free hub keeps its angular momentum: μ Ω = μ θ̇ + cᵀė
-        rate = float(theta_dot[k]) + float(m.coupling @ ed_k) / m.rigid_inertia
-    system = steady_spin(case, rate, free_hub=free_hub, matrices=m)
+        system = eom.about_spin(rate)
+    else:  # a free hub keeps its angular momentum H: H = m(e*) Ω at the equilibrium e*
+        momentum = eom.hub_momentum(y, yd)
+        rate = momentum / m.rigid_inertia
+        system = eom.about_spin(rate)
+        for _ in range(20):  # a fixed point where the inertia depends on the stretch
+            previous, rate = rate, momentum / float(system.mass[0, 0])
+            if abs(rate - previous) <= 1e-14 * abs(rate):
+                break
+            system = eom.about_spin(rate)
     simple = (
         case.control is None
         and system.damping is None

@@ -4,6 +4,7 @@ for a law however it is written."""
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -127,3 +128,88 @@ def test_a_result_read_back_rebuilds_the_same_residual(tmp_path):
     a, b = result.residual_vibration(), back.residual_vibration()
     assert [m.frequency_rad_s for m in a.beam] == pytest.approx([m.frequency_rad_s for m in b.beam])
     assert [m.tip_amplitude for m in a.beam] == pytest.approx([m.tip_amplitude for m in b.beam])
+
+
+def _ringing(result, guess):
+    """The frequency and amplitude the tip rings at after the maneuver, measured: a
+    least-squares fit of ``a + b cos ωt + c sin ωt`` to the sampled ``w(L)`` (independent
+    of any linearisation)."""
+    from scipy.optimize import least_squares
+
+    after = result.t > result.maneuver_end + 1e-12
+    t = result.t[after] - result.t[after][0]
+    w = result.tip_deflection[after]
+
+    def basis(omega):
+        return np.column_stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)])
+
+    def misfit(p):
+        a = basis(p[0])
+        return a @ np.linalg.lstsq(a, w, rcond=None)[0] - w
+
+    omega = float(least_squares(misfit, [guess]).x[0])
+    coefficients = np.linalg.lstsq(basis(omega), w, rcond=None)[0]
+    return omega, float(np.hypot(coefficients[1], coefficients[2]))
+
+
+# a slender beam spun up to 60 rad/s and left spinning, and the Kane spin-up beam to 15 rad/s
+SPINNING = {
+    "torque": {"preset": "paper-hL0.10", "beam": {"height": 0.0145},
+               "maneuver": {"profile": "spin-up", "rate": 60.0, "duration": 0.1},
+               "model": {"variant": "exact", "drive": "torque"}, "simulation": {"t_end": 0.4}},
+    "velocity": {"preset": "spin-up", "maneuver": {"profile": "spin-up", "rate": 15.0,
+                                                  "duration": 6.0},
+                 "model": {"variant": "exact", "shear": True, "rotary_inertia": True},
+                 "simulation": {"t_end": 9.0}},
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("drive", list(SPINNING))
+def test_the_exact_residual_is_what_the_spinning_beam_rings_at(drive):
+    # linearised about the stretched equilibrium at the final rate (Coriolis coupling and,
+    # for a free hub, the deformed inertia included): the frequency is the measured one to
+    # 1e-5 (the straight, unstretched beam's would be 40 % low on the spin-up beam) and the
+    # amplitude the fitted one within the nonlinear terms' share (0.04 % torque, 1.1 %
+    # velocity: the spin-up beam rings at 0.7 % of its length)
+    result = _run(SPINNING[drive])
+    vibration = result.residual_vibration()
+    assert not vibration.note and vibration.beam
+    mode = vibration.beam[0]
+    omega, amplitude = _ringing(result, mode.frequency_rad_s)
+    assert mode.frequency_rad_s == pytest.approx(omega, rel=1e-5)
+    assert mode.tip_amplitude == pytest.approx(amplitude, rel=0.02 if drive == "velocity" else 2e-3)
+    summary = result.summary()
+    assert summary["residual_frequency_rad_s"] == mode.frequency_rad_s
+    if drive == "torque":  # the free hub's rate from its angular momentum, stretch included
+        assert 59.9 < vibration.spin_rate < 60.0
+    else:
+        assert vibration.spin_rate == 15.0
+
+
+def test_the_exact_linearisation_about_spin_reduces_to_the_stiffened_beam():
+    # to first order in (Ω/ω_axial)² the exact beam's tangent about its stretched
+    # equilibrium is paper's K + Ω²(K_σ − M_e): equal frequencies within that order
+    from spinbeam.simulate import equations_of
+
+    case = spinbeam.load_config(
+        {"preset": "paper-hL0.10", "model": {"variant": "exact", "terms": 8}}
+    )
+    exact = equations_of(case)
+    paper = equations_of(spinbeam.load_config({"preset": "paper-hL0.10",
+                                               "model": {"terms": 8}}))  # fmt: skip
+    at_rest = exact.about_spin(0.0)
+    assert at_rest.damping is None and np.all(exact.spin_equilibrium(0.0) == 0.0)
+    for rate in (100.0, 300.0):
+        mine = np.sort(np.abs(_eigenvalues(exact.about_spin(rate))))[::2][:2]
+        theirs = paper.about_spin(rate).modes().omega[:2]
+        axial = 1.5708 * math.sqrt(case.beam.youngs_modulus / case.beam.density) / case.beam.length
+        np.testing.assert_allclose(mine, theirs, rtol=20 * (rate / axial) ** 2 + 1e-3)
+
+
+def _eigenvalues(system):
+    n = system.mass.shape[0]
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    damping = np.zeros((n, n)) if system.damping is None else system.damping
+    a[n:] = -np.linalg.solve(system.mass, np.hstack([system.stiffness, damping]))
+    return np.linalg.eigvals(a)
