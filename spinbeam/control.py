@@ -62,6 +62,19 @@ class ControlState:
     ``theta_ref``, ``theta_dot_ref``, ``theta_ddot_ref`` and every linear output signal
     (``tip_deflection``, ``tip_slope``, ``root_moment``, ``root_shear``). ``e`` and ``e_dot``
     are read-only copies.
+
+    Parameters
+    ----------
+    t
+        Time (s).
+    theta, theta_dot
+        Hub angle (rad) and rate (rad/s).
+    e, e_dot
+        The beam's Ritz coordinates and their rates (copied, read-only).
+    rows
+        The linear output signals' rows acting on ``e``, by name.
+    reference
+        The maneuver's reference angle, rate and acceleration at ``t``.
     """
 
     __slots__ = ("_reference", "_rows", "e", "e_dot", "t", "theta", "theta_dot")
@@ -85,14 +98,17 @@ class ControlState:
 
     @property
     def theta_ref(self) -> float:
+        """The maneuver's reference hub angle at ``t`` (rad)."""
         return self._reference[0]
 
     @property
     def theta_dot_ref(self) -> float:
+        """The maneuver's reference hub rate at ``t`` (rad/s)."""
         return self._reference[1]
 
     @property
     def theta_ddot_ref(self) -> float:
+        """The maneuver's reference hub acceleration at ``t`` (rad/s²)."""
         return self._reference[2]
 
     def __getattr__(self, name: str) -> float:
@@ -157,6 +173,7 @@ class Control(Section):
 
     @property
     def callable_law(self) -> bool:
+        """Whether the law is a Python callable (else the built-in ``"pd"``)."""
         return callable(self.law)
 
     def check(self, drive: str, maneuver: Any) -> None:

@@ -72,11 +72,28 @@ class Damping(Section):
 
     @classmethod
     def rayleigh(cls, *, mass: float = 0.0, stiffness: float = 0.0) -> Damping:
-        """Rayleigh damping ``C = mass · M + stiffness · K``."""
+        """Rayleigh damping ``C = mass · M + stiffness · K``.
+
+        Parameters
+        ----------
+        mass
+            The mass-proportional coefficient α (1/s).
+        stiffness
+            The stiffness-proportional coefficient β (s).
+        """
         return cls(rayleigh_mass=mass, rayleigh_stiffness=stiffness)
 
     @classmethod
     def from_config(cls, values: dict[str, Any], context: dict[str, Any]) -> Damping:
+        """The damping of a ``[damping]`` section (``rayleigh = {mass, stiffness}``).
+
+        Parameters
+        ----------
+        values
+            The section's checked config values, by key.
+        context
+            The sections built so far, by name.
+        """
         values = dict(values)
         table = values.pop("rayleigh", None)
         if table is not None:
@@ -85,6 +102,7 @@ class Damping(Section):
         return cls(**values)
 
     def to_config(self) -> dict[str, Any]:
+        """The ``[damping]`` values that rebuild this object."""
         if self.modal is not None:
             return {"modal": list(self.modal)}
         return {"rayleigh": {"mass": self.rayleigh_mass, "stiffness": self.rayleigh_stiffness}}
@@ -97,7 +115,14 @@ class Damping(Section):
         return self.rayleigh_mass > 0.0 or self.rayleigh_stiffness > 0.0
 
     def ratios(self, count: int) -> tuple[float, ...]:
-        """The modal ratios of the first ``count`` clamped modes (modal damping only)."""
+        """The modal ratios of the first ``count`` clamped modes (modal damping only; the
+        last ratio given applies to the modes beyond the list).
+
+        Parameters
+        ----------
+        count
+            Number of modes.
+        """
         if self.modal is None:
             raise ValueError("Rayleigh damping has no prescribed modal ratios")
         given = self.modal[:count]

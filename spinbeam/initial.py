@@ -91,7 +91,15 @@ class Initial(Section):
 
     def check(self, drive: str, modes: int | None = None) -> None:
         """Raise a ConfigError if this does not fit the drive (or the number of modes, when
-        known)."""
+        known).
+
+        Parameters
+        ----------
+        drive
+            The model's drive, ``"velocity"`` or ``"torque"``.
+        modes
+            The model's number of modes, or ``None`` when not yet known.
+        """
         if self.rate is not None and drive != "torque":
             raise ConfigError(
                 "initial.rate",
@@ -124,6 +132,7 @@ class Initial(Section):
         return "; ".join(parts) or "at rest"
 
     def to_config(self) -> dict[str, Any]:
+        """The ``[initial]`` values that rebuild this object (unset ones left out)."""
         out = super().to_config()
         for key in ("modal_amplitudes", "modal_velocities"):
             if key in out:

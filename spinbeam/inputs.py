@@ -72,7 +72,15 @@ class Section:
 
     @classmethod
     def from_config(cls, values: dict[str, Any], context: dict[str, Any]) -> Any:
-        """Build from checked config values (``context`` holds the sections built so far)."""
+        """Build from checked config values (``context`` holds the sections built so far).
+
+        Parameters
+        ----------
+        values
+            The section's checked config values, by key.
+        context
+            The sections built so far, by name (``beam`` before ``tip``, ...).
+        """
         return cls(**values)
 
     def to_config(self) -> dict[str, Any]:
@@ -162,6 +170,15 @@ class Beam(Section):
 
     @classmethod
     def from_config(cls, values: dict[str, Any], context: dict[str, Any]) -> Beam:
+        """The beam of a ``[beam]`` section: ``height`` sets the area moment ``A h²/12``.
+
+        Parameters
+        ----------
+        values
+            The section's checked config values, by key.
+        context
+            The sections built so far, by name (``beam`` before ``tip``, ...).
+        """
         values = dict(values)
         values.setdefault("shear_modulus", None)
         height = values.pop("height", None)
@@ -181,7 +198,25 @@ class Beam(Section):
         height: float,
         shear_coefficient: float = 5.0 / 6.0,
     ) -> Beam:
-        """Beam of rectangular section with ``height`` in the bending plane (``I = A h²/12``)."""
+        """Beam of rectangular section with ``height`` in the bending plane (``I = A h²/12``).
+
+        Parameters
+        ----------
+        length
+            Beam length L (m).
+        youngs_modulus
+            Young's modulus E (Pa).
+        shear_modulus
+            Shear modulus G (Pa); ``None`` for a shear-rigid beam only.
+        density
+            Density ρ (kg/m³).
+        area
+            Cross-section area A (m²).
+        height
+            Section height h in the bending plane (m).
+        shear_coefficient
+            Timoshenko shear coefficient κ (5/6 for a rectangle).
+        """
         h = check_number("beam.height", height, unit="m")
         a = check_number("beam.area", area, unit="m^2")
         return cls(
@@ -195,7 +230,13 @@ class Beam(Section):
         )
 
     def with_height(self, height: float) -> Beam:
-        """Copy with the section height changed (``I = A h²/12``), all else kept."""
+        """Copy with the section height changed (``I = A h²/12``), all else kept.
+
+        Parameters
+        ----------
+        height
+            The new section height h (m).
+        """
         h = check_number("beam.height", height, unit="m")
         return replace(self, area_moment=self.area * h * h / 12.0)
 
@@ -293,6 +334,15 @@ class Tip(Section):
 
     @classmethod
     def from_config(cls, values: dict[str, Any], context: dict[str, Any]) -> Tip:
+        """The tip body of a ``[tip]`` section: ``mass_ratio`` is the mass over the beam's.
+
+        Parameters
+        ----------
+        values
+            The section's checked config values, by key.
+        context
+            The sections built so far, by name (``beam`` before ``tip``, ...).
+        """
         values = dict(values)
         beam: Beam = context["beam"]
         ratio = values.pop("mass_ratio", None)
@@ -575,9 +625,21 @@ class Case:
             )
 
     def with_model(self, **changes: Any) -> Case:
-        """Copy with some :class:`ModelOptions` fields changed."""
+        """Copy with some :class:`ModelOptions` fields changed.
+
+        Parameters
+        ----------
+        **changes
+            ``[model]`` fields and their new values, e.g. ``variant="full"``.
+        """
         return replace(self, model=replace(self.model, **changes))
 
     def with_simulation(self, **changes: Any) -> Case:
-        """Copy with some :class:`SimulationOptions` fields changed."""
+        """Copy with some :class:`SimulationOptions` fields changed.
+
+        Parameters
+        ----------
+        **changes
+            ``[simulation]`` fields and their new values, e.g. ``rtol=1e-9``.
+        """
         return replace(self, simulation=replace(self.simulation, **changes))

@@ -101,7 +101,7 @@ UNITS = {
 class LinearModel:
     """``ẋ = A x + B u``, ``y = C x + D u`` with named signals (SI units, rad/s).
 
-    Attributes
+    Parameters
     ----------
     A, B, C, D
         The state-space matrices (numpy arrays).
@@ -114,6 +114,10 @@ class LinearModel:
         The number of elastic modes kept.
     case
         The case linearised.
+    vectors
+        The mode shapes the modal states are of (columns on ``y``), for :meth:`state`.
+    mass
+        The mass matrix they are normalised with.
     """
 
     A: FloatArray

@@ -116,6 +116,7 @@ class Loads(Section):
 
     @property
     def active(self) -> bool:
+        """Whether any load is set (a tip force or moment, a distributed load, gravity)."""
         return (
             self.tip_force is not None
             or self.tip_moment is not None
@@ -125,13 +126,27 @@ class Loads(Section):
 
     def distribution(self, x_over_length: ArrayLike) -> FloatArray:
         """``f`` at ``ξ = x/L`` (N/m) for polynomial coefficients (a callable gets ``x/L``
-        from :meth:`load_density`)."""
+        from :meth:`load_density`).
+
+        Parameters
+        ----------
+        x_over_length
+            Stations ``ξ = x/L`` along the beam.
+        """
         xi = np.asarray(x_over_length, dtype=float)
         assert not callable(self.distributed) and self.distributed is not None
         return np.polynomial.polynomial.polyval(xi, np.asarray(self.distributed))
 
     def load_density(self, x: FloatArray, length: float) -> FloatArray:
-        """``f(x)`` (N/m) at positions ``x`` (m)."""
+        """``f(x)`` (N/m) at positions ``x`` (m).
+
+        Parameters
+        ----------
+        x
+            Stations along the beam (m).
+        length
+            The beam's length L (m).
+        """
         if callable(self.distributed):
             values = np.array([float(self.distributed(float(v))) for v in x])
             if not np.all(np.isfinite(values)):
@@ -178,6 +193,7 @@ class Loads(Section):
         return ", ".join(parts) or "no loads"
 
     def to_config(self) -> dict[str, Any]:
+        """The ``[loads]`` values that rebuild this object (unset loads left out)."""
         out: dict[str, Any] = {}
         for name in ("tip_force", "tip_moment"):
             value = getattr(self, name)

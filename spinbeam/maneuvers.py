@@ -655,7 +655,13 @@ class Table(Maneuver):
         """Read a CSV with a header row ``t,theta`` or ``t,torque`` (extra columns ignored;
         ``hub_torque`` is read as ``torque``, so a ``spinbeam design`` table reads directly).
 
-        ``quantity`` picks the column when the file has both.
+        Parameters
+        ----------
+        path
+            The CSV file: a regular file of at most ``MAX_TABLE_BYTES`` (100 MiB;
+            the environment variable ``SPINBEAM_MAX_TABLE_BYTES`` raises it).
+        quantity
+            ``"theta"`` or ``"torque"``: the column, when the file has both.
         """
         if quantity is not None:
             check_choice("maneuver.quantity", quantity, QUANTITIES)

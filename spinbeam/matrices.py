@@ -178,6 +178,29 @@ class RitzMatrices:
 
     ``rows[name] @ e`` is the linear output signal ``name`` (e.g. ``tip_deflection``);
     ``damping`` is the elastic damping matrix ``C_e`` (``None``: undamped).
+
+    Parameters
+    ----------
+    beam, hub, tip, model
+        The inputs it was assembled from.
+    functions
+        The trial functions (:mod:`spinbeam.basis`).
+    mass, stiffness
+        ``M_e`` and ``K`` (N × N).
+    geometric, softening
+        ``K_σ`` (per unit ``θ̇²``) and the softening matrix (module docstring).
+    coupling
+        The hub coupling ``c`` (N).
+    rigid_inertia
+        ``μ``, the rigid inertia about the hub axis (kg m²).
+    rows
+        The output row of each linear signal, by name.
+    transform
+        The condensation of massless rotations (``e = T e_r``), or ``None``.
+    damping
+        ``C_e``, or ``None`` (undamped).
+    extra
+        Matrices of a family or variant beyond these (by name).
     """
 
     beam: Beam
@@ -203,18 +226,22 @@ class RitzMatrices:
 
     @property
     def tip_deflection_row(self) -> FloatArray:
+        """The output row of the tip deflection ``w(L)``: ``rows["tip_deflection"]``."""
         return self.rows["tip_deflection"]
 
     @property
     def tip_slope_row(self) -> FloatArray:
+        """The output row of the tip slope ``ψ(L)``: ``rows["tip_slope"]``."""
         return self.rows["tip_slope"]
 
     @property
     def root_moment_row(self) -> FloatArray:
+        """The output row of the root bending moment: ``rows["root_moment"]``."""
         return self.rows["root_moment"]
 
     @property
     def root_shear_row(self) -> FloatArray:
+        """The output row of the root shear force: ``rows["root_shear"]``."""
         return self.rows["root_shear"]
 
     @property
@@ -231,29 +258,69 @@ class RitzMatrices:
         return names
 
     def expand(self, e: ArrayLike) -> FloatArray:
-        """Coordinates ``[p; q]`` of the trial functions (undoes the condensation)."""
+        """Coordinates ``[p; q]`` of the trial functions (undoes the condensation).
+
+        Parameters
+        ----------
+        e
+            Coordinates of this model, shape ``(N,)`` or ``(T, N)``.
+        """
         e = np.asarray(e, dtype=float)
         return e if self.transform is None else e @ self.transform.T
 
     def centrifugal(self, variant: str) -> FloatArray:
-        """``K_c`` of the named variant (its :meth:`~spinbeam.variants.Variant.centrifugal`)."""
+        """``K_c`` of the named variant (its :meth:`~spinbeam.variants.Variant.centrifugal`).
+
+        Parameters
+        ----------
+        variant
+            A registered variant's name (``"paper"``, ...).
+        """
         return np.asarray(VARIANTS.get(variant).centrifugal(self))
 
     def critical_rate(self, variant: str) -> float:
         """Lowest constant spin rate at which ``K + θ̇² K_c`` of the named variant stops
-        being positive definite (rad/s); ``inf`` if it never does."""
+        being positive definite (rad/s); ``inf`` if it never does.
+
+        Parameters
+        ----------
+        variant
+            A registered variant's name (``"paper"``, ...).
+        """
         return float(VARIANTS.get(variant).critical_rate(self))
 
     def maps(self, x: ArrayLike) -> FieldMaps:
-        """Field maps at points ``x`` (m)."""
+        """Field maps at points ``x`` (m).
+
+        Parameters
+        ----------
+        x
+            Stations along the beam (m).
+        """
         return field_maps(self.functions, self.beam.length, x)
 
     def deflection(self, x: ArrayLike, e: ArrayLike) -> FloatArray:
-        """``w(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``: shape ``(…, len(x))``."""
+        """``w(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``: shape ``(…, len(x))``.
+
+        Parameters
+        ----------
+        x
+            Stations along the beam (m), in ``[0, L]``.
+        e
+            Coordinates, shape ``(N,)`` or ``(T, N)``.
+        """
         return self.expand(e) @ self.maps(x).w
 
     def rotation(self, x: ArrayLike, e: ArrayLike) -> FloatArray:
-        """``ψ(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``."""
+        """``ψ(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``.
+
+        Parameters
+        ----------
+        x
+            Stations along the beam (m), in ``[0, L]``.
+        e
+            Coordinates, shape ``(N,)`` or ``(T, N)``.
+        """
         return self.expand(e) @ self.maps(x).psi
 
     def _quadrature(self) -> tuple[FloatArray, FloatArray, FieldMaps]:
@@ -271,7 +338,13 @@ class RitzMatrices:
     def distributed_load(self, density: FloatArray | float) -> tuple[FloatArray, float]:
         """The generalised force of a transverse load ``f(x)`` (N/m, given at the quadrature
         points :meth:`quadrature_points` or as a constant): ``∫ f Φ_w dx`` on ``e`` and its
-        moment about the hub axis ``∫ f (R + x) dx`` (in-plane; 0 out of plane)."""
+        moment about the hub axis ``∫ f (R + x) dx`` (in-plane; 0 out of plane).
+
+        Parameters
+        ----------
+        density
+            ``f`` at the quadrature points (N/m), or one value for a uniform load.
+        """
         x, wq, q = self._quadrature()
         f = np.broadcast_to(np.asarray(density, dtype=float), x.shape)
         vector = self._reduce(q.w @ (wq * f))
@@ -284,7 +357,13 @@ class RitzMatrices:
 
     def axial_matrix(self, force: FloatArray) -> FloatArray:
         """``∫ N(x) Φ_w′Φ_w′ᵀ dx``: the geometric stiffness of an axial force ``N`` (N, given
-        at :meth:`quadrature_points`) acting along the beam."""
+        at :meth:`quadrature_points`) acting along the beam.
+
+        Parameters
+        ----------
+        force
+            The axial force ``N`` at the quadrature points (N, tension positive).
+        """
         _x, wq, q = self._quadrature()
         return _symmetric(self._reduce((q.dw * (wq * force)) @ q.dw.T))
 

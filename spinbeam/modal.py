@@ -206,24 +206,30 @@ class _Spectrum:
 class ModalResult(_Spectrum):
     """Natural frequencies and modes at one spin rate.
 
-    Attributes
+    Parameters
     ----------
     spin_rate
         Spin rate Ω (rad/s).
     free_hub
         Whether the hub is free (else held at constant rate).
+    variant
+        The model variant's name.
     eigenvalues
         ``ω²`` (rad²/s²); negative means the mode diverges (unstable).
     kinds
         ``"rigid"`` or ``"elastic"`` per mode.
     vectors
         Mass-normalised eigenvectors (coordinates ``e``, or ``[θ, e]`` with the hub free).
+    matrices
+        The Ritz matrices of the model.
     damping_ratios
         ζ of each mode of the damped system (``None`` when undamped; 0 for the rigid mode).
     complex_eigenvalues
         The eigenvalue ``−ζω + ω√(ζ²−1)`` of each mode of the damped system (complex with a
         positive imaginary part, the damped frequency, when underdamped); ``None`` when
         undamped.
+    case
+        The case the modes are of (``None`` for matrices given directly).
     """
 
     spin_rate: float
@@ -264,6 +270,8 @@ class ModalResult(_Spectrum):
 
     @property
     def stable(self) -> NDArray[np.bool_]:
+        """Per mode, whether ``ω² ≥ 0`` (a negative ``ω²`` diverges: beyond the critical
+        rate)."""
         return self.eigenvalues >= 0.0
 
     @property
@@ -306,10 +314,10 @@ class ModalResult(_Spectrum):
 
         Parameters
         ----------
-        count
-            How many modes.
         ax
             Axes to draw on (default: a new figure's).
+        count
+            How many modes.
         """
         x = np.linspace(0.0, self.matrices.beam.length, 201)
         w, _ = self.shapes(x)
@@ -460,6 +468,27 @@ class CampbellResult(_Spectrum):
     ``eigenvalues[i, k]`` is ω² of branch ``k`` (numbered by order at ``spin_rates[0]``) at
     ``spin_rates[i]``; ``mac[i, k]`` how well branch ``k`` at step ``i`` matches step ``i−1``
     (1 = identical shape). With the hub free, branch 0 is the rigid mode.
+
+    Parameters
+    ----------
+    spin_rates
+        The spin rates Ω (rad/s), increasing.
+    free_hub
+        Whether the hub is free (else held at constant rate).
+    variant
+        The model variant's name.
+    eigenvalues
+        ``ω²`` (rad²/s²) per spin rate and branch.
+    mac
+        The modal assurance criterion of each branch against the previous spin rate.
+    kinds
+        ``"rigid"`` or ``"elastic"`` per branch.
+    matrices
+        The Ritz matrices of the model.
+    derivatives
+        ``dω²/dΩ²`` of each branch at ``spin_rates[0]`` (``φᵀK_cφ``).
+    case
+        The case the diagram is of (``None`` for matrices given directly).
     """
 
     spin_rates: FloatArray
@@ -469,7 +498,7 @@ class CampbellResult(_Spectrum):
     mac: FloatArray
     kinds: tuple[str, ...]
     matrices: RitzMatrices = field(repr=False)
-    derivatives: FloatArray = field(repr=False)  # dω²/dΩ² at spin_rates[0], per branch
+    derivatives: FloatArray = field(repr=False)
     case: Case | None = field(default=None, repr=False)
 
     def _summary_lines(self) -> list[str]:
@@ -515,7 +544,13 @@ class CampbellResult(_Spectrum):
     def crossings(self, orders: int = 4) -> list[dict[str, Any]]:
         """Where each elastic branch crosses an excitation line ``ω = kΩ`` (k = 1 …
         ``orders``): ``mode``, ``order`` k, ``spin_rate`` and ``frequency`` (rad/s), found by
-        linear interpolation between the spin rates computed."""
+        linear interpolation between the spin rates computed.
+
+        Parameters
+        ----------
+        orders
+            The highest excitation order k.
+        """
         out = []
         offset = 1 if self.free_hub else 0
         for k, kind in enumerate(self.kinds):
@@ -539,6 +574,11 @@ class CampbellResult(_Spectrum):
         Returns ``exact`` (the eigenvalue derivative ``φᵀK_cφ`` at Ω = 0, when the diagram
         starts at 0) and ``fit`` (least squares over the points with ``Ω ≤ fit_max``; default
         the smaller of the largest Ω and a fifth of the first elastic frequency).
+
+        Parameters
+        ----------
+        fit_max
+            The largest spin rate of the fit (rad/s); default as above.
         """
         elastic = [k for k, kind in enumerate(self.kinds) if kind == "elastic"]
         if fit_max is None:
@@ -580,7 +620,23 @@ class CampbellResult(_Spectrum):
         **kwargs: Any,
     ) -> matplotlib.axes.Axes:
         """Frequencies against spin rate with the labelled ``kΩ`` lines and their crossings
-        (:func:`spinbeam.plotting.plot_campbell`; ``units``: rad/s, Hz or rpm)."""
+        (:func:`spinbeam.plotting.plot_campbell`).
+
+        Parameters
+        ----------
+        ax
+            Axes to draw on (default: a new figure's).
+        hz
+            Frequencies in Hz (the same as ``units="Hz"``).
+        units
+            ``"rad/s"``, ``"Hz"`` or ``"rpm"`` for both axes.
+        rigid
+            Draw the rigid branch of a free hub too.
+        orders
+            The excitation lines ``ω = kΩ`` drawn, k = 1 … ``orders``.
+        **kwargs
+            Passed to :meth:`matplotlib.axes.Axes.plot` for the branches.
+        """
         return plot_campbell(self, ax=ax, hz=hz, units=units, rigid=rigid, orders=orders, **kwargs)
 
 

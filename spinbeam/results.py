@@ -79,7 +79,7 @@ class SimulationResult:
     Every signal is an attribute (``result.tip_deflection``; SI units, see
     :mod:`spinbeam.signals`).
 
-    Attributes
+    Parameters
     ----------
     t
         The output times (s).
@@ -87,13 +87,29 @@ class SimulationResult:
         Signal name → array over ``t``, in registry order.
     coordinates, coordinate_rates
         Elastic coordinates ``e(t)`` and ``ė(t)``, shape ``(len(t), N)``.
+    case
+        The case that was run (``None`` only for a result built by hand).
+    matrices
+        The Ritz matrices it was integrated with.
     status
         ``"ok"``, ``"diverged"`` or ``"failed"``; if not ``"ok"`` the arrays stop where the
         integration stopped and ``message`` says when and why.
+    message
+        Why the run stopped early (empty when ``"ok"``).
     warnings
         Messages about the validity of the result (e.g. small-deflection range exceeded).
     stats
         Integrator statistics (steps, wall time, …).
+    linear_modes
+        The modes of the linear model the run was integrated in (reused by
+        :meth:`residual`).
+    refined
+        Summary values and signal peaks from a finer sampling than the outputs (see
+        :meth:`refined_at`); ``None``: the outputs resolve the response.
+    check_report
+        :func:`spinbeam.check`'s report, when the run was asked to check itself.
+    vibration
+        The residual vibration (:meth:`residual_vibration`), made with the run.
     """
 
     t: FloatArray
@@ -106,14 +122,9 @@ class SimulationResult:
     message: str = ""
     warnings: tuple[str, ...] = ()
     stats: dict[str, Any] = field(default_factory=dict)
-    #: the modes of the linear model the run was integrated in (reused by :meth:`residual`)
     linear_modes: Any = field(default=None, repr=False)
-    #: summary values and signal peaks from a finer sampling than the outputs (see
-    #: :meth:`refined_at`); ``None``: the outputs resolve the response
     refined: dict[str, Any] | None = field(default=None, repr=False)
-    #: :func:`spinbeam.check`'s report, when the run was asked to check itself
     check_report: Any = field(default=None, repr=False)
-    #: the residual vibration (:meth:`residual_vibration`), made with the run
     vibration: Residual | None = field(default=None, repr=False)
 
     def __getattr__(self, name: str) -> FloatArray:

@@ -565,7 +565,7 @@ def simulate(case: Case, *, strict: bool = False, warn: bool = True) -> Simulati
 class CheckReport:
     """How far a result can be trusted (see :func:`check`).
 
-    Attributes
+    Parameters
     ----------
     changes
         Summary quantity → relative change when the case is rerun finer (NaN where the

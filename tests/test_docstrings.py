@@ -3,23 +3,17 @@ python-control's docstring test does): every public function, class and method o
 ``spinbeam.__all__`` and of the documented submodules has a docstring, its Parameters section
 names exactly the signature's parameters, and nothing documented is missing from it.
 
-Gaps that predate this test are listed in ``tests/data/docstring_gaps.txt`` (one
-``code name`` a line): the list may only shrink. A new gap fails, and so does a listed one
-that has been fixed (remove its line). Regenerate the list with
-``python tests/test_docstrings.py``.
+The 145 gaps this test found when it was written have all been closed; any new one fails.
 """
 
 from __future__ import annotations
 
 import inspect
-import sys
-from pathlib import Path
 
 import pytest
 
 numpydoc_validate = pytest.importorskip("numpydoc.validate")
 
-GAPS = Path(__file__).with_name("data") / "docstring_gaps.txt"
 #: numpydoc's checks this test enforces: no docstring; a parameter undocumented, documented
 #: but absent, or documented out of order; a parameter without a type or description
 CHECKS = ("GL08", "PR01", "PR02", "PR03", "PR07", "PR10")
@@ -69,27 +63,8 @@ def problems() -> set[str]:
     return found
 
 
-def _listed() -> set[str]:
-    lines = GAPS.read_text(encoding="utf-8").splitlines()
-    return {line.strip() for line in lines if line.strip() and not line.startswith("#")}
-
-
-def test_no_new_docstring_gaps():
-    new = sorted(problems() - _listed())
-    assert not new, "document these (numpydoc codes: GL08 no docstring, PR01 undocumented "
-    "parameter, PR02 documented but absent, ...):\n" + "\n".join(new)
-
-
-def test_the_list_of_known_gaps_only_shrinks():
-    fixed = sorted(_listed() - problems())
-    assert not fixed, "fixed, remove from tests/data/docstring_gaps.txt:\n" + "\n".join(fixed)
-
-
-if __name__ == "__main__":
-    gaps = sorted(problems())
-    GAPS.write_text(
-        "# public docstrings that do not yet meet tests/test_docstrings.py (may only shrink)\n"
-        + "".join(f"{g}\n" for g in gaps),
-        encoding="utf-8",
-    )
-    print(f"wrote {GAPS}: {len(gaps)} gaps", file=sys.stderr)
+def test_every_public_docstring_matches_its_signature():
+    found = sorted(problems())
+    assert not found, "document these (numpydoc codes: GL08 no docstring, PR01 undocumented "
+    "parameter, PR02 documented but absent, PR03 out of order, PR07/PR10 no description or "
+    "type):\n" + "\n".join(found)

@@ -64,7 +64,7 @@ def _require(*modules: str) -> None:
 class SweepResult:
     """A finished study: the xarray Dataset and what this run did.
 
-    Attributes
+    Parameters
     ----------
     dataset
         The Dataset (lazily read from the store): one dimension per axis, named as its
@@ -73,6 +73,10 @@ class SweepResult:
         Cases computed by this call (0 when opened with :func:`open_sweep`).
     seconds
         Wall time of this call.
+    path
+        The store it was read from (``None`` for a study held in memory).
+    notes
+        What the run noticed (cases refused, chunks recomputed, ...), one line each.
     """
 
     dataset: xarray.Dataset
@@ -83,6 +87,7 @@ class SweepResult:
 
     @property
     def axes(self) -> list[str]:
+        """The study's axes (dotted keys), in the Dataset's dimension order."""
         return [str(d) for d in self.dataset["status"].dims]
 
     def counts(self) -> dict[str, int]:
@@ -115,6 +120,17 @@ class SweepResult:
 
         The other axes must be fixed by ``select`` (``**{"model.variant": "paper"}``) unless
         they have one value. Returns the axes.
+
+        Parameters
+        ----------
+        x, y
+            The axes to plot over (default: the study's, in order).
+        var
+            A summary value (:data:`spinbeam.summary.SUMMARIES`).
+        ax
+            Axes to draw on (default: a new figure's).
+        **select
+            A value for each other axis, by its dotted key.
         """
         if var not in SUMMARY_UNITS or var not in self.dataset:
             raise ConfigError("var", "one of " + ", ".join(SUMMARY_UNITS), var)
