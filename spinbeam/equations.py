@@ -44,11 +44,11 @@ from spinbeam.matrices import RitzMatrices
 from spinbeam.piecewise import BatchPiecewise, linear_combination
 from spinbeam.solvers.linear import Oscillators, oscillators
 from spinbeam.solvers.problem import CompiledRemainder, KnownForcing, ModalProblem
+from spinbeam.steady import SteadySpin, steady_spin
 
 if TYPE_CHECKING:
     from spinbeam.inputs import Case
     from spinbeam.signals import Context
-    from spinbeam.steady import SteadySpin
 
 __all__ = ["RitzEquations", "RitzRemainder"]
 
@@ -223,8 +223,6 @@ class RitzEquations:
         spin_rate
             The steady hub rate Ω (rad/s).
         """
-        from spinbeam.steady import steady_spin
-
         return steady_spin(self.case, spin_rate, free_hub=self.free_hub, matrices=self.matrices)
 
     def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:

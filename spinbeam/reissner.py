@@ -62,11 +62,11 @@ from spinbeam.solvers.driver import integrate_states
 from spinbeam.solvers.implicit import CollocationStepper
 from spinbeam.solvers.linear import Oscillators
 from spinbeam.solvers.problem import ModalProblem
+from spinbeam.steady import SteadySpin
 
 if TYPE_CHECKING:
     from spinbeam.inputs import Beam, Case, Hub, ModelOptions, Tip
     from spinbeam.signals import Context
-    from spinbeam.steady import SteadySpin
 
 __all__ = [
     "ExactEquations",
@@ -502,8 +502,6 @@ class ExactEquations(RitzEquations):
         spin_rate
             The steady hub rate Ω (rad/s).
         """
-        from spinbeam.steady import SteadySpin
-
         m = self.exact
         rate = float(spin_rate)
         e = self.spin_equilibrium(rate)
