@@ -226,12 +226,15 @@ def test_a_store_with_damaged_metadata_is_one_line_with_the_way_out(cli, tmp_pat
 
 
 # ------------------------------------------------------------------ one writer, clean kills
-def _slow_study(tmp_path: Path) -> Path:
+def _slow_study(tmp_path: Path, rtol: float = 1e-6) -> Path:
+    """120 torque-drive cases: a few seconds on two workers (at a tighter ``rtol``, longer:
+    for a test that must catch the sweep running)."""
     study = tmp_path / "slow.toml"
     study.write_text(
         'base = "paper-hL0.10"\n[set]\n"model.drive" = "torque"\n[axes]\n'
         '"maneuver.duration" = { start = 0.02, stop = 0.3, num = 40, scale = "log" }\n'
         '"model.variant" = ["linear", "paper", "full"]\n[simulation]\nt_end = 0.5\n'
+        f"rtol = {rtol!r}\n"
     )
     return study
 
@@ -312,7 +315,7 @@ def test_kill_9_of_a_sweep_leaves_no_process_and_the_next_run_resumes(tmp_path):
     [(signal.SIGINT, 130, "spinbeam: interrupted"), (signal.SIGTERM, 143, "spinbeam: terminated")],
 )
 def test_a_signal_to_the_whole_group_gives_one_line(tmp_path, signum, code, line):
-    study = _slow_study(tmp_path)
+    study = _slow_study(tmp_path, rtol=1e-9)  # still running when the signal comes
     out = tmp_path / "s.zarr"
     run = _start(study, out, "--workers", "2", "--quiet")
     _wait_for(lambda: len(_children(run.pid)) >= 2)

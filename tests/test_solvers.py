@@ -275,3 +275,26 @@ def test_radau_runs_through_the_same_driver():
     etd = _run(_problem(omegas, _duffing, u0=[1.0, 0.5, 0.0, 0.0]), t, rtol=1e-10)[0]
     assert sol.status[0] == Status.OK and sol.steps[0] > 10
     assert np.abs(store - etd).max() < 1e-7
+
+
+def test_the_step_limit_lapses_while_the_remainder_is_negligible():
+    # after a rest-to-rest torque maneuver the free hub's θ̇² terms are of the order of the
+    # residual vibration squared: the 1/16-period limit on staged steps (etd.MAX_STEP_PERIODS)
+    # used to cost 1950 steps over the 0.4 s after the paper's maneuver; with it lifted while
+    # the remainder's contribution is below a tenth of the tolerance, ~180. The residual is
+    # as accurate as before: its peak within 1e-7 of the peak during the maneuver of an
+    # rtol = 1e-11 run's (the controller's target is rtol = 1e-6 of the peak)
+    import spinbeam
+
+    def run(t_end, rtol=1e-6):
+        config = {"preset": "paper-hL0.10", "model": {"drive": "torque"},
+                  "simulation": {"t_end": t_end, "rtol": rtol}}  # fmt: skip
+        return spinbeam.run(config)
+
+    during, whole = run(0.1), run(0.5)
+    assert whole.stats["steps"] - during.stats["steps"] < 400
+    reference = run(0.5, rtol=1e-11).summary()
+    mine = whole.summary()
+    peak = reference["peak_tip_deflection_during"]
+    for key in ("peak_tip_deflection_during", "peak_tip_deflection_after"):
+        assert abs(mine[key] - reference[key]) <= 1e-7 * peak

@@ -233,6 +233,45 @@ def _norms(d, wel, wrig):
 
 
 @numba.njit(cache=True)
+def _remainder_rate(gu, ga, gb, gc, n, wel, wrig):
+    """The largest norms (elastic, rigid) of the remainder ``[0; g]`` at a step's samples:
+    ``r_u``, the midpoint mean ``(r_a + r_b)/2`` and ``r_c`` (the dense output's values)."""
+    top_el = 0.0
+    top_rig = 0.0
+    for which in range(3):
+        el = 0.0
+        rig = 0.0
+        for i in range(n):
+            if which == 0:
+                v = gu[i]
+            elif which == 1:
+                v = 0.5 * (ga[i] + gb[i])
+            else:
+                v = gc[i]
+            sq = v * v
+            el += wel[n + i] * sq
+            rig += wrig[n + i] * sq
+        top_el = max(top_el, math.sqrt(el))
+        top_rig = max(top_rig, math.sqrt(rig))
+    return top_el, top_rig
+
+
+@numba.njit(cache=True)
+def _relaxed_cap(hmax, longest, share, rtol, floor, pk_el, new_el, pk_rig, new_rig, r_el, r_rig):
+    """The step cap after an accepted step: ``hmax``, or longer while the remainder's whole
+    contribution over the step stays below ``share`` of the tolerance (see
+    :data:`spinbeam.solvers.etd.NEGLIGIBLE_REMAINDER`)."""
+    allowed = longest
+    if r_el > 0.0:
+        allowed = min(allowed, share * rtol * max(floor * pk_el, new_el) / r_el)
+    if r_rig > 0.0:
+        allowed = min(allowed, share * rtol * max(floor * pk_rig, new_rig) / r_rig)
+    if allowed <= hmax:
+        return hmax
+    return math.exp(math.floor(math.log(allowed) / _LADDER) * _LADDER)
+
+
+@numba.njit(cache=True)
 def _lookup(cache_h, cache_n, h):
     for c in range(cache_n[0]):
         if cache_h[c] == h:
@@ -273,6 +312,8 @@ def advance(
     max_steps,
     h0,
     hmax,
+    longest,
+    share,
     top,
     rec_t,
     rec_h,
@@ -287,7 +328,8 @@ def advance(
     accepted step. Returns (status, steps, rejected, t reached).
 
     When the record is full (status FULL) the state before the step that did not fit goes
-    to ``resume`` (t, h, the two peak norms, steps, rejected, the next stop, and 1) and
+    to ``resume`` (t, h, the two peak norms, steps, rejected, the next stop, 1 and the step
+    cap then in force) and
     ``u_resume``; called again with these (``u0 = u_resume``) and a larger record holding
     the rows so far, it goes on exactly as if the record had been large enough. ``resume``
     all zeros is a fresh start."""
@@ -314,6 +356,9 @@ def advance(
     cache_next = 0
     u = u0.copy()
     hmax = math.exp(math.floor(math.log(hmax) / _LADDER) * _LADDER)
+    cap_now = hmax
+    if resume[7] != 0.0:
+        cap_now = resume[8]
     if resume[7] == 0.0:  # a fresh start at t = 0 from u0
         t = 0.0
         h = math.exp(math.floor(math.log(min(h0, hmax)) / _LADDER) * _LADDER)
@@ -352,8 +397,8 @@ def advance(
         target = stops[istop]
         remaining = target - t
         exact = t >= zero_after
-        if h > hmax:
-            h = hmax
+        if h > cap_now:
+            h = cap_now
         landing = exact or h >= remaining * (1.0 - 1e-9)
         size = remaining if landing else h
         # coefficients (cached per size)
@@ -533,6 +578,7 @@ def advance(
                 resume[5] = rejected
                 resume[6] = istop
                 resume[7] = 1.0
+                resume[8] = cap_now
                 for i in range(d):
                     u_resume[i] = u[i]
                 return FULL, steps, rejected, t
@@ -559,6 +605,11 @@ def advance(
                 u[i] = new[i]
             pk_el = max(pk_el, new_el)
             pk_rig = max(pk_rig, new_rig)
+            if staged:
+                r_el, r_rig = _remainder_rate(gu, ga, gb, gc, n, wel, wrig)
+                cap_now = _relaxed_cap(
+                    hmax, longest, share, rtol, floor, pk_el, new_el, pk_rig, new_rig, r_el, r_rig
+                )
             value = 0.0
             for i in range(d):
                 value += mon[i] * u[i]

@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spinbeam.solvers.controller import StepController, on_ladder
+from spinbeam.solvers.etd import relaxed_cap
 
 __all__ = ["Solution", "Status", "integrate", "integrate_states"]
 
@@ -105,9 +106,11 @@ def integrate(
     h = np.full(batch, 1e-3) if first_step is None else np.array(first_step, dtype=float)
     cap = np.full(batch, np.inf) if max_step is None else np.array(max_step, dtype=float)
     cap = np.where(np.isfinite(cap), cap, max(t_end - t0, 1.0))
+    longest = max(t_end - t0, 1.0)
     if fixed_step is None:
         cap = on_ladder(cap)
         h = on_ladder(np.minimum(h, cap))
+    cap_now = cap.copy()  # relaxed while the remainder is negligible (etd.relaxed_cap)
     active = np.ones(batch, dtype=bool)
     status = [Status.OK] * batch
     message = [""] * batch
@@ -147,7 +150,7 @@ def integrate(
         target = table[idx, k[idx]]
         remaining = target - tt
         exact = tt >= zero_after[idx]
-        h[idx] = np.minimum(h[idx], cap[idx])
+        h[idx] = np.minimum(h[idx], cap_now[idx])
         proposal = h[idx] if fixed_step is None else np.full(idx.size, float(fixed_step))
         landing = exact | (proposal >= remaining * (1.0 - 1e-9))
         size = np.where(landing, remaining, proposal)
@@ -208,6 +211,14 @@ def integrate(
             if controlled:
                 peak_el[cases] = np.maximum(peak_el[cases], att.size[0][cols])
                 peak_rig[cases] = np.maximum(peak_rig[cases], att.size[1][cols])
+                if att.remainder_rate is not None and fixed_step is None:
+                    assert controller is not None
+                    cap_now[cases] = relaxed_cap(
+                        cap[cases], longest, controller.rtol, controller.floor,
+                        (peak_el[cases], peak_rig[cases]),
+                        (att.size[0][cols], att.size[1][cols]),
+                        (att.remainder_rate[0][cols], att.remainder_rate[1][cols]),
+                    )  # fmt: skip
             if monitor is not None and limit is not None:
                 value = monitor(att.new[:, cols], cases)
                 bad = ~np.isfinite(value) | (np.abs(value) > limit[cases])

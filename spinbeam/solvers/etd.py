@@ -30,10 +30,20 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from spinbeam.solvers.controller import on_ladder
 from spinbeam.solvers.phi import blocks_from, eigenvalues
 from spinbeam.solvers.problem import ModalProblem
 
-__all__ = ["ETDRK4", "MAX_STEP_PERIODS", "Attempt", "DenseBlock", "first_step", "max_step"]
+__all__ = [
+    "ETDRK4",
+    "MAX_STEP_PERIODS",
+    "NEGLIGIBLE_REMAINDER",
+    "Attempt",
+    "DenseBlock",
+    "first_step",
+    "max_step",
+    "relaxed_cap",
+]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -56,6 +66,9 @@ class Attempt:
     t_new: FloatArray | None = None  # set by self-controlled steppers only
     failure: str | None = None  # a self-controlled stepper that could not continue says why
     interpolant: object = None  # a self-controlled stepper's dense output
+    #: (elastic, rigid) norms of the largest remainder ``r`` sampled by the step (``None``:
+    #: an exact step), for :func:`relaxed_cap`
+    remainder_rate: tuple[FloatArray, FloatArray] | None = None
 
     @classmethod
     def step_taken(
@@ -291,9 +304,15 @@ class ETDRK4:
         err = h * (-2.0 * p2u + 4.0 * p3u + 2.0 * p2ab - 4.0 * p3ab + 4.0 * p3c - 2.0 * p2c)
         c1 = -3.0 * r_u + 2.0 * r_ab - r_c
         c2 = 2.0 * r_u - 2.0 * r_ab + 2.0 * r_c
-        return Attempt(
-            cases, t, h, u, new, self.norms(err, sel), self.norms(new, sel), taylor, (r_u, c1, c2)
+        sampled = [self.norms(r, sel) for r in (r_u, 0.5 * r_ab, r_c)]
+        rate = (
+            np.maximum(np.maximum(sampled[0][0], sampled[1][0]), sampled[2][0]),
+            np.maximum(np.maximum(sampled[0][1], sampled[1][1]), sampled[2][1]),
         )
+        return Attempt(
+            cases, t, h, u, new, self.norms(err, sel), self.norms(new, sel), taylor, (r_u, c1, c2),
+            remainder_rate=rate,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ dense output
     def dense_block(self, att: Attempt, cols: IntArray) -> DenseBlock:
@@ -380,6 +399,48 @@ class ETDRK4:
 #: with 1/8 of a period it was 3 times too large; with 1/16 it is within 0.4 % of a run at
 #: rtol = 1e-11 (and within 0.06 % on two other points).
 MAX_STEP_PERIODS = 1.0 / 16.0
+
+#: The limit lapses while the remainder is negligible: a step may be longer than
+#: :data:`MAX_STEP_PERIODS` when the remainder's whole contribution over it, the largest
+#: sampled ``‖r‖`` times the step, is at most this share of the step's tolerance
+#: (``rtol`` times the state's norm, as the controller measures it). Then however badly its
+#: samples resolve the remainder, the error they can make stays within the tolerance: e.g.
+#: the free hub after a rest-to-rest torque maneuver, where the θ̇² terms are of the order
+#: of the residual vibration squared. The share is measured after the last accepted step.
+NEGLIGIBLE_REMAINDER = 0.1
+
+
+def relaxed_cap(
+    cap: FloatArray,
+    longest: float,
+    rtol: float,
+    floor: float,
+    peak: tuple[FloatArray, FloatArray],
+    size: tuple[FloatArray, FloatArray],
+    rate: tuple[FloatArray, FloatArray],
+) -> FloatArray:
+    """The step cap per case after an accepted staged step (:data:`NEGLIGIBLE_REMAINDER`).
+
+    Parameters
+    ----------
+    cap
+        :func:`max_step`'s cap (on the step-size ladder).
+    longest
+        The longest step allowed at all (the interval).
+    rtol, floor
+        The controller's tolerance and its floor on the peak norm.
+    peak, size
+        (elastic, rigid) norms: the largest so far and the new state's.
+    rate
+        (elastic, rigid) norms of the largest remainder the step sampled.
+    """
+    allowed = np.full(cap.shape, float(longest))
+    for p, s, r in zip(peak, size, rate, strict=True):
+        tolerance = NEGLIGIBLE_REMAINDER * rtol * np.maximum(floor * p, s)
+        ratio = tolerance / np.where(r > 0.0, r, 1.0)
+        allowed = np.where(r > 0.0, np.minimum(allowed, ratio), allowed)
+    relaxed = on_ladder(np.maximum(allowed, 1e-300))
+    return np.where(allowed <= cap, cap, relaxed)
 
 
 def max_step(stepper: ETDRK4) -> FloatArray:

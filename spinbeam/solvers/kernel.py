@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spinbeam.solvers.driver import Status
-from spinbeam.solvers.etd import ETDRK4, first_step, max_step
+from spinbeam.solvers.etd import ETDRK4, NEGLIGIBLE_REMAINDER, first_step, max_step
 from spinbeam.solvers.problem import CompiledRemainder, ModalProblem
 
 __all__ = [
@@ -180,6 +180,7 @@ def integrate_compiled(
     if not math.isfinite(hmax):
         hmax = max(t_end, 1.0)
     top = max(3, degree + 1)
+    longest = max(t_end, 1.0)
     # one record per accepted step: exact problems take one step per stop. A full record is
     # grown fourfold, its rows kept, and the kernel goes on from where it stopped. Only
     # rec_staged needs clearing: the kernels read rec_c and rec_tay only where advance
@@ -191,15 +192,16 @@ def integrate_compiled(
     rec_staged = np.zeros(capacity, dtype=np.bool_)
     rec_c = np.empty((capacity, 3, 2 * n))
     rec_tay = np.empty((capacity, max(nf_used, 1), 8))
-    resume = np.zeros(8)
+    resume = np.zeros(9)
     u_resume = np.empty(2 * n)
     start_u = u0
     advance: Any = k.advance
     while True:
         code, steps, rejected, t_reached = advance(
             omega, zeta, wel, wrig, start_u, fvec, pbreaks, ptable, pdeg, *form.arguments(),
-            zero_after, stop_array, mon, limit, rtol, floor, max_steps, h0, hmax, top,
-            rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay, resume, u_resume,
+            zero_after, stop_array, mon, limit, rtol, floor, max_steps, h0, hmax, longest,
+            NEGLIGIBLE_REMAINDER, top, rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay, resume,
+            u_resume,
         )  # fmt: skip
         if code != k.FULL:
             break
