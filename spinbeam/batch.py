@@ -46,6 +46,7 @@ from spinbeam.solvers import (
     ETDRK4,
     ModalProblem,
     StepController,
+    Trajectory,
     first_step,
     integrate,
     kernel,
@@ -89,13 +90,6 @@ def _signals(histories: tuple[str, ...]) -> tuple[str, ...]:
     """The signals a case computes: those the summaries read, and the histories asked for."""
     needed = [s for _name, entry in SUMMARIES.items() for s in entry.signals]
     return tuple(dict.fromkeys((*_BASE, *needed, *histories)))
-
-
-def _outcome(
-    case: Case, eom: Any, out: dict[str, Any], histories: tuple[str, ...], keep: bool
-) -> CaseOutcome:
-    result = finish(case, eom, out, signals=_signals(histories))
-    return _from_result(case, result, histories, keep)
 
 
 def _from_result(
@@ -155,7 +149,7 @@ class _SharedModels:
         return eom
 
 
-def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int, dict[str, Any]]:
+def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int, Trajectory]:
     """Integrate cases of one drive, size and output grid as one NumPy batch."""
     problems, bases = [], []
     for _index, _case, eom in items:
@@ -200,14 +194,14 @@ def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int,
         u = store[:, :reached, b]
         if osc.transform is not None:
             u = osc.transform @ u
-        outs[index] = {
-            "t": t_out[:reached].copy(),
-            "y": modes.vectors @ u[:n],
-            "yd": modes.vectors @ u[n:],
-            "status": sol.status[b],
-            "message": sol.message[b],
-            "t_stop": float(sol.t_stop[b]),
-            "stats": {
+        outs[index] = Trajectory(
+            t=t_out[:reached].copy(),
+            y=modes.vectors @ u[:n],
+            yd=modes.vectors @ u[n:],
+            status=sol.status[b],
+            message=sol.message[b],
+            t_stop=float(sol.t_stop[b]),
+            stats={
                 "method": "etd (batch)",
                 "steps": int(sol.steps[b]),
                 "rejected": int(sol.rejected[b]),
@@ -215,7 +209,7 @@ def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int,
                 "batch": batch.batch,
                 "seconds": sol.seconds,
             },
-        }
+        )
     return outs
 
 
@@ -271,7 +265,7 @@ def _run_batch(
     for item in prepared:
         index, case, eom = item
         sim = case.simulation
-        compiled = not getattr(eom, "stackable", True)  # integrated on its own
+        compiled = not eom.stackable  # integrated on its own
         if use_compiled and sim.method == "etd" and not compiled:
             problem = eom.modal_problem(sim.t_end)[0]
             compiled = kernel.supports(problem)

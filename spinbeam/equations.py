@@ -32,7 +32,7 @@ obeys ``dh/dt = M θ̇ − ėᵀC_e ė`` exactly for the conservative variants.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg
@@ -42,6 +42,7 @@ from spinbeam.eigen import Modes, damping_matrix, free_hub_modes, generalized_mo
 from spinbeam.errors import ConfigError
 from spinbeam.matrices import RitzMatrices
 from spinbeam.piecewise import BatchPiecewise, linear_combination
+from spinbeam.solvers.driver import Trajectory
 from spinbeam.solvers.linear import Oscillators, oscillators
 from spinbeam.solvers.problem import CompiledRemainder, KnownForcing, ModalProblem
 from spinbeam.steady import SteadySpin, steady_spin
@@ -50,7 +51,7 @@ if TYPE_CHECKING:
     from spinbeam.inputs import Case
     from spinbeam.signals import Context
 
-__all__ = ["RitzEquations", "RitzRemainder"]
+__all__ = ["EquationsOfMotion", "RitzEquations", "RitzRemainder"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -63,6 +64,84 @@ def _quadratic(a: FloatArray, x: FloatArray) -> FloatArray:
 
 def _columns(a: FloatArray) -> FloatArray:
     return a if a.ndim == 2 else a[:, None]
+
+
+@runtime_checkable
+class EquationsOfMotion(Protocol):
+    """What the simulation, the outputs and the analyses ask of a case's equations of motion:
+    the seam between the physics and everything after it (:class:`RitzEquations` is the
+    implementation; the geometrically exact beam's subclasses it).
+
+    ``y`` is ``[θ; e]`` for a free hub (``offset = 1``) and ``e`` for a clamped one; arrays
+    of states have one column per time.
+    """
+
+    case: Case
+    matrices: RitzMatrices
+    free_hub: bool
+    offset: int
+    #: integrated with other cases in one NumPy batch (else one at a time)
+    stackable: bool
+    #: the variant's centrifugal matrix ``K_c`` (``None``: no θ̇² stiffness)
+    centrifugal: FloatArray | None
+    #: the linear part ``M₀ ÿ + C₀ ẏ + K₀ y`` (``damping`` ``None``: undamped)
+    mass: FloatArray
+    stiffness: FloatArray
+    damping: FloatArray | None
+
+    @property
+    def size(self) -> int:
+        """Number of coordinates of ``y``."""
+
+    def modes(self) -> Modes:
+        """The modes of the linear part (the integrator's and the outputs')."""
+
+    def critical_rate(self) -> float:
+        """The variant's critical spin rate (rad/s; ``inf``: none)."""
+
+    def below_critical_rate(self, rate: float) -> bool:
+        """Whether ``|rate|`` is at most the critical rate."""
+
+    def initial_state(self) -> tuple[FloatArray, FloatArray]:
+        """``y`` and ``ẏ`` at t = 0."""
+
+    def remainder_vanishes_after(self) -> float:
+        """The time after which the equations are linear (``inf``: never)."""
+
+    def modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
+        """The modal problem the exponential integrator advances."""
+
+    def integrate(self, t_out: FloatArray) -> Trajectory | None:
+        """Its own integration at ``t_out``, or ``None`` to be integrated as a modal problem."""
+
+    def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ÿ`` from the equations of motion."""
+
+    def modal_accelerations(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ÿ`` in the coordinates of :meth:`modes`."""
+
+    def hub_motion(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+        """θ, θ̇ and θ̈ (``None`` when not known without ``ÿ``) at the states given."""
+
+    def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
+        """θ̈ of a free hub without solving for ``ÿ``, when the model allows it."""
+
+    def elastic(self, y: FloatArray) -> FloatArray:
+        """The elastic coordinates ``e`` inside ``y``."""
+
+    def output_row(self, row: FloatArray) -> FloatArray:
+        """A row acting on ``e`` extended to act on ``y``."""
+
+    def diagnose(self, y: FloatArray) -> dict[str, float]:
+        """Numbers that explain a divergence (the largest deflection over the length, ...)."""
+
+    def about_spin(self, spin_rate: float) -> SteadySpin:
+        """The linear system about steady spin at ``spin_rate``."""
+
+    def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
+        """The angular momentum about the hub axis at one state of a free hub."""
 
 
 class RitzEquations:
@@ -224,6 +303,19 @@ class RitzEquations:
             The steady hub rate Ω (rad/s).
         """
         return steady_spin(self.case, spin_rate, free_hub=self.free_hub, matrices=self.matrices)
+
+    def integrate(self, t_out: FloatArray) -> Trajectory | None:
+        """``None``: these equations are integrated through their modal problem
+        (:meth:`modal_problem`) by the integrator ``simulation.method`` names. Equations
+        that bring their own stepper return its :class:`~spinbeam.solvers.Trajectory` at the
+        outputs ``t_out`` (the geometrically exact beam does).
+
+        Parameters
+        ----------
+        t_out
+            The output times (s).
+        """
+        return None
 
     def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
         """The angular momentum about the hub axis at one state of a free hub, ``μθ̇ + cᵀė``

@@ -948,8 +948,8 @@ class _Objective:
         with np.errstate(all="ignore"):
             out = integrate_case(c, equations_of(c), np.array([0.0, self.duration]))
         self.evaluations += 1
-        y, yd = np.asarray(out["y"]), np.asarray(out["yd"])
-        return y[:, -1], yd[:, -1], str(out["status"])
+        y, yd = np.asarray(out.y), np.asarray(out.yd)
+        return y[:, -1], yd[:, -1], str(out.status)
 
     def residuals(self, x: FloatArray, reference: bool = False) -> FloatArray:
         if reference:

@@ -58,7 +58,7 @@ from spinbeam.equations import RitzEquations
 from spinbeam.errors import ConfigError
 from spinbeam.matrices import RitzMatrices, _gauss, assemble, field_maps
 from spinbeam.solvers import kernel
-from spinbeam.solvers.driver import integrate_states
+from spinbeam.solvers.driver import Trajectory, integrate_states
 from spinbeam.solvers.implicit import CollocationStepper
 from spinbeam.solvers.linear import Oscillators
 from spinbeam.solvers.problem import ModalProblem
@@ -829,9 +829,9 @@ class ExactEquations(RitzEquations):
         out = -(self._inverse @ self.residual(t_arr, y2, yd2, np.zeros_like(y2)))
         return out[:, 0] if single else out
 
-    def integrate(self, t_out: FloatArray) -> dict[str, Any]:
+    def integrate(self, t_out: FloatArray) -> Trajectory:
         """Integrate at the outputs ``t_out`` with the implicit collocation stepper (physical
-        states, the same dictionary as the other integrators)."""
+        states: a :class:`~spinbeam.solvers.Trajectory`, as from the other integrators)."""
         sim = self.case.simulation
         y0, yd0 = self.initial_state()
         d = y0.size
@@ -867,9 +867,9 @@ class ExactEquations(RitzEquations):
                 stops=tuple(self.maneuver.breakpoints),
                 max_steps=sim.max_steps,
             )
-        out["stats"] = {
+        out.stats = {
             "method": "radau iia (implicit)",
-            **out["stats"],
+            **out.stats,
             "rejected": stepper.rejected,
             "newton_iterations": stepper.iterations,
             "newton_failures": stepper.newton_failures,

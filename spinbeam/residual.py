@@ -47,6 +47,7 @@ from numpy.typing import NDArray
 from spinbeam.registry import VARIANTS
 
 if TYPE_CHECKING:
+    from spinbeam.equations import EquationsOfMotion
     from spinbeam.inputs import Case
 
 __all__ = ["Residual", "ResidualMode", "residual_vibration"]
@@ -100,7 +101,7 @@ class Residual:
 
 
 def _control_jacobian(
-    case: Case, eom: Any, t: float, y: FloatArray, yd: FloatArray
+    case: Case, eom: EquationsOfMotion, t: float, y: FloatArray, yd: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """``∂M/∂y`` and ``∂M/∂ẏ`` of the feedback law at the state, by central differences."""
     control = case.control
@@ -136,7 +137,7 @@ def _control_jacobian(
 
 def residual_vibration(
     case: Case,
-    eom: Any,
+    eom: EquationsOfMotion,
     t: FloatArray,
     theta: FloatArray,
     theta_dot: FloatArray,
@@ -182,10 +183,7 @@ def residual_vibration(
                 break
             system = eom.about_spin(rate)
     simple = (
-        case.control is None
-        and system.damping is None
-        and (rate == 0.0 or not variant.rate_terms)
-        and hasattr(eom, "modes")
+        case.control is None and system.damping is None and (rate == 0.0 or not variant.rate_terms)
     )
     if simple:  # undamped, open loop, the equations' own linear model: its real modes
         out = _real_modes(eom, system, float(t[k]), y, yd, rate)
@@ -273,7 +271,7 @@ def residual_vibration(
 
 
 def _real_modes(
-    eom: Any, system: Any, t: float, y: FloatArray, yd: FloatArray, rate: float
+    eom: EquationsOfMotion, system: Any, t: float, y: FloatArray, yd: FloatArray, rate: float
 ) -> Residual:
     """The undamped open-loop case in the equations' own real modes (the same numbers as
     the general path, without its eigenvalue problem): ``x_k − x_eq = −ẍ_k/ω_k²``, the

@@ -19,6 +19,7 @@ import scipy.linalg
 
 from spinbeam.config import load_config
 from spinbeam.eigen import check_rounding, generalized_modes
+from spinbeam.equations import EquationsOfMotion
 from spinbeam.errors import (
     AccuracyWarning,
     ConfigError,
@@ -37,6 +38,7 @@ from spinbeam.solvers import (
     MAX_STEP_PERIODS,
     RadauStepper,
     StepController,
+    Trajectory,
     first_step,
     integrate,
     integrate_states,
@@ -48,16 +50,16 @@ from spinbeam.summary import peak_step
 __all__ = ["CheckReport", "check", "run", "simulate"]
 
 
-def _physical(vectors: np.ndarray, x: np.ndarray, eom: Any) -> np.ndarray:
+def _physical(vectors: np.ndarray, x: np.ndarray, eom: EquationsOfMotion) -> np.ndarray:
     """``Φ x`` (coordinates as rows); when the elastic coordinates are all of them (the
     velocity drive) made as a (time, coordinate) array, the layout of the result's
     coordinates, which then need no transposed copy."""
-    if getattr(eom, "offset", 0) == 0:
+    if eom.offset == 0:
         return np.asarray((x.T @ vectors.T).T)
     return np.asarray(vectors @ x)
 
 
-def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
+def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Trajectory:
     sim = case.simulation
     problem, modes, osc = eom.modal_problem(float(t_out[-1]))
     n = modes.vectors.shape[1]
@@ -66,15 +68,15 @@ def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
         u = fast.states
         if osc.transform is not None:  # non-classical damping: companion → modal coordinates
             u = osc.transform @ u
-        return {
-            "t": t_out[: u.shape[1]].copy(),
-            "y": _physical(modes.vectors, u[:n], eom),
-            "yd": _physical(modes.vectors, u[n:], eom),
-            "modal": (modes, u[:n], u[n:]),
-            "status": fast.status,
-            "message": fast.message,
-            "t_stop": fast.t_stop,
-            "stats": {
+        return Trajectory(
+            t=t_out[: u.shape[1]].copy(),
+            y=_physical(modes.vectors, u[:n], eom),
+            yd=_physical(modes.vectors, u[n:], eom),
+            modal=(modes, u[:n], u[n:]),
+            status=fast.status,
+            message=fast.message,
+            t_stop=fast.t_stop,
+            stats={
                 "method": "etd (compiled)",
                 "steps": fast.steps,
                 "rejected": fast.rejected,
@@ -82,7 +84,7 @@ def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
                 "highest_frequency": float(np.max(modes.omega)),
                 "seconds": fast.seconds,
             },
-        }
+        )
     stepper = ETDRK4(problem)
     store = np.empty((problem.u0.shape[0], t_out.size))
 
@@ -115,15 +117,15 @@ def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
         u = osc.transform @ u
     y = modes.vectors @ u[:n]
     yd = modes.vectors @ u[n:]
-    return {
-        "t": t_out[:reached].copy(),
-        "y": y,
-        "yd": yd,
-        "modal": (modes, u[:n], u[n:]),
-        "status": sol.status[0],
-        "message": sol.message[0],
-        "t_stop": float(sol.t_stop[0]),
-        "stats": {
+    return Trajectory(
+        t=t_out[:reached].copy(),
+        y=y,
+        yd=yd,
+        modal=(modes, u[:n], u[n:]),
+        status=sol.status[0],
+        message=sol.message[0],
+        t_stop=float(sol.t_stop[0]),
+        stats={
             "method": "etd",
             "steps": int(sol.steps[0]),
             "rejected": int(sol.rejected[0]),
@@ -131,10 +133,10 @@ def _integrate_etd(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
             "highest_frequency": float(np.max(modes.omega)),
             "seconds": sol.seconds,
         },
-    }
+    )
 
 
-def _integrate_radau(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
+def _integrate_radau(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Trajectory:
     sim = case.simulation
     y0, yd0 = eom.initial_state()
     stepper = RadauStepper(
@@ -155,28 +157,28 @@ def _integrate_radau(eom: Any, t_out: np.ndarray, case: Case) -> dict[str, Any]:
         stops=tuple(case.maneuver.breakpoints) if case.maneuver is not None else (),
         max_steps=sim.max_steps,
     )
-    out["stats"] = {"method": "radau", **out["stats"], "rhs_evaluations": stepper.evaluations}
+    out.stats = {"method": "radau", **out.stats, "rhs_evaluations": stepper.evaluations}
     return out
 
 
-def _divergence_message(case: Case, eom: Any, out: dict[str, Any], rate: float) -> str:
+def _divergence_message(case: Case, eom: EquationsOfMotion, out: Trajectory, rate: float) -> str:
     variant = VARIANTS.get(case.model.variant)
     matrices = eom.matrices
     first = float(generalized_modes(matrices.stiffness, matrices.mass).omega[0])
-    critical = (
-        eom.critical_rate() if hasattr(eom, "critical_rate") else variant.critical_rate(matrices)
-    )
+    critical = eom.critical_rate()
     limit = case.simulation.divergence_limit
-    what = out["message"] or (
+    what = out.message or (
         f"|tip deflection| exceeded {limit:g} L = {limit * case.beam.length:.4g} m"
     )
-    details = eom.diagnose(out["y"]) if hasattr(eom, "diagnose") else {}
-    return f"diverged at t = {out['t_stop']:.6g} s: {what}" + variant.explain_divergence(
+    details = eom.diagnose(out.y)
+    return f"diverged at t = {out.t_stop:.6g} s: {what}" + variant.explain_divergence(
         rate, critical, first, details
     )
 
 
-def _instability(case: Case, eom: Any, t: np.ndarray, rate: np.ndarray) -> tuple[str, str, str]:
+def _instability(
+    case: Case, eom: EquationsOfMotion, t: np.ndarray, rate: np.ndarray
+) -> tuple[str, str, str]:
     """A run that stayed bounded but spun faster than its variant's critical rate.
 
     Above the critical rate ``K + θ̇² K_c`` is not positive definite: the undeflected state
@@ -185,14 +187,13 @@ def _instability(case: Case, eom: Any, t: np.ndarray, rate: np.ndarray) -> tuple
     physical: the status becomes ``diverged``; a shorter excursion is a warning.
     """
     variant = VARIANTS.get(case.model.variant)
-    if not variant.rate_terms or not hasattr(eom, "centrifugal") or eom.centrifugal is None:
+    if not variant.rate_terms or eom.centrifugal is None:
         return "ok", "", ""
     fastest = float(np.max(np.abs(rate)))
     m = eom.matrices
-    below = getattr(eom, "below_critical_rate", None)
-    if below is not None and below(fastest):
+    if eom.below_critical_rate(fastest):
         return "ok", "", ""
-    critical = eom.critical_rate() if hasattr(eom, "critical_rate") else variant.critical_rate(m)
+    critical = eom.critical_rate()
     if not fastest > critical:
         return "ok", "", ""
     lowest = float(
@@ -223,7 +224,7 @@ def _instability(case: Case, eom: Any, t: np.ndarray, rate: np.ndarray) -> tuple
     return "ok", "", f"{what}, for less than one e-folding time"
 
 
-def equations_of(case: Case) -> Any:
+def equations_of(case: Case) -> EquationsOfMotion:
     """The equations of motion of ``case`` (its variant's), after checking the case."""
     if not isinstance(case, Case):
         raise ConfigError("case", "a spinbeam.Case", type(case).__name__)
@@ -235,16 +236,16 @@ def equations_of(case: Case) -> Any:
 
 
 def finish(
-    case: Case, eom: Any, out: dict[str, Any], signals: tuple[str, ...] | None = None
+    case: Case, eom: EquationsOfMotion, out: Trajectory, signals: tuple[str, ...] | None = None
 ) -> SimulationResult:
     """The result of an integration ``out`` (times, physical states, status): the signals
     (all, or only ``signals``), the divergence message and the validity warnings."""
-    t, y, yd = out["t"], out["y"], out["yd"]
+    t, y, yd = out.t, out.y, out.yd
     matrices = eom.matrices
     theta, rate, prescribed = eom.hub_motion(t, y, yd, None)  # θ̈: None for a free hub
     # the integrator's modal coordinates, if it integrated in the modes of these equations
-    modal = out.get("modal")
-    if modal is not None and not (hasattr(eom, "modes") and modal[0] is eom.modes()):
+    modal = out.modal
+    if modal is not None and modal[0] is not eom.modes():
         modal = None
 
     def accelerations() -> tuple[Any, Any]:
@@ -264,7 +265,7 @@ def finish(
         accelerations=accelerations,
         hub_acceleration=(
             (lambda: eom.hub_acceleration(t, y, yd) if t.size else None)
-            if prescribed is None and hasattr(eom, "hub_acceleration")
+            if prescribed is None
             else None
         ),
         modal=None if modal is None else (modal[1], modal[2]),
@@ -277,7 +278,7 @@ def finish(
             value = ctx.get(name)
             if value is not None:
                 values[name] = value
-    status, message = str(out["status"]), out["message"]
+    status, message = str(out.status), out.message
     notes: list[str] = []
     if status == "diverged":
         fastest = float(np.max(np.abs(rate))) if t.size else 0.0
@@ -318,7 +319,7 @@ def finish(
                 SmallDeflectionWarning,
             )
         )
-    stats = dict(out["stats"])
+    stats = dict(out.stats)
     stats["ritz_coordinates"] = matrices.size
     end = case.maneuver.active_until if case.maneuver is not None else None
     after = (
@@ -337,7 +338,7 @@ def finish(
         coordinate_rates=np.ascontiguousarray(ctx.e_dot.T),
         case=case,
         matrices=matrices,
-        linear_modes=eom.modes() if hasattr(eom, "modes") else None,
+        linear_modes=eom.modes(),
         status=status,
         message=message,
         warnings=tuple(notes),
@@ -346,17 +347,17 @@ def finish(
     )
 
 
-def integrate_case(case: Case, eom: Any, t_out: np.ndarray | None = None) -> dict[str, Any]:
+def integrate_case(
+    case: Case, eom: EquationsOfMotion, t_out: np.ndarray | None = None
+) -> Trajectory:
     """Integrate one case with its configured method (physical states at the outputs, or at
     the times ``t_out``)."""
     if t_out is None:
         t_out = case.simulation.output_times()
     if case.simulation.method == "radau":
         return _integrate_radau(eom, t_out, case)
-    own = getattr(eom, "integrate", None)
-    if own is not None:  # the geometrically exact beam brings its implicit stepper
-        return dict(own(t_out))
-    return _integrate_etd(eom, t_out, case)
+    own = eom.integrate(t_out)  # the geometrically exact beam brings its implicit stepper
+    return own if own is not None else _integrate_etd(eom, t_out, case)
 
 
 #: Points per period of the first elastic mode at which peaks are taken when the output step
@@ -368,7 +369,7 @@ PEAK_GRID_LIMIT = 2_000_000
 
 
 def peak_grid(
-    case: Case, eom: Any, step: float | None = None
+    case: Case, eom: EquationsOfMotion, step: float | None = None
 ) -> tuple[np.ndarray, np.ndarray | None, str]:
     """The times to integrate to, the indices of the outputs among them (``None``: the same),
     and a note when the output step cannot resolve the response.
@@ -379,8 +380,7 @@ def peak_grid(
     asks for a finer sampling than that (:func:`resolving_step`).
     """
     user = case.simulation.output_times()
-    omega = getattr(eom, "modes", None)
-    if omega is None or user.size < 2:
+    if user.size < 2:
         return user, None, ""
     modes = eom.modes()
     elastic = modes.omega[~modes.rigid & (modes.omega > 0)]
@@ -438,7 +438,7 @@ def at_outputs(result: SimulationResult, index: np.ndarray | None, note: str) ->
     return result.refined_at(index[index < result.t.size], note)
 
 
-def check_resources(case: Case, eom: Any, outputs: int) -> None:
+def check_resources(case: Case, eom: EquationsOfMotion, outputs: int) -> None:
     """Refuse, before it starts, a run that would exceed its memory or step budget.
 
     Memory: every output holds the states, their rates and accelerations, the modal states
@@ -447,7 +447,7 @@ def check_resources(case: Case, eom: Any, outputs: int) -> None:
     elastic period, which bounds the steps from below.
     """
     sim = case.simulation
-    size = int(getattr(eom, "size", 0)) or 1
+    size = int(eom.size) or 1
     need = outputs * 8.0 * (8 * size + 20)
     limit = sim.memory_limit * 2.0**30
     if need > limit:
@@ -458,13 +458,11 @@ def check_resources(case: Case, eom: Any, outputs: int) -> None:
             "longer dt, a shorter t_end, or a larger memory_limit)",
             sim.dt,
         )
-    modes = getattr(eom, "modes", None)
-    vanishes = getattr(eom, "remainder_vanishes_after", None)
-    if modes is None or vanishes is None or sim.method != "etd":
+    if sim.method != "etd":
         return
     found = eom.modes()
     elastic = found.omega[~found.rigid & (found.omega > 0)]
-    start = float(vanishes())
+    start = float(eom.remainder_vanishes_after())
     if elastic.size == 0 or start <= 0.0:
         return
     staged = min(sim.t_end, start)  # the remainder acts until it vanishes
@@ -480,13 +478,13 @@ def check_resources(case: Case, eom: Any, outputs: int) -> None:
         )
 
 
-def resolving_step(eom: Any, out: dict[str, Any]) -> float:
+def resolving_step(eom: EquationsOfMotion, out: Trajectory) -> float:
     """The output step that resolves the peaks of the integrated response ``out``
     (:func:`spinbeam.summary.peak_step`) from every mode's ringing tip amplitude over the run,
     in the modes of the equations' linear part: ``|r_k| max |ẍ_k|/ω_k²`` (free vibration
     has ``ẍ = −ω² x``; the quasi-static response to a slow forcing has ``ẍ/ω² ≪ x``, so it
     does not count as ringing); ``inf`` when the equations have no modes."""
-    if not hasattr(eom, "modes") or not out["t"].size:
+    if not out.t.size:
         return math.inf
     modes = eom.modes()
     elastic = ~modes.rigid & (modes.omega > 0.0)
@@ -497,11 +495,11 @@ def resolving_step(eom: Any, out: dict[str, Any]) -> float:
     omega = modes.omega[elastic]
     # every k-th output, about 1000 of them: the largest |ẍ_k|/ω_k² over many periods
     # of a mode does not depend on where they fall (no aliasing can hide a ringing mode)
-    every = max(1, out["t"].size // 1000)
-    t, y, yd = out["t"][::every], out["y"][:, ::every], out["yd"][:, ::every]
+    every = max(1, out.t.size // 1000)
+    t, y, yd = out.t[::every], out.y[:, ::every], out.yd[:, ::every]
     acceleration = eom.modal_accelerations(t, y, yd)[elastic]
     amplitude = tip * np.max(np.abs(acceleration), axis=1) / omega**2
-    w = row @ out["y"]
+    w = row @ out.y
     largest = float(np.max(np.abs(w))) if w.size else 0.0
     return peak_step(omega, amplitude, largest)
 
@@ -510,7 +508,9 @@ def _sampling(grid: np.ndarray) -> float:
     return float(np.max(np.diff(grid))) if grid.size > 1 else math.inf
 
 
-def run_case(case: Case, eom: Any, signals: tuple[str, ...] | None = None) -> SimulationResult:
+def run_case(
+    case: Case, eom: EquationsOfMotion, signals: tuple[str, ...] | None = None
+) -> SimulationResult:
     """Integrate ``case`` and finish it, with peaks from the continuous solution: when the
     response rings in modes that the sampling does not resolve to the stated accuracy of
     the peaks (:func:`resolving_step`), the case is integrated again, sampled finer."""
@@ -518,7 +518,7 @@ def run_case(case: Case, eom: Any, signals: tuple[str, ...] | None = None) -> Si
     check_resources(case, eom, grid.size)
     accuracy = _rounding_note(case, eom)
     out = integrate_case(case, eom, grid)
-    if str(out["status"]) == "ok":
+    if str(out.status) == "ok":
         step = resolving_step(eom, out)
         if step < 0.8 * _sampling(grid):
             grid, index, note = peak_grid(case, eom, step)
@@ -530,10 +530,8 @@ def run_case(case: Case, eom: Any, signals: tuple[str, ...] | None = None) -> Si
     return at_outputs(result, index, note)
 
 
-def _rounding_note(case: Case, eom: Any) -> Note | None:
+def _rounding_note(case: Case, eom: EquationsOfMotion) -> Note | None:
     """The eigenproblem's rounding, checked (see :func:`spinbeam.eigen.check_rounding`)."""
-    if not hasattr(eom, "modes"):
-        return None
     b = case.beam
     note = check_rounding(
         eom.modes(), b.length * math.sqrt(b.area / b.area_moment), case.model.shear

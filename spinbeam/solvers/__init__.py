@@ -16,7 +16,7 @@
 from __future__ import annotations
 
 from spinbeam.solvers.controller import StepController
-from spinbeam.solvers.driver import Solution, Status, integrate, integrate_states
+from spinbeam.solvers.driver import Solution, Status, Trajectory, integrate, integrate_states
 from spinbeam.solvers.etd import ETDRK4, MAX_STEP_PERIODS, first_step, max_step
 from spinbeam.solvers.problem import KnownForcing, ModalProblem
 from spinbeam.solvers.radau import RadauStepper
@@ -30,6 +30,7 @@ __all__ = [
     "Solution",
     "Status",
     "StepController",
+    "Trajectory",
     "first_step",
     "integrate",
     "integrate_states",

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from spinbeam.solvers.controller import StepController, on_ladder
 from spinbeam.solvers.etd import relaxed_cap
 
-__all__ = ["Solution", "Status", "integrate", "integrate_states"]
+__all__ = ["Solution", "Status", "Trajectory", "integrate", "integrate_states"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -44,6 +44,39 @@ class Status(StrEnum):
     OK = "ok"
     DIVERGED = "diverged"
     FAILED = "failed"
+
+
+@dataclass
+class Trajectory:
+    """One integrated case as physical states: what every integrator hands to the outputs.
+
+    Parameters
+    ----------
+    t
+        The output times reached (s).
+    y, yd
+        The states and their rates at ``t``, one column per time.
+    status
+        How the integration ended.
+    message
+        Why it ended early (empty when :attr:`Status.OK`).
+    t_stop
+        The time it reached.
+    stats
+        The integrator's statistics (``method``, ``steps``, ``seconds``, ...).
+    modal
+        ``(modes, x, ẋ)``: the modal coordinates it integrated in, when it did (the states
+        are ``modes.vectors @ x``), else ``None``.
+    """
+
+    t: FloatArray
+    y: FloatArray
+    yd: FloatArray
+    status: str
+    message: str
+    t_stop: float
+    stats: dict[str, Any]
+    modal: tuple[Any, FloatArray, FloatArray] | None = None
 
 
 @dataclass
@@ -264,12 +297,12 @@ def integrate_states(
     limit: float,
     stops: Sequence[float] = (),
     max_steps: int = 2_000_000,
-) -> dict[str, Any]:
+) -> Trajectory:
     """One case of a self-controlled stepper on physical states ``u = [y; ẏ]``.
 
-    ``monitor_row · y`` is the divergence monitor (against ``limit``). Returns the outputs
-    reached (``t``, ``y``, ``yd``), ``status``, ``message``, ``t_stop`` and ``stats`` (steps
-    and seconds; the caller adds its stepper's own).
+    ``monitor_row · y`` is the divergence monitor (against ``limit``). Returns the
+    :class:`Trajectory` of the outputs reached (``stats``: steps and seconds; the caller adds
+    its stepper's own).
     """
     d = y0.size
     store = np.empty((2 * d, t_out.size))
@@ -293,12 +326,12 @@ def integrate_states(
         max_steps=max_steps,
     )
     reached = int(sol.reached[0])
-    return {
-        "t": t_out[:reached].copy(),
-        "y": store[:d, :reached],
-        "yd": store[d:, :reached],
-        "status": sol.status[0],
-        "message": sol.message[0],
-        "t_stop": float(sol.t_stop[0]),
-        "stats": {"steps": int(sol.steps[0]), "seconds": sol.seconds},
-    }
+    return Trajectory(
+        t=t_out[:reached].copy(),
+        y=store[:d, :reached],
+        yd=store[d:, :reached],
+        status=sol.status[0],
+        message=sol.message[0],
+        t_stop=float(sol.t_stop[0]),
+        stats={"steps": int(sol.steps[0]), "seconds": sol.seconds},
+    )
