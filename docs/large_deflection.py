@@ -1,7 +1,8 @@
 """Regenerate docs/large-deflection.md: where the paper's small-deflection model stops being right.
 
     python docs/large_deflection.py           # compute the map (about two minutes), write the page
-    python docs/large_deflection.py --page    # rewrite the page and figure from the stored map
+    python docs/large_deflection.py --page    # rewrite the page and figure from the stored maps
+    python docs/large_deflection.py --two-drives  # recompute the two-drive map (TWO_DRIVES)
 
 The map compares the ``paper`` variant with the geometrically exact one (``exact``) on the
 paper's beam, hub and tip body over the slenderness h/L and the maneuver's rate θ̇_max/ω₁
@@ -9,6 +10,10 @@ paper's beam, hub and tip body over the slenderness h/L and the maneuver's rate 
 docs/large-deflection/map.csv with its figure; ``tests/test_large_deflection_map.py`` checks
 that the page matches the data, that a stored point is what spinbeam computes today, and that
 the default ``simulation.small_deflection_limit`` is the threshold the map measures.
+
+The page's second map is the output of one ``spinbeam stiffening-map`` command
+(:data:`TWO_DRIVES`), both drives over a 20 × 20 grid, stored as it writes it in
+docs/large-deflection/two-drives/.
 """
 
 from __future__ import annotations
@@ -27,6 +32,14 @@ DATA = HERE / "large-deflection"
 TABLE = DATA / "map.csv"
 FIGURE = DATA / "map.png"
 PAGE = HERE / "large-deflection.md"
+FULL = DATA / "two-drives"
+#: the command that writes :data:`FULL` (run from the repository's root; about 15 minutes on
+#: two cores)
+TWO_DRIVES = (
+    "spinbeam stiffening-map --preset paper-hL0.10 --variants paper,exact "
+    "--rate-ratio 0.02:0.5:20 --omega1-tc 1:100:20 --terms 8 "
+    "--out docs/large-deflection/two-drives --force"
+)
 
 SLENDERNESS = (0.1, 0.05, 0.02, 0.01, 0.005)
 RATES = (0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5)
@@ -255,16 +268,64 @@ def page(rows: list[dict[str, float]]) -> str:
         f"  about {crossing(rows) * 30.0:.2g} rad/s, a tenth of the rate the paper's stiffer beam",
         "  (h/L = 0.1, ω₁ = 299 rad/s) can take.",
         "",
-        "Regenerate with `python docs/large_deflection.py` (about two minutes).",
+        *two_drives(),
+        "Regenerate with `python docs/large_deflection.py` (about two minutes; "
+        "`--two-drives` recomputes the second map).",
         "",
     ]
     return "\n".join(lines)
 
 
+def two_drives() -> list[str]:
+    """The page's section on the two-drive map: the command, its figure and its table,
+    from the files the command wrote (docs/large-deflection/two-drives/)."""
+    text = (FULL / "stiffening.txt").read_text(encoding="utf-8").rstrip("\n").splitlines()
+    head = [i for i, line in enumerate(text) if line.startswith("drive ")][0]
+    summary = [line for line in text[:head] if line.strip()]
+    return [
+        "## Both drives, every maneuver time, from one command",
+        "",
+        "The map above holds the maneuver to one family. `spinbeam stiffening-map` with",
+        "`--variants paper,exact` maps the same error over the rate θ̇_max/ω₁ and the",
+        "maneuver time ω₁t_c, for both drives, on any beam. On the paper's beam (h/L = 0.1,",
+        "8 terms) over a 20 × 20 grid:",
+        "",
+        f"`{TWO_DRIVES}`",
+        "",
+        "![paper vs exact, both drives](large-deflection/two-drives/stiffening.png)",
+        "",
+        "What it printed (the rate ratio at which the paper model's peak |w(L)| is first off "
+        "by 1 % and 5 %, for each drive, window and maneuver time; `—`: not on the grid):",
+        "",
+        "```text",
+        *summary,
+        "",
+        *text[head:],
+        "```",
+        "",
+        "A smaller grid of your own beam runs in seconds:",
+        "",
+        "```bash",
+        "spinbeam stiffening-map --preset paper-hL0.05 --variants paper,exact \\",
+        "    --rate-ratio 0.1:0.4:2 --omega1-tc 2:5:2 --terms 8 --out my-map",
+        "```",
+        "",
+    ]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--page", action="store_true", help="rewrite the page from stored data")
+    parser.add_argument(
+        "--two-drives", action="store_true", help="recompute the two-drive map, then the page"
+    )
     args = parser.parse_args(argv)
+    if args.two_drives:
+        import shlex
+        import subprocess
+
+        subprocess.run(shlex.split(TWO_DRIVES), check=True, cwd=HERE.parent)
+        args.page = True
     rows = load() if args.page else compute()
     figure(rows)
     PAGE.write_text(page(rows), encoding="utf-8")

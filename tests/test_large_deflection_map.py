@@ -6,6 +6,7 @@ import importlib.util
 import math
 import sys
 
+import numpy as np
 import pytest
 from conftest import ROOT, assert_printed_equal
 
@@ -44,3 +45,34 @@ def test_a_stored_point_is_what_spinbeam_computes_today():
     fresh = ld.point(0.1, 0.2)
     for key in ("paper_during", "paper_after", "exact_during", "exact_after"):
         assert fresh[key] == pytest.approx(stored[key], rel=1e-6)
+
+
+def test_the_two_drive_map_is_complete_and_on_the_page():
+    # the stored output of one `spinbeam stiffening-map --variants paper,exact` command:
+    # both drives over at least 20 × 20 points, every case computed
+    xr = pytest.importorskip("xarray")
+    data = xr.open_dataset(ld.FULL / "stiffening.nc")
+    assert data.attrs["variants"] == "paper,exact"
+    assert data.sizes["rate_ratio"] >= 20 and data.sizes["omega1_tc"] >= 20
+    assert list(data["drive"].values) == ["velocity", "torque"]
+    assert set(np.unique(data["status"].values)) == {"ok"}
+    page = (ROOT / "docs" / "large-deflection.md").read_text(encoding="utf-8")
+    assert ld.TWO_DRIVES in page
+
+
+@pytest.mark.slow
+def test_a_point_of_the_two_drive_map_is_what_spinbeam_computes_today():
+    xr = pytest.importorskip("xarray")
+    from spinbeam.stiffening import stiffening_map
+
+    data = xr.open_dataset(ld.FULL / "stiffening.nc")
+    rate = float(data["rate_ratio"].values[12])
+    w1tc = float(data["omega1_tc"].values[4])
+    fresh = stiffening_map(
+        {"preset": "paper-hL0.10", "model": {"terms": 8}},
+        rate_ratios=[rate], omega1_tc=[w1tc], variants=("paper", "exact"), workers=0,
+    ).dataset  # fmt: skip
+    stored = data.sel(rate_ratio=[rate], omega1_tc=[w1tc])
+    for name in ("peak_during_paper", "peak_during_exact", "peak_after_paper",
+                 "peak_after_exact"):  # fmt: skip
+        np.testing.assert_allclose(fresh[name].values, stored[name].values, rtol=1e-6)
