@@ -63,6 +63,7 @@ from spinbeam.matrices import RitzMatrices, assemble
 from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
 from spinbeam.signals import SIGNALS
+from spinbeam.steady import spin_stiffness
 from spinbeam.version import __version__
 
 __all__ = ["INPUTS", "OUTPUTS", "LinearModel", "linearize"]
@@ -391,7 +392,7 @@ def linearize(
     input_names = _names("inputs", inputs, INPUTS[drive])
     output_names = _names("outputs", outputs, OUTPUTS[drive])
     m = assemble(case.beam, case.hub, case.tip, case.model)
-    stiffness = m.stiffness + spin_rate**2 * VARIANTS.get(case.model.variant).centrifugal(m)
+    stiffness = spin_stiffness(m, case.model.variant, spin_rate)
     damping = damping_matrix(case.damping, m.stiffness, m.mass)
     free_hub = drive == "torque"
     if free_hub:

@@ -61,6 +61,7 @@ from spinbeam.plotting import plot_campbell, plot_shapes
 from spinbeam.provenance import record, to_json
 from spinbeam.registry import VARIANTS
 from spinbeam.solvers.linear import oscillators
+from spinbeam.steady import spin_stiffness
 
 if TYPE_CHECKING:
     import matplotlib.axes
@@ -106,7 +107,7 @@ def _legacy(free_hub: bool, legacy: dict[str, Any]) -> tuple[bool, dict[str, Any
 
 
 def _system(m: RitzMatrices, variant: str, spin_rate: float, free_hub: bool) -> Modes:
-    stiffness = m.stiffness + spin_rate**2 * VARIANTS.get(variant).centrifugal(m)
+    stiffness = spin_stiffness(m, variant, spin_rate)
     if free_hub:
         return free_hub_modes(stiffness, m.mass, m.coupling, m.rigid_inertia)
     return generalized_modes(stiffness, m.mass)

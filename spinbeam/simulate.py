@@ -45,6 +45,7 @@ from spinbeam.solvers import (
     kernel,
     max_step,
 )
+from spinbeam.steady import spin_stiffness
 from spinbeam.summary import peak_step
 
 __all__ = ["CheckReport", "check", "run", "simulate"]
@@ -198,7 +199,7 @@ def _instability(
         return "ok", "", ""
     lowest = float(
         scipy.linalg.eigh(
-            m.stiffness + fastest**2 * variant.centrifugal(m),
+            spin_stiffness(m, variant.name, fastest),
             m.mass,
             eigvals_only=True,
             subset_by_index=[0, 0],

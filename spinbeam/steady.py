@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from spinbeam.inputs import Case
     from spinbeam.matrices import RitzMatrices
 
-__all__ = ["SteadySpin", "steady_spin"]
+__all__ = ["SteadySpin", "spin_stiffness", "steady_spin"]
 
 FloatArray = NDArray[np.float64]
 
@@ -77,6 +77,25 @@ class SteadySpin:
         return generalized_modes(self.elastic_stiffness, m.mass)
 
 
+def spin_stiffness(matrices: RitzMatrices, variant: str, spin_rate: float) -> FloatArray:
+    """``K + Ω² K_c``: the elastic stiffness of the named variant at steady spin ``Ω`` (``K``
+    itself at Ω = 0 or for a variant without θ̇² terms). The one place this sum is formed.
+
+    Parameters
+    ----------
+    matrices
+        The Ritz matrices.
+    variant
+        A registered variant's name.
+    spin_rate
+        The spin rate Ω (rad/s).
+    """
+    entry = VARIANTS.get(variant)
+    if spin_rate == 0.0 or not entry.rate_terms:
+        return matrices.stiffness
+    return matrices.stiffness + spin_rate**2 * entry.centrifugal(matrices)
+
+
 def steady_spin(
     case: Case,
     spin_rate: float = 0.0,
@@ -90,8 +109,7 @@ def steady_spin(
     those the case's variant is written on."""
     variant = VARIANTS.get(case.model.variant)
     m = matrices if matrices is not None else variant.matrices(case)
-    kc = variant.centrifugal(m) if variant.rate_terms else None
-    elastic = m.stiffness if kc is None or spin_rate == 0.0 else m.stiffness + spin_rate**2 * kc
+    elastic = spin_stiffness(m, variant.name, spin_rate)
     c_e = damping_matrix(case.damping, m.stiffness, m.mass) if damping else None
     if not free_hub:
         return SteadySpin(m.mass, c_e, elastic, float(spin_rate), False, m, elastic)
