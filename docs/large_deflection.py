@@ -279,9 +279,19 @@ def page(rows: list[dict[str, float]]) -> str:
 def two_drives() -> list[str]:
     """The page's section on the two-drive map: the command, its figure and its table,
     from the files the command wrote (docs/large-deflection/two-drives/)."""
+    import xarray as xr
+
     text = (FULL / "stiffening.txt").read_text(encoding="utf-8").rstrip("\n").splitlines()
-    head = [i for i, line in enumerate(text) if line.startswith("drive ")][0]
+    head = next(i for i, line in enumerate(text) if line.startswith("drive "))
     summary = [line for line in text[:head] if line.strip()]
+    data = xr.open_dataset(FULL / "stiffening.nc")
+    status = data["status"].sel(drive="torque")
+    diverged = np.asarray(status.values) == "paper: diverged"
+    w1tc = np.asarray(data["omega1_tc"].values, dtype=float)
+    slowest = float(w1tc[np.any(diverged, axis=0)].max()) if diverged.any() else math.nan
+    exact_diverged = int(np.count_nonzero(np.char.find(np.asarray(data["status"].values, str),
+                                                       "exact") >= 0))  # fmt: skip
+    data.close()
     return [
         "## Both drives, every maneuver time, from one command",
         "",
@@ -302,6 +312,22 @@ def two_drives() -> list[str]:
         "",
         *text[head:],
         "```",
+        "",
+        "What it says:",
+        "",
+        "* Under the velocity drive the map adds the maneuver time to the first map: the",
+        "  paper model leaves 1 % at the lowest rates for maneuvers of a few first periods",
+        "  (the lines above), where the beam deflects most for a given peak rate.",
+        f"* Under the torque drive `paper` diverges in {int(diverged.sum())} of "
+        f"{diverged.size} cases,",
+        f"  the fastest maneuvers (ω₁t_c up to {slowest:.3g}: the crosses), where `exact`",
+        f"  stays bounded ({exact_diverged} of its cases diverged): there the",
+        "  small-deflection model of the free hub is no model of the beam at all.",
+        "* After the maneuver the differences are large even at small rates: they are",
+        "  differences of the residual vibration, which is small after a rest-to-rest",
+        "  maneuver, so that a small absolute difference is a large relative one (as in",
+        "  [stiffening.md](stiffening.md)); grey cells are those the map could not",
+        "  resolve within its stated uncertainty.",
         "",
         "A smaller grid of your own beam runs in seconds:",
         "",

@@ -583,7 +583,10 @@ class ExactEquations(RitzEquations):
         elastic = -internal_force_nonlinear(m, e)
         if self.free_hub:
             rate = yd2[0]
-            torque = np.asarray(self.maneuver.torque(t_arr, self.mu), dtype=float)
+            torque = self._applied_torque(t_arr, y2, yd2)
+            if self._pd:  # the linear part K₀, C₀ holds the PD law's −k_p θ − k_d θ̇
+                assert self.control is not None
+                torque = torque + self.control.kp * y2[0] + self.control.kd * yd2[0]
             elastic += -2.0 * rate * (m.skew @ ed) + rate**2 * g
             f = np.vstack([(torque - 2.0 * rate * _dot(g, ed))[None, :], elastic])
             ydd, delta, s = self._solve_hub(f, y2, yd2)
@@ -595,10 +598,38 @@ class ExactEquations(RitzEquations):
             f += -(m.skew @ e) * accel - 2.0 * rate * (m.skew @ ed) + rate**2 * g
         return f[:, 0] if single else f
 
+    def _applied_torque(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """The hub torque of a free hub at states given as columns: the feedback law's, or
+        the maneuver's open-loop torque."""
+        if self.control is not None:
+            return np.asarray(self.control_torque(t, y, yd), dtype=float)
+        return np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
+
+    def _control_tangents(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """``∂M/∂θ`` and ``∂M/∂θ̇`` of the feedback torque per column: ``−k_p`` and ``−k_d``
+        for the PD law (below its saturation), central differences for a callable law (its
+        dependence on the beam's coordinates is left to Newton's iteration)."""
+        assert self.control is not None
+        out = []
+        for which, array in ((0, y), (1, yd)):
+            step = 1e-6 * np.maximum(np.abs(array[0]), 1e-3)
+            hi, lo = array.copy(), array.copy()
+            hi[0] += step
+            lo[0] -= step
+            if which == 0:
+                up, down = self.control_torque(t, hi, yd), self.control_torque(t, lo, yd)
+            else:
+                up, down = self.control_torque(t, y, hi), self.control_torque(t, y, lo)
+            out.append((np.asarray(up) - np.asarray(down)) / (2.0 * step))
+        return out[0], out[1]
+
     def hub_torque(self, ctx: Context) -> FloatArray:
-        """Prescribed (torque drive), or ``m(e)θ̈ + b(e)·ë + 2θ̇ g(e)·ė`` (velocity drive)."""
+        """Prescribed or the feedback law's (torque drive), or ``m(e)θ̈ + b(e)·ë + 2θ̇ g(e)·ė``
+        (velocity drive)."""
         if self.free_hub:
-            return np.asarray(self.maneuver.torque(ctx.t, self.mu), dtype=float)
+            return super().hub_torque(ctx)
         m = self.exact
         e, ed = ctx.e, ctx.e_dot
         mass = self.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
@@ -711,7 +742,7 @@ class ExactEquations(RitzEquations):
         m = self.exact
         g = m.first_moment[:, None] + m.translational @ e
         delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
-        torque = np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
+        torque = self._applied_torque(t, y, yd)
         hub = (self.mu + delta) * accel + m.coupling @ ee + _dot(m.skew @ e, ee)
         hub = hub - torque + 2.0 * rate * _dot(g, ed)
         return np.vstack([hub[None, :], elastic])
@@ -741,6 +772,10 @@ class ExactEquations(RitzEquations):
         c_t = np.zeros((count, d, d))
         c_t[:, 1:, 1:] = 2.0 * rate[:, None, None] * m.skew + damping
         c_t[:, 0, 0] = 2.0 * _dot(g, ed)
+        if self.control is not None:  # the hub row's − M(t, θ, θ̇)
+            d_theta, d_rate = self._control_tangents(t, y, yd)
+            k_t[:, 0, 0] -= d_theta
+            c_t[:, 0, 0] -= d_rate
         c_t[:, 0, 1:] = (2.0 * rate * g).T
         c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
         s = m.skew @ e
@@ -755,8 +790,8 @@ class ExactEquations(RitzEquations):
         """The compiled Newton iteration of one implicit step (numba, both drives), or
         ``None``: then :class:`~spinbeam.solvers.implicit.CollocationStepper` runs its own
         NumPy loop over :meth:`residual` and :meth:`tangents`."""
-        if self._kernels is None or self._elastic_damping is not None:
-            return None  # the compiled iteration has no damping term: NumPy's loop has
+        if self._kernels is None or self._elastic_damping is not None or self.control is not None:
+            return None  # the compiled iteration has no damping or feedback: NumPy's loop has
         return self._collocation_step
 
     def _kernel_model(self) -> tuple[Any, ...]:

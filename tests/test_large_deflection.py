@@ -419,3 +419,48 @@ def test_from_a_small_initial_deformation_exact_follows_full(initial):
                                    "simulation": simulation})  # fmt: skip
     a, b = runs["full"].tip_deflection, runs["exact"].tip_deflection
     assert np.abs(a - b).max() <= 1e-4 * np.abs(a).max()  # measured 2e-5 to 3.4e-5
+
+
+PD_SLEW = {"preset": "paper-hL0.10", "model": {"drive": "torque", "terms": 8},
+           "control": {"law": "pd", "kp": 400.0, "kd": 20.0, "feedforward": False}}  # fmt: skip
+
+
+def _pd(variant, law=None):
+    config = {**PD_SLEW, "model": {**PD_SLEW["model"], "variant": variant}}
+    if law is not None:
+        config["control"] = {"law": law}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spinbeam.SpinbeamWarning)
+        return spinbeam.run(config)
+
+
+def test_a_pd_slew_of_the_exact_beam_is_the_small_deflection_one_at_small_amplitude():
+    # the paper's beam slewed by a PD law (peak |w(L)| = 0.9 % of L): the exact beam and
+    # `paper` agree within the share the small-deflection terms leave out (measured 8e-5
+    # of the peak, 2e-5 rad); the closed-loop hub mode rings at the same frequency
+    exact, paper = _pd("exact"), _pd("paper")
+    assert exact.status == paper.status == "ok"
+    peak = float(np.max(np.abs(paper.tip_deflection)))
+    assert float(np.max(np.abs(exact.tip_deflection - paper.tip_deflection))) < 3e-4 * peak
+    assert float(np.max(np.abs(exact.theta - paper.theta))) < 1e-4
+    hub_exact, hub_paper = exact.residual_vibration().hub, paper.residual_vibration().hub
+    assert hub_exact and hub_exact[0].frequency_rad_s == pytest.approx(
+        hub_paper[0].frequency_rad_s, rel=1e-5
+    )
+    # the energy changes by the law's work alone (the law is conservative: no damping)
+    energy, work = exact.energy, exact.work
+    assert float(np.max(np.abs(energy - energy[0] - work))) < 1e-5 * float(np.max(np.abs(work)))
+
+
+def test_the_pd_law_written_as_a_callable_drives_the_exact_beam_alike():
+    def law(t, state):
+        return 400.0 * (state.theta_ref - state.theta) + 20.0 * (
+            state.theta_dot_ref - state.theta_dot
+        )
+
+    built_in, callable_law = _pd("exact"), _pd("exact", law)
+    peak = float(np.max(np.abs(built_in.tip_deflection)))
+    assert float(np.max(np.abs(callable_law.tip_deflection - built_in.tip_deflection))) < (
+        1e-5 * peak
+    )
+    assert float(np.max(np.abs(callable_law.theta - built_in.theta))) < 1e-6

@@ -55,7 +55,9 @@ def test_the_two_drive_map_is_complete_and_on_the_page():
     assert data.attrs["variants"] == "paper,exact"
     assert data.sizes["rate_ratio"] >= 20 and data.sizes["omega1_tc"] >= 20
     assert list(data["drive"].values) == ["velocity", "torque"]
-    assert set(np.unique(data["status"].values)) == {"ok"}
+    # exact never diverges; paper does under the torque drive's fastest maneuvers
+    statuses = set(np.unique(data["status"].values))
+    assert statuses <= {"ok", "paper: diverged"} and "ok" in statuses
     page = (ROOT / "docs" / "large-deflection.md").read_text(encoding="utf-8")
     assert ld.TWO_DRIVES in page
 

@@ -49,14 +49,12 @@ class Exact(Variant):
 
     def check(self, case: Case) -> None:
         require_exact_options(case.model)
-        for section in ("loads", "control"):
-            if getattr(case, section) is not None:
-                raise ConfigError(
-                    section,
-                    f"no [{section}] section with variant 'exact' (loads and feedback laws are "
-                    "available for the small-deflection variants: linear, softening, paper, "
-                    "full)",
-                )
+        if case.loads is not None:
+            raise ConfigError(
+                "loads",
+                "no [loads] section with variant 'exact' (loads are available for the "
+                "small-deflection variants: linear, softening, paper, full)",
+            )
 
     def equations(self, case: Case, matrices: RitzMatrices | None = None) -> Any:
         m = matrices if isinstance(matrices, ExactMatrices) else self.matrices(case)
