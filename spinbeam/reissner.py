@@ -374,6 +374,7 @@ class ExactEquations(RitzEquations):
         self._elastic_damping = (
             None if self.damping is None else np.ascontiguousarray(self.damping[o:, o:])
         )
+        self._exact_loads = self._exact_load_terms()
         self._kernels: Any = _compiled_kernels()
         if self._kernels is not None:
             qd = matrices.quadrature
@@ -437,6 +438,122 @@ class ExactEquations(RitzEquations):
                     tip_deflection,
                 )
         return e, force
+
+    # ------------------------------------------------------------------ loads
+    def _exact_load_terms(self) -> list[FloatArray]:
+        """Per timed load (in :meth:`_timed_loads`' order), the part of its moment about the
+        hub axis that the deformation adds: ``F u(L)`` for a tip force, ``∫ f u dx`` for a
+        distributed load, 0 for a tip moment (the loads keep their direction in the hub
+        frame, transverse to the undeformed beam, at the displaced points they act on)."""
+        m = self.exact
+        out = []
+        for name, _g, _vector, _arm in self._load_terms:
+            if name == "tip_force":
+                out.append(np.asarray(m.rows["tip_axial_displacement"], dtype=float))
+            elif name == "tip_moment":
+                out.append(np.zeros(m.size))
+            else:
+                assert self.loads is not None
+                x, w, maps = m._quadrature()
+                density = self.loads.load_density(x, self.case.beam.length)
+                extra = np.zeros(m.size)
+                n = m.functions.n
+                extra[2 * n :] = maps.psi[n:] @ (w * density)
+                out.append(extra)
+        if self._gravity is not None:  # the axial weight: ∫ρA u dx + m_t u(L) per unit e
+            x, w, maps = m._quadrature()
+            n = m.functions.n
+            axial = np.zeros(m.size)
+            axial[2 * n :] = maps.psi[n:] @ (w * self.case.beam.mass_per_length)
+            axial += self.case.tip.mass * np.asarray(m.rows["tip_axial_displacement"])
+            self._gravity["axial"] = axial
+        return out
+
+    def gravity_force(self, theta: FloatArray, e: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Gravity's generalised force ``(Q_θ, Q_e)`` with the exact kinematics: the weight of
+        every point at its displaced position ``(R + x + u, w)`` in the hub frame,
+        ``Q_e = g [cos(θ−β) a − sin(θ−β) v]``, ``Q_θ = −g [sin(θ−β)(S + a·e) + cos(θ−β) v·e]``
+        (``v``, ``a`` the transverse and axial weight vectors, ``S`` the first moment of mass).
+
+        Parameters
+        ----------
+        theta
+            Hub angles (rad), one per column of ``e``.
+        e
+            Coordinates, one column per angle.
+        """
+        grav = self._gravity
+        assert grav is not None
+        g, vector, axial = grav["g"], grav["vector"], grav["axial"]
+        phase = theta - grav["direction"]
+        sn, cs = np.sin(phase), np.cos(phase)
+        q_e = g * (np.outer(axial, cs) - np.outer(vector, sn))
+        q_theta = -g * (sn * (grav["first"] + axial @ e) + cs * (vector @ e))
+        return q_theta, q_e
+
+    def _load_force(
+        self, t: FloatArray, theta: FloatArray, e: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """All the loads' generalised force ``(Q_θ (P,), Q_e (N, P))``, exact kinematics."""
+        q_theta = np.zeros(t.shape)
+        q_e = np.zeros(e.shape)
+        for (_name, g, vector, arm), extra in zip(self._load_terms, self._exact_loads, strict=True):
+            value = np.asarray(g(t), dtype=float)
+            q_e += np.outer(vector, value)
+            q_theta += value * (arm + extra @ e)
+        if self._gravity is not None:
+            gq_theta, gq_e = self.gravity_force(theta, e)
+            q_theta, q_e = q_theta + gq_theta, q_e + gq_e
+        return q_theta, q_e
+
+    def load_moment(self, t: FloatArray, theta: FloatArray, e: FloatArray) -> FloatArray:
+        """The loads' moment about the hub axis (N m), the deformation's arm included.
+
+        Parameters
+        ----------
+        t
+            Times (s).
+        theta
+            Hub angles (rad) at ``t``.
+        e
+            Coordinates, one column per time.
+        """
+        return self._load_force(np.asarray(t, dtype=float), theta, e)[0]
+
+    def load_power(self, ctx: Context) -> FloatArray | None:
+        """The loads' power ``Q_θ θ̇ + Q_e·ė`` (W), ``None`` without loads.
+
+        Parameters
+        ----------
+        ctx
+            The outputs' context (times, hub motion, coordinates).
+        """
+        if self.loads is None:
+            return None
+        q_theta, q_e = self._load_force(ctx.t, ctx.theta, ctx.e)
+        return np.asarray(q_theta * ctx.theta_dot + np.sum(q_e * ctx.e_dot, axis=0))
+
+    def _load_tangents(
+        self, t: FloatArray, theta: FloatArray, e: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``∂Q_θ/∂θ`` (P,), ``∂Q_θ/∂e`` (P, N) and ``∂Q_e/∂θ`` (N, P) of :meth:`_load_force`
+        (``Q_e`` does not depend on ``e``)."""
+        d_tt = np.zeros(t.shape)
+        d_te = np.zeros((t.size, e.shape[0]))
+        d_et = np.zeros(e.shape)
+        for (_name, g, _vector, _arm), extra in zip(
+            self._load_terms, self._exact_loads, strict=True
+        ):
+            d_te += np.outer(np.asarray(g(t), dtype=float), extra)
+        grav = self._gravity
+        if grav is not None:
+            g, vector, axial = grav["g"], grav["vector"], grav["axial"]
+            phase = theta - grav["direction"]
+            sn, cs = np.sin(phase), np.cos(phase)
+            d_tt += -g * (cs * (grav["first"] + axial @ e) - sn * (vector @ e))
+            d_te += -g * (np.outer(sn, axial) + np.outer(cs, vector))
+            d_et += -g * (np.outer(axial, sn) + np.outer(vector, cs))
+        return d_tt, d_te, d_et
 
     def spin_equilibrium(self, spin_rate: float, steps: int = 8) -> FloatArray:
         """The beam's exact equilibrium in the hub frame at steady spin ``spin_rate``: the
@@ -589,6 +706,10 @@ class ExactEquations(RitzEquations):
                 torque = torque + self.control.kp * y2[0] + self.control.kd * yd2[0]
             elastic += -2.0 * rate * (m.skew @ ed) + rate**2 * g
             f = np.vstack([(torque - 2.0 * rate * _dot(g, ed))[None, :], elastic])
+            if self.loads is not None:
+                q_theta, q_e = self._load_force(t_arr, y2[0], e)
+                f[0] += q_theta
+                f[1:] += q_e
             ydd, delta, s = self._solve_hub(f, y2, yd2)
             f[0] -= delta * ydd[0] + _dot(s, ydd[1:])
             f[1:] -= s * ydd[0]
@@ -596,6 +717,8 @@ class ExactEquations(RitzEquations):
             rate, accel = self._rate_accel(t_arr)
             f = elastic - np.outer(m.coupling, accel)
             f += -(m.skew @ e) * accel - 2.0 * rate * (m.skew @ ed) + rate**2 * g
+            if self.loads is not None:
+                f = f + self._load_force(t_arr, self._theta(t_arr), e)[1]
         return f[:, 0] if single else f
 
     def _applied_torque(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
@@ -635,9 +758,10 @@ class ExactEquations(RitzEquations):
         mass = self.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
         b = m.coupling[:, None] + m.skew @ e
         g = m.first_moment[:, None] + m.translational @ e
-        return np.asarray(
-            mass * ctx.theta_ddot + _dot(b, ctx.e_ddot) + 2.0 * ctx.theta_dot * _dot(g, ed)
-        )
+        torque = mass * ctx.theta_ddot + _dot(b, ctx.e_ddot) + 2.0 * ctx.theta_dot * _dot(g, ed)
+        if self.loads is not None:  # what the loads' moment does not supply
+            torque = torque - self.load_moment(ctx.t, ctx.theta, e)
+        return np.asarray(torque)
 
     def energy(self, ctx: Context) -> FloatArray:
         """``E = ½ m(e) θ̇² + θ̇ b(e)·ė + ½ ėᵀM_eė + V(e)`` (J); ``dE/dt = M θ̇``."""
@@ -737,6 +861,11 @@ class ExactEquations(RitzEquations):
         elastic = self._elastic_residual(e, ed, ee, rate, accel)
         if self._elastic_damping is not None:
             elastic = elastic + self._elastic_damping @ ed
+        q_theta = None
+        if self.loads is not None:
+            theta = y[0] if self.free_hub else self._theta(np.asarray(t, dtype=float))
+            q_theta, q_e = self._load_force(np.asarray(t, dtype=float), theta, e)
+            elastic = elastic - q_e
         if not self.free_hub:
             return elastic
         m = self.exact
@@ -745,6 +874,8 @@ class ExactEquations(RitzEquations):
         torque = self._applied_torque(t, y, yd)
         hub = (self.mu + delta) * accel + m.coupling @ ee + _dot(m.skew @ e, ee)
         hub = hub - torque + 2.0 * rate * _dot(g, ed)
+        if q_theta is not None:
+            hub = hub - q_theta
         return np.vstack([hub[None, :], elastic])
 
     def tangents(
@@ -760,7 +891,7 @@ class ExactEquations(RitzEquations):
         e = np.ascontiguousarray(y[o:])
         elastic = self._elastic_tangents(e, rate, accel)
         damping = 0.0 if self._elastic_damping is None else self._elastic_damping
-        if not self.free_hub:
+        if not self.free_hub:  # (velocity drive: the loads' Q_e does not depend on e)
             c_t = 2.0 * rate[:, None, None] * m.skew + damping
             return np.broadcast_to(self.mass, (count, d, d)), elastic, c_t
         ed, ee = yd[o:], ydd[o:]
@@ -776,6 +907,11 @@ class ExactEquations(RitzEquations):
             d_theta, d_rate = self._control_tangents(t, y, yd)
             k_t[:, 0, 0] -= d_theta
             c_t[:, 0, 0] -= d_rate
+        if self.loads is not None:  # the residual's − Q_θ and − Q_e
+            d_tt, d_te, d_et = self._load_tangents(np.asarray(t, dtype=float), y[0], e)
+            k_t[:, 0, 0] -= d_tt
+            k_t[:, 0, 1:] -= d_te
+            k_t[:, 1:, 0] -= d_et.T
         c_t[:, 0, 1:] = (2.0 * rate * g).T
         c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
         s = m.skew @ e
@@ -790,8 +926,9 @@ class ExactEquations(RitzEquations):
         """The compiled Newton iteration of one implicit step (numba, both drives), or
         ``None``: then :class:`~spinbeam.solvers.implicit.CollocationStepper` runs its own
         NumPy loop over :meth:`residual` and :meth:`tangents`."""
-        if self._kernels is None or self._elastic_damping is not None or self.control is not None:
-            return None  # the compiled iteration has no damping or feedback: NumPy's loop has
+        plain = self._elastic_damping is None and self.control is None and self.loads is None
+        if self._kernels is None or not plain:
+            return None  # the compiled iteration has no damping, feedback or loads: NumPy's has
         return self._collocation_step
 
     def _kernel_model(self) -> tuple[Any, ...]:

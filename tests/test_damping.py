@@ -208,15 +208,20 @@ def test_bad_damping_is_refused_naming_the_key(damping, key):
     assert info.value.key == key, str(info.value)
 
 
-def test_the_exact_variant_takes_damping_and_refuses_loads_and_control_clearly():
-    # damping with `exact` is checked in tests/test_large_deflection.py (energy, small
-    # amplitude); loads and feedback laws are refused in one line naming the section
-    base = {"preset": "paper-hL0.10", "model": {"variant": "exact", "drive": "torque"}}
-    load_config({**base, "damping": {"modal": 0.01}})
-    with pytest.raises(ConfigError, match=r"^loads: expected no \[loads\] section"):
-        spinbeam.run({**base, "loads": {"tip_force": 1.0}})
-    with pytest.raises(ConfigError, match=r"^control: expected no \[control\] section"):
-        spinbeam.run({**base, "control": {"kp": 100.0}})
+def test_the_exact_variant_takes_damping_loads_and_control_together():
+    # each alone is checked in tests/test_large_deflection.py (energy, small amplitude,
+    # elastica); together, under a PD law, the energy balance holds with every work term
+    config = {"preset": "paper-hL0.10",
+              "model": {"variant": "exact", "drive": "torque", "terms": 6},
+              "damping": {"modal": 0.01}, "loads": {"tip_force": 1.0, "gravity": 9.81},
+              "control": {"kp": 400.0, "kd": 20.0}, "simulation": {"t_end": 0.15}}  # fmt: skip
+    result = spinbeam.run(config)
+    assert result.status == "ok"
+    energy = result.energy
+    budget = result.work + result.load_work - result.dissipated_work
+    scale = float(np.max(np.abs(result.work)))
+    assert float(np.max(np.abs(result.dissipated_work))) > 0.0
+    assert float(np.max(np.abs(energy - energy[0] - budget))) < 1e-4 * scale
 
 
 def test_the_check_counts_the_dissipated_and_the_load_work():

@@ -464,3 +464,97 @@ def test_the_pd_law_written_as_a_callable_drives_the_exact_beam_alike():
         1e-5 * peak
     )
     assert float(np.max(np.abs(callable_law.theta - built_in.theta))) < 1e-6
+
+
+SLENDER_AT_REST = {"preset": "paper-hL0.10", "beam": {"height": 0.00725},
+                   "model": {"variant": "exact", "terms": 8},
+                   "maneuver": {"profile": "constant", "rate": 0.0},
+                   "damping": {"modal": [0.7]},
+                   "simulation": {"t_end": 10.0, "dt": 0.01}}  # fmt: skip
+
+
+def _elastica_under_weight(length, ei, q, tip):
+    """The inextensible, shear-rigid cantilever under a uniform vertical load ``q`` (N/m) and a
+    tip load ``tip`` (N), fixed in direction (Euler's elastica, solved as a boundary-value
+    problem): tip deflection, tip drawn in ``x(L) − L`` and tip angle."""
+    from scipy.integrate import solve_bvp
+
+    def rhs(s, z):
+        _x, _y, phi, moment = z
+        return np.vstack(
+            [np.cos(phi), -np.sin(phi), moment / ei, -(q * (length - s) + tip) * np.cos(phi)]
+        )
+
+    def ends(a, b):
+        return np.array([a[0], a[1], a[2], b[3]])
+
+    s = np.linspace(0.0, length, 201)
+    guess = np.zeros((4, s.size))
+    guess[0] = s
+    sol = solve_bvp(rhs, ends, s, guess, tol=1e-10, max_nodes=100_000)
+    assert sol.status == 0
+    x, y, phi, _ = sol.sol(length)
+    return y, x - length, phi
+
+
+def test_the_exact_beam_sags_under_gravity_as_the_elastica_does():
+    # the slender beam (h/L = 0.01) under 150 m/s² (its weight and the tip body's): a sag of
+    # 0.24 L, settled by damping, against the elastica of the same loads; the exact beam's
+    # shear and stretch are of order (h/L)² (measured: 1.8e-5 L, 2.4e-6 L, 1.2e-6 rad)
+    config = {**SLENDER_AT_REST, "loads": {"gravity": 150.0}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spinbeam.SpinbeamWarning)
+        result = spinbeam.run(config)
+    case = load_config(config)
+    b = case.beam
+    w, drawn_in, angle = _elastica_under_weight(
+        b.length, b.bending_stiffness, b.mass_per_length * 150.0, case.tip.mass * 150.0
+    )
+    assert abs(result.tip_deflection[-1] - w) < 1e-4 * b.length
+    assert abs(result.tip_axial_displacement[-1] - drawn_in) < 1e-4 * b.length
+    assert abs(-result.tip_slope[-1] - angle) < 1e-4
+
+
+def test_a_large_tip_force_settles_on_the_exact_static_shape():
+    # a tip force (fixed in the hub frame) that holds the tip at 0.3 L (static_tip_load, the
+    # elastica within 3.4e-5 L): the damped run comes to rest there (measured 3e-5)
+    from spinbeam.simulate import equations_of
+
+    case = load_config(SLENDER_AT_REST)
+    target = 0.3 * case.beam.length
+    force = equations_of(case).static_tip_load(target)[1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spinbeam.SpinbeamWarning)
+        result = spinbeam.run({**SLENDER_AT_REST, "loads": {"tip_force": force}})
+    assert result.tip_deflection[-1] == pytest.approx(target, rel=1e-4)
+
+
+@pytest.mark.parametrize("drive", ["velocity", "torque"])
+def test_the_exact_energy_balances_with_the_work_of_every_load(drive):
+    # undamped, every kind of load at once on a slender beam slewed to large deflection:
+    # E − E₀ = hub work + load work, to the output grid's quadrature (measured ~1e-5)
+    config = {"preset": "paper-hL0.10", "beam": {"height": 0.0145},
+              "model": {"variant": "exact", "drive": drive, "terms": 6},
+              "simulation": {"t_end": 0.2 if drive == "torque" else 0.5},
+              "loads": {"tip_force": {"times": [0.0, 0.05, 0.1], "values": [0.0, 5.0, 0.0]},
+                        "tip_moment": 0.5, "distributed": [1.0, 2.0], "gravity": 9.81}}  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spinbeam.SpinbeamWarning)
+        result = spinbeam.run(config)
+    assert result.status == "ok"
+    energy, work, loads = result.energy, result.work, result.load_work
+    scale = max(float(np.max(np.abs(work))), float(np.max(np.abs(loads))))
+    assert float(np.max(np.abs(loads))) > 1e-3 * scale  # the loads do work here
+    assert float(np.max(np.abs(energy - energy[0] - work - loads))) < 1e-4 * scale
+
+
+def test_small_loads_on_the_exact_beam_act_as_on_the_small_deflection_one():
+    # a tip force and gravity during the paper's slew (velocity drive): exact against
+    # `paper` within the share the small-deflection terms leave out (measured 1.1e-4)
+    out = {}
+    for variant in ("paper", "exact"):
+        config = {"preset": "paper-hL0.10", "model": {"variant": variant, "terms": 8},
+                  "loads": {"tip_force": 20.0, "gravity": 9.81}}  # fmt: skip
+        out[variant] = spinbeam.run(config)
+    a, b = out["paper"].tip_deflection, out["exact"].tip_deflection
+    assert float(np.max(np.abs(a - b))) < 3e-4 * float(np.max(np.abs(a)))

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from spinbeam.errors import ConfigError
 from spinbeam.registry import VARIANTS
 from spinbeam.reissner import ExactEquations, ExactMatrices, assemble_exact, require_exact_options
 from spinbeam.variants import small  # noqa: F401  (the small variants are listed first)
@@ -49,12 +48,6 @@ class Exact(Variant):
 
     def check(self, case: Case) -> None:
         require_exact_options(case.model)
-        if case.loads is not None:
-            raise ConfigError(
-                "loads",
-                "no [loads] section with variant 'exact' (loads are available for the "
-                "small-deflection variants: linear, softening, paper, full)",
-            )
 
     def equations(self, case: Case, matrices: RitzMatrices | None = None) -> Any:
         m = matrices if isinstance(matrices, ExactMatrices) else self.matrices(case)
