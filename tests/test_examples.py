@@ -19,7 +19,7 @@ def _load(path: Path):
 def test_every_example_is_tested():
     assert {p.stem for p in EXAMPLES} >= {
         "quickstart", "custom_maneuver", "pd_slew", "lqr_design", "campbell", "sweep_in_xarray",
-        "stiffening_of_your_beam", "vibration_free_slew", "animation",
+        "stiffening_of_your_beam", "vibration_free_slew", "animation", "gravity_arm",
     }  # fmt: skip
 
 
@@ -54,5 +54,9 @@ def test_example_runs(path, tmp_path, monkeypatch):
     if path.stem == "vibration_free_slew":
         assert out["optimal on paper"] <= 1e-3 * out["quintic"]
         assert out["ZV on linear"] >= 10 * out["optimal on paper"]
+    if path.stem == "gravity_arm":
+        assert (tmp_path / "gravity_arm.png").exists()
+        assert out["exact_peak"] > 0.4 * 0.725  # far beyond small deflection
+        assert out["deflection_error"] > 0.03  # what the small-deflection model gets wrong
     if path.stem == "animation":
         assert (tmp_path / "slew.gif").exists() and out["bytes"] > 0
