@@ -165,11 +165,15 @@ def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int,
     def sink(cases: np.ndarray, index: np.ndarray, states: np.ndarray) -> None:
         store[:, index, cases] = states
 
-    monitor_rows = batch.monitor
+    monitor_rows, guard_rows = batch.monitor, batch.guard
 
     def monitor(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
         assert monitor_rows is not None
         return np.sum(monitor_rows[:, cases] * states, axis=0)
+
+    def guard(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
+        assert guard_rows is not None
+        return np.sum(guard_rows[:, cases] * states, axis=0)
 
     rtol = items[0][1].simulation.rtol
     max_steps = max(c.simulation.max_steps for _i, c, _e in items)
@@ -185,6 +189,8 @@ def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int,
         max_step=max_step(stepper),
         monitor=monitor,
         limit=batch.limit,
+        guard=guard if guard_rows is not None else None,
+        guard_limit=batch.guard_limit,
         max_steps=max_steps,
     )
     outs = {}

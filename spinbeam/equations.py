@@ -51,7 +51,16 @@ if TYPE_CHECKING:
     from spinbeam.inputs import Case
     from spinbeam.signals import Context
 
-__all__ = ["EquationsOfMotion", "RitzEquations", "RitzRemainder"]
+__all__ = ["CRITICAL_RATE_MARGIN", "EquationsOfMotion", "RitzEquations", "RitzRemainder"]
+
+#: Under the torque drive a run stops as diverged once its hub rate exceeds this multiple of
+#: its variant's critical rate. Past the critical rate ``K + θ̇² K_c`` is indefinite; at four
+#: times it the unstable mode grows at a rate of at least √15 times its frequency at rest
+#: (Rayleigh's quotient), and the free hub's θ̇² coupling feeds the rate: the small-deflection
+#: models then blow up in finite time (the paper's beam under a 0.01 s torque slew: from the
+#: critical rate to a non-finite state in 0.07 ms, four fifths of the run's 43 000 steps).
+#: Stopping here gives the same status and the same explanation, for a fifth of the work.
+CRITICAL_RATE_MARGIN = 4.0
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -866,6 +875,14 @@ class RitzEquations:
         if osc.transform is not None:
             monitor = monitor @ osc.transform
         limit = self.case.simulation.divergence_limit * self.case.beam.length
+        guard, guard_limit = None, None
+        if self.free_hub and self.centrifugal is not None:
+            critical = self.critical_rate()
+            if np.isfinite(critical):  # the hub rate θ̇ = Φ[0]·ẋ, bounded past recovery
+                guard = np.concatenate([np.zeros(n), phi[0]])
+                if osc.transform is not None:
+                    guard = guard @ osc.transform
+                guard_limit = np.array([CRITICAL_RATE_MARGIN * critical])
         problem = ModalProblem(
             omega=osc.omega[:, None],
             zeta=osc.zeta[:, None],
@@ -877,6 +894,8 @@ class RitzEquations:
             stops=[stops],
             monitor=monitor[:, None],
             limit=np.array([limit]),
+            guard=None if guard is None else guard[:, None],
+            guard_limit=guard_limit,
             data={"ritz_remainder": remainder},
         )
         return problem, modes, osc

@@ -19,7 +19,7 @@ import scipy.linalg
 
 from spinbeam.config import load_config
 from spinbeam.eigen import check_rounding, generalized_modes
-from spinbeam.equations import EquationsOfMotion
+from spinbeam.equations import CRITICAL_RATE_MARGIN, EquationsOfMotion
 from spinbeam.errors import (
     AccuracyWarning,
     ConfigError,
@@ -35,6 +35,7 @@ from spinbeam.results import SimulationResult
 from spinbeam.signals import Context
 from spinbeam.solvers import (
     ETDRK4,
+    GUARD_PREFIX,
     MAX_STEP_PERIODS,
     RadauStepper,
     StepController,
@@ -92,11 +93,15 @@ def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Tra
     def sink(cases: np.ndarray, index: np.ndarray, states: np.ndarray) -> None:
         store[:, index] = states
 
-    monitor_row = problem.monitor
+    monitor_row, guard_row = problem.monitor, problem.guard
 
     def monitor(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
         assert monitor_row is not None
         return np.sum(monitor_row[:, cases] * states, axis=0)
+
+    def guard(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
+        assert guard_row is not None
+        return np.sum(guard_row[:, cases] * states, axis=0)
 
     sol = integrate(
         stepper,
@@ -110,6 +115,8 @@ def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Tra
         max_step=max_step(stepper),
         monitor=monitor,
         limit=problem.limit,
+        guard=guard if guard_row is not None else None,
+        guard_limit=problem.guard_limit,
         max_steps=sim.max_steps,
     )
     reached = int(sol.reached[0])
@@ -171,6 +178,12 @@ def _divergence_message(case: Case, eom: EquationsOfMotion, out: Trajectory, rat
     what = out.message or (
         f"|tip deflection| exceeded {limit:g} L = {limit * case.beam.length:.4g} m"
     )
+    if out.message.startswith(GUARD_PREFIX):  # the rate guard of the torque drive
+        rate = max(rate, CRITICAL_RATE_MARGIN * critical)  # reached between the outputs
+        what = (
+            f"the hub rate exceeded {CRITICAL_RATE_MARGIN:g} × the critical rate "
+            f"({CRITICAL_RATE_MARGIN * critical:.4g} rad/s), past which the run blows up"
+        )
     details = eom.diagnose(out.y)
     return f"diverged at t = {out.t_stop:.6g} s: {what}" + variant.explain_divergence(
         rate, critical, first, details

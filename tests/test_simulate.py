@@ -178,3 +178,36 @@ def test_divergence_returns_the_part_computed():
     assert 0 < r.t[-1] < 20.0 and r.t.size == r.tip_deflection.size
     assert all(np.all(np.isfinite(getattr(r, n))) for n in ("tip_deflection", "theta_dot"))
     assert "diverged at t = " in r.message and math.isfinite(r.stats["seconds"])
+
+
+def test_a_runaway_free_hub_stops_at_four_times_the_critical_rate():
+    # the paper's beam under a 0.01 s torque slew: `paper` blows up in finite time (ETD and
+    # Radau agree), and used to follow the blow-up to a non-finite state, 43 000 steps, four
+    # fifths of them past the critical rate. It now stops at 4 × that rate with the same
+    # status and explanation, on the compiled and the NumPy path alike
+    import warnings
+
+    from spinbeam.equations import CRITICAL_RATE_MARGIN
+    from spinbeam.solvers import kernel
+
+    config = {"preset": "paper-hL0.10", "model": {"drive": "torque"},
+              "maneuver": {"duration": 0.01}}  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spinbeam.SpinbeamWarning)
+        result = spinbeam.run(config)
+    assert result.status == "diverged"
+    assert f"the hub rate exceeded {CRITICAL_RATE_MARGIN:g} × the critical rate" in result.message
+    assert "beyond 9543 rad/s, above which the 'paper' stiffness" in result.message
+    assert result.stats["steps"] < 20_000
+    assert 0.0075 <= result.t[-1] < 0.0078  # the outputs stop where the run stopped
+    if kernel.available():
+        import pytest
+
+        mp = pytest.MonkeyPatch()
+        mp.setattr(kernel, "available", lambda: False)
+        try:
+            reference = spinbeam.run(config)
+        finally:
+            mp.undo()
+        assert reference.message == result.message
+        assert reference.stats["steps"] == result.stats["steps"]

@@ -16,13 +16,21 @@
 from __future__ import annotations
 
 from spinbeam.solvers.controller import StepController
-from spinbeam.solvers.driver import Solution, Status, Trajectory, integrate, integrate_states
+from spinbeam.solvers.driver import (
+    GUARD_PREFIX,
+    Solution,
+    Status,
+    Trajectory,
+    integrate,
+    integrate_states,
+)
 from spinbeam.solvers.etd import ETDRK4, MAX_STEP_PERIODS, first_step, max_step
 from spinbeam.solvers.problem import KnownForcing, ModalProblem
 from spinbeam.solvers.radau import RadauStepper
 
 __all__ = [
     "ETDRK4",
+    "GUARD_PREFIX",
     "MAX_STEP_PERIODS",
     "KnownForcing",
     "ModalProblem",

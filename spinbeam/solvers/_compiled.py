@@ -20,7 +20,7 @@ _SMALL = 1.5
 _TERMS = 26
 _LADDER = math.log(2.0**0.125)
 
-OK, DIVERGED, NONFINITE, STEP_LIMIT, FULL = 0, 1, 2, 3, 9
+OK, DIVERGED, NONFINITE, STEP_LIMIT, GUARDED, FULL = 0, 1, 2, 3, 4, 9
 
 #: Floating-point licence for the inner loops (sums may be reassociated and multiply-adds
 #: fused, so that LLVM vectorises them); no assumption about NaN or infinity, which the
@@ -307,6 +307,8 @@ def advance(
     stops,
     mon,
     limit,
+    guard,
+    guard_limit,
     rtol,
     floor,
     max_steps,
@@ -611,10 +613,14 @@ def advance(
                     hmax, longest, share, rtol, floor, pk_el, new_el, pk_rig, new_rig, r_el, r_rig
                 )
             value = 0.0
+            rate = 0.0
             for i in range(d):
                 value += mon[i] * u[i]
+                rate += guard[i] * u[i]
             if not math.isfinite(value) or abs(value) > limit:
                 return DIVERGED, steps, rejected, t
+            if abs(rate) > guard_limit:
+                return GUARDED, steps, rejected, t
             if landing:
                 istop += 1
                 if target >= t_end:

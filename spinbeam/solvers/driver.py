@@ -7,8 +7,9 @@ reaches the end of the span, diverges or fails:
 * a case whose remainder vanishes (``t ≥ zero_after``) takes exact steps from stop to stop;
 * outputs are taken from the stepper's dense output at the common output times and handed to
   ``sink(cases, indices, states)``; no step is shortened to land on an output time;
-* after every accepted step ``monitor(states, cases)`` is compared with ``limit``: a case
-  beyond it, or with a non-finite state, ends as :attr:`Status.DIVERGED`;
+* after every accepted step ``monitor(states, cases)`` is compared with ``limit`` (and
+  ``guard(states, cases)`` with ``guard_limit``, when given): a case beyond either, or with a
+  non-finite state, ends as :attr:`Status.DIVERGED`;
 * a case that needs more than ``max_steps`` attempts ends as :attr:`Status.FAILED`.
 
 The stepper is either controlled here (ETDRK4: the :class:`~spinbeam.solvers.controller.
@@ -30,7 +31,15 @@ from numpy.typing import NDArray
 from spinbeam.solvers.controller import StepController, on_ladder
 from spinbeam.solvers.etd import relaxed_cap
 
-__all__ = ["Solution", "Status", "Trajectory", "integrate", "integrate_states"]
+__all__ = [
+    "GUARD_PREFIX",
+    "Solution",
+    "Status",
+    "Trajectory",
+    "guard_message",
+    "integrate",
+    "integrate_states",
+]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -44,6 +53,16 @@ class Status(StrEnum):
     OK = "ok"
     DIVERGED = "diverged"
     FAILED = "failed"
+
+
+def guard_message(t: float) -> str:
+    """The message of a case stopped by its guard (a second bound, :class:`ModalProblem`'s
+    ``guard``): the physics side recognises it by :data:`GUARD_PREFIX`."""
+    return f"{GUARD_PREFIX} at t = {t:.6g} s"
+
+
+#: how the message of a case stopped by its guard begins
+GUARD_PREFIX = "the guarded quantity exceeded its bound"
 
 
 @dataclass
@@ -118,6 +137,8 @@ def integrate(
     max_step: FloatArray | None = None,
     monitor: Monitor | None = None,
     limit: FloatArray | None = None,
+    guard: Monitor | None = None,
+    guard_limit: FloatArray | None = None,
     max_steps: int = 2_000_000,
     fixed_step: float | None = None,
     flush_at: int = 20_000,
@@ -255,9 +276,14 @@ def integrate(
             if monitor is not None and limit is not None:
                 value = monitor(att.new[:, cols], cases)
                 bad = ~np.isfinite(value) | (np.abs(value) > limit[cases])
-                for col in np.flatnonzero(bad):
+                guarded = np.zeros_like(bad)
+                if guard is not None and guard_limit is not None:
+                    guarded = ~bad & (np.abs(guard(att.new[:, cols], cases)) > guard_limit[cases])
+                for col in np.flatnonzero(bad | guarded):
                     b = cases[col]
                     status[b] = Status.DIVERGED
+                    if guarded[col]:
+                        message[b] = guard_message(float(tn[col]))
                     active[b] = False
             landed = cols[landing[cols]]
             if landed.size:

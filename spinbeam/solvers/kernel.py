@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.solvers.driver import Status
+from spinbeam.solvers.driver import Status, guard_message
 from spinbeam.solvers.etd import ETDRK4, NEGLIGIBLE_REMAINDER, first_step, max_step
 from spinbeam.solvers.problem import CompiledRemainder, ModalProblem
 
@@ -175,6 +175,14 @@ def integrate_compiled(
         else np.zeros(2 * n)
     )
     limit = float(problem.limit[0]) if problem.limit is not None else math.inf
+    guard = (
+        np.ascontiguousarray(problem.guard[:, 0]) if problem.guard is not None else np.zeros(2 * n)
+    )
+    guard_limit = (
+        float(problem.guard_limit[0])
+        if problem.guard is not None and problem.guard_limit is not None
+        else math.inf
+    )
     h0 = float(first_step(reference)[0])
     hmax = float(max_step(reference)[0])
     if not math.isfinite(hmax):
@@ -199,9 +207,9 @@ def integrate_compiled(
     while True:
         code, steps, rejected, t_reached = advance(
             omega, zeta, wel, wrig, start_u, fvec, pbreaks, ptable, pdeg, *form.arguments(),
-            zero_after, stop_array, mon, limit, rtol, floor, max_steps, h0, hmax, longest,
-            NEGLIGIBLE_REMAINDER, top, rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay, resume,
-            u_resume,
+            zero_after, stop_array, mon, limit, guard, guard_limit, rtol, floor, max_steps, h0,
+            hmax, longest, NEGLIGIBLE_REMAINDER, top, rec_t, rec_h, rec_u, rec_staged, rec_c,
+            rec_tay, resume, u_resume,
         )  # fmt: skip
         if code != k.FULL:
             break
@@ -227,10 +235,12 @@ def integrate_compiled(
             index, offset, states, 1,
         )  # fmt: skip
     status, message = Status.OK, ""
-    if code in (k.DIVERGED, k.NONFINITE):
+    if code in (k.DIVERGED, k.NONFINITE, k.GUARDED):
         status = Status.DIVERGED
         if code == k.NONFINITE:
             message = f"the state became non-finite at t = {t_reached:.6g} s"
+        elif code == k.GUARDED:
+            message = guard_message(float(t_reached))
     elif code == k.STEP_LIMIT:
         status = Status.FAILED
         message = f"step limit of {max_steps} reached at t = {t_reached:.6g} s"

@@ -151,6 +151,13 @@ class ModalProblem:
     monitor
         (2N, B): a row whose value ``monitor · u`` is checked against ``limit`` (B,) after
         every step (divergence detection); ``None`` for no check.
+    limit
+        (B,): the bound on ``|monitor · u|``.
+    guard, guard_limit
+        A second row and its bound, checked the same way (``None``: no second check; an
+        infinite bound: none for that case): e.g. a rate past which a case cannot recover.
+    data
+        Whatever the physics side keeps with the problem (not read by the solvers).
     """
 
     omega: FloatArray
@@ -163,6 +170,8 @@ class ModalProblem:
     stops: Sequence[Sequence[float]] = ()
     monitor: FloatArray | None = None
     limit: FloatArray | None = None
+    guard: FloatArray | None = None
+    guard_limit: FloatArray | None = None
     data: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -214,6 +223,22 @@ class ModalProblem:
             limit=None
             if any(p.limit is None for p in problems)
             else np.concatenate([p.limit for p in problems]),
+            guard=None
+            if all(p.guard is None for p in problems)
+            else np.concatenate(
+                [p.guard if p.guard is not None else np.zeros_like(p.u0) for p in problems],
+                axis=1,
+            ),
+            guard_limit=None
+            if all(p.guard is None for p in problems)
+            else np.concatenate(
+                [
+                    p.guard_limit
+                    if p.guard is not None and p.guard_limit is not None
+                    else np.full(p.batch, np.inf)
+                    for p in problems
+                ]
+            ),
         )
 
     def degree(self) -> int:
