@@ -51,6 +51,7 @@ from spinbeam.solvers import (
     integrate,
     kernel,
     max_step,
+    row_monitor,
 )
 from spinbeam.summary import SUMMARIES, SUMMARY_UNITS
 
@@ -165,16 +166,6 @@ def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int,
     def sink(cases: np.ndarray, index: np.ndarray, states: np.ndarray) -> None:
         store[:, index, cases] = states
 
-    monitor_rows, guard_rows = batch.monitor, batch.guard
-
-    def monitor(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
-        assert monitor_rows is not None
-        return np.sum(monitor_rows[:, cases] * states, axis=0)
-
-    def guard(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
-        assert guard_rows is not None
-        return np.sum(guard_rows[:, cases] * states, axis=0)
-
     rtol = items[0][1].simulation.rtol
     max_steps = max(c.simulation.max_steps for _i, c, _e in items)
     sol = integrate(
@@ -187,9 +178,9 @@ def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int,
         zero_after=batch.zero_after,
         first_step=first_step(stepper),
         max_step=max_step(stepper),
-        monitor=monitor,
+        monitor=row_monitor(batch.monitor),
         limit=batch.limit,
-        guard=guard if guard_rows is not None else None,
+        guard=row_monitor(batch.guard),
         guard_limit=batch.guard_limit,
         max_steps=max_steps,
     )

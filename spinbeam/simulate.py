@@ -45,6 +45,7 @@ from spinbeam.solvers import (
     integrate_states,
     kernel,
     max_step,
+    row_monitor,
 )
 from spinbeam.steady import spin_stiffness
 from spinbeam.summary import peak_step
@@ -93,16 +94,6 @@ def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Tra
     def sink(cases: np.ndarray, index: np.ndarray, states: np.ndarray) -> None:
         store[:, index] = states
 
-    monitor_row, guard_row = problem.monitor, problem.guard
-
-    def monitor(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
-        assert monitor_row is not None
-        return np.sum(monitor_row[:, cases] * states, axis=0)
-
-    def guard(states: np.ndarray, cases: np.ndarray) -> np.ndarray:
-        assert guard_row is not None
-        return np.sum(guard_row[:, cases] * states, axis=0)
-
     sol = integrate(
         stepper,
         t_out,
@@ -113,9 +104,9 @@ def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Tra
         zero_after=problem.zero_after,
         first_step=first_step(stepper),
         max_step=max_step(stepper),
-        monitor=monitor,
+        monitor=row_monitor(problem.monitor),
         limit=problem.limit,
-        guard=guard if guard_row is not None else None,
+        guard=row_monitor(problem.guard),
         guard_limit=problem.guard_limit,
         max_steps=sim.max_steps,
     )

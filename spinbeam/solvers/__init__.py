@@ -23,6 +23,7 @@ from spinbeam.solvers.driver import (
     Trajectory,
     integrate,
     integrate_states,
+    row_monitor,
 )
 from spinbeam.solvers.etd import ETDRK4, MAX_STEP_PERIODS, first_step, max_step
 from spinbeam.solvers.problem import KnownForcing, ModalProblem
@@ -43,4 +44,5 @@ __all__ = [
     "integrate",
     "integrate_states",
     "max_step",
+    "row_monitor",
 ]

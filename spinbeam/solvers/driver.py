@@ -39,12 +39,33 @@ __all__ = [
     "guard_message",
     "integrate",
     "integrate_states",
+    "row_monitor",
 ]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 Sink = Callable[[IntArray, IntArray, FloatArray], None]
 Monitor = Callable[[FloatArray, IntArray], FloatArray]
+
+
+def row_monitor(rows: FloatArray | None) -> Monitor | None:
+    """The monitor ``rows[:, cases] · states`` of rows given per case, (D, B) (``None`` for
+    none): what a :class:`~spinbeam.solvers.problem.ModalProblem`'s ``monitor`` and
+    ``guard`` become for :func:`integrate`.
+
+    Parameters
+    ----------
+    rows
+        One row per case, as columns.
+    """
+    if rows is None:
+        return None
+    fixed = rows
+
+    def monitor(states: FloatArray, cases: IntArray) -> FloatArray:
+        return np.sum(fixed[:, cases] * states, axis=0)
+
+    return monitor
 
 
 class Status(StrEnum):
