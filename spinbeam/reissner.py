@@ -104,6 +104,22 @@ class ExactMatrices(RitzMatrices):
         n = self.functions.n
         return tuple(f"{c}{k + 1}" for c in "pqa" for k in range(n))
 
+    def axial_load(self, density: FloatArray | float) -> FloatArray:
+        """``∫ f Ψ_u dx`` on ``e`` (the axial block): the generalised force of an axial load
+        ``f`` (N/m, at :meth:`quadrature_points`, or one value), or the moment of a
+        transverse one that the axial displacement adds to its arm.
+
+        Parameters
+        ----------
+        density
+            ``f`` at the quadrature points (N/m), or one value for a uniform load.
+        """
+        x, w, maps = self._quadrature()
+        n = self.functions.n
+        out = np.zeros(self.size)
+        out[2 * n :] = maps.psi[n:] @ (w * np.broadcast_to(np.asarray(density, float), x.shape))
+        return out
+
     def axial(self, x: Any, e: Any) -> FloatArray:
         """``u(x)`` for coordinates ``e`` of shape ``(N,)`` or ``(T, N)``."""
         n = self.functions.n
@@ -375,6 +391,10 @@ class ExactEquations(RitzEquations):
             None if self.damping is None else np.ascontiguousarray(self.damping[o:, o:])
         )
         self._exact_loads = self._exact_load_terms()
+        if self._gravity is not None:  # the axial weight vector: ∫ρA u dx + m_t u(L) per e
+            self._gravity["axial"] = matrices.axial_load(case.beam.mass_per_length) + (
+                case.tip.mass * np.asarray(matrices.rows["tip_axial_displacement"], dtype=float)
+            )
         self._kernels: Any = _compiled_kernels()
         if self._kernels is not None:
             qd = matrices.quadrature
@@ -446,27 +466,17 @@ class ExactEquations(RitzEquations):
         distributed load, 0 for a tip moment (the loads keep their direction in the hub
         frame, transverse to the undeformed beam, at the displaced points they act on)."""
         m = self.exact
+        tip = np.asarray(m.rows["tip_axial_displacement"], dtype=float)
         out = []
         for name, _g, _vector, _arm in self._load_terms:
             if name == "tip_force":
-                out.append(np.asarray(m.rows["tip_axial_displacement"], dtype=float))
+                out.append(tip)
             elif name == "tip_moment":
                 out.append(np.zeros(m.size))
             else:
                 assert self.loads is not None
-                x, w, maps = m._quadrature()
-                density = self.loads.load_density(x, self.case.beam.length)
-                extra = np.zeros(m.size)
-                n = m.functions.n
-                extra[2 * n :] = maps.psi[n:] @ (w * density)
-                out.append(extra)
-        if self._gravity is not None:  # the axial weight: ∫ρA u dx + m_t u(L) per unit e
-            x, w, maps = m._quadrature()
-            n = m.functions.n
-            axial = np.zeros(m.size)
-            axial[2 * n :] = maps.psi[n:] @ (w * self.case.beam.mass_per_length)
-            axial += self.case.tip.mass * np.asarray(m.rows["tip_axial_displacement"])
-            self._gravity["axial"] = axial
+                x = m.quadrature_points()
+                out.append(m.axial_load(self.loads.load_density(x, self.case.beam.length)))
         return out
 
     def gravity_force(self, theta: FloatArray, e: FloatArray) -> tuple[FloatArray, FloatArray]:
