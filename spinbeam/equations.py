@@ -60,6 +60,8 @@ __all__ = ["CRITICAL_RATE_MARGIN", "EquationsOfMotion", "RitzEquations", "RitzRe
 #: models then blow up in finite time (the paper's beam under a 0.01 s torque slew: from the
 #: critical rate to a non-finite state in 0.07 ms, four fifths of the run's 43 000 steps).
 #: Stopping here gives the same status and the same explanation, for a fifth of the work.
+#: Not for ``full``: there a runaway rate follows the collapse of the hub's effective inertia,
+#: and the run goes on to the deformation that shows it, which its message names.
 CRITICAL_RATE_MARGIN = 4.0
 
 FloatArray = NDArray[np.float64]
@@ -876,7 +878,9 @@ class RitzEquations:
             monitor = monitor @ osc.transform
         limit = self.case.simulation.divergence_limit * self.case.beam.length
         guard, guard_limit = None, None
-        if self.free_hub and self.centrifugal is not None:
+        # (not for the deformation-dependent hub inertia: its runaway is the inertia's
+        # collapse, which the divergence message names from the deformation reached)
+        if self.free_hub and self.centrifugal is not None and not self.hub_inertia:
             critical = self.critical_rate()
             if np.isfinite(critical):  # the hub rate θ̇ = Φ[0]·ẋ, bounded past recovery
                 guard = np.concatenate([np.zeros(n), phi[0]])

@@ -200,3 +200,10 @@ def test_a_runaway_free_hub_stops_at_four_times_the_critical_rate():
     assert "beyond 9543 rad/s, above which the 'paper' stiffness" in result.message
     assert result.stats["steps"] < 20_000
     assert 0.0075 <= result.t[-1] < 0.0078  # the outputs stop where the run stopped
+    # `full`'s runaway is its hub inertia's collapse: it is not cut short, and says so
+    full = {**config, "model": {"drive": "torque", "variant": "full", "terms": 6}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spinbeam.SpinbeamWarning)
+        collapsed = spinbeam.run(full)
+    assert collapsed.status == "diverged"
+    assert "the hub's effective inertia fell to" in collapsed.message
