@@ -41,10 +41,11 @@ from spinbeam.inputs import Case
 from spinbeam.registry import VARIANTS
 from spinbeam.results import SimulationResult
 from spinbeam.signals import check_signal_names
-from spinbeam.simulate import at_outputs, equations_of, finish, peak_grid, run_case
+from spinbeam.simulate import at_outputs, equations_of, finish, peak_grid, run_case, stop_state
 from spinbeam.solvers import (
     ETDRK4,
     ModalProblem,
+    Status,
     StepController,
     Trajectory,
     first_step,
@@ -198,6 +199,12 @@ def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int,
             status=sol.status[b],
             message=sol.message[b],
             t_stop=float(sol.t_stop[b]),
+            y_stop=stop_state(
+                None if sol.u_stop is None else sol.u_stop[:, b],
+                modes,
+                osc,
+                sol.status[b] == Status.DIVERGED,
+            ),
             stats={
                 "method": "etd (batch)",
                 "steps": int(sol.steps[b]),

@@ -38,6 +38,7 @@ from spinbeam.solvers import (
     GUARD_PREFIX,
     MAX_STEP_PERIODS,
     RadauStepper,
+    Status,
     StepController,
     Trajectory,
     first_step,
@@ -62,6 +63,18 @@ def _physical(vectors: np.ndarray, x: np.ndarray, eom: EquationsOfMotion) -> np.
     return np.asarray(vectors @ x)
 
 
+def stop_state(u_stop: np.ndarray | None, modes: Any, osc: Any, diverged: bool) -> Any:
+    """The physical displacements at a diverged run's stop (``None`` otherwise): integrator
+    coordinates ``u_stop`` (one column or a vector) through the companion transform, if any,
+    and the modes."""
+    if not diverged or u_stop is None:
+        return None
+    u = np.asarray(u_stop, dtype=float).reshape(-1)
+    if osc.transform is not None:
+        u = osc.transform @ u
+    return np.asarray(modes.vectors @ u[: modes.vectors.shape[1]])
+
+
 def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Trajectory:
     sim = case.simulation
     problem, modes, osc = eom.modal_problem(float(t_out[-1]))
@@ -79,6 +92,7 @@ def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Tra
             status=fast.status,
             message=fast.message,
             t_stop=fast.t_stop,
+            y_stop=stop_state(fast.u_stop, modes, osc, fast.status == Status.DIVERGED),
             stats={
                 "method": "etd (compiled)",
                 "steps": fast.steps,
@@ -124,6 +138,12 @@ def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Tra
         status=sol.status[0],
         message=sol.message[0],
         t_stop=float(sol.t_stop[0]),
+        y_stop=stop_state(
+            None if sol.u_stop is None else sol.u_stop[:, 0],
+            modes,
+            osc,
+            sol.status[0] == Status.DIVERGED,
+        ),
         stats={
             "method": "etd",
             "steps": int(sol.steps[0]),
@@ -175,7 +195,14 @@ def _divergence_message(case: Case, eom: EquationsOfMotion, out: Trajectory, rat
             f"the hub rate exceeded {CRITICAL_RATE_MARGIN:g} × the critical rate "
             f"({CRITICAL_RATE_MARGIN * critical:.4g} rad/s), past which the run blows up"
         )
-    details = eom.diagnose(out.y)
+    states = out.y
+    stop = out.y_stop
+    if stop is not None and np.all(np.isfinite(stop)):
+        # where it stopped, between outputs: the last finite state of a run that became
+        # non-finite (one past the deflection limit says nothing the limit does not)
+        if eom.diagnose(stop[:, None]).get("max_tip_over_length", math.inf) <= limit:
+            states = np.column_stack([out.y, stop])
+    details = eom.diagnose(states)
     return f"diverged at t = {out.t_stop:.6g} s: {what}" + variant.explain_divergence(
         rate, critical, first, details
     )

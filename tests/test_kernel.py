@@ -147,6 +147,33 @@ def test_compiled_path_reports_divergence_like_the_reference(monkeypatch):
     assert compiled.t[-1] == reference.t[-1] and compiled.message == reference.message
 
 
+def test_both_paths_hand_the_diagnosis_the_state_where_a_run_stopped(monkeypatch):
+    # a softening torque slew guarded past 4 × its critical rate between two outputs: both
+    # paths stop at the same step and hand on that step's state (not the last output's), from
+    # which the divergence is explained (the CI's oldest libraries once stopped a run between
+    # outputs where the last output did not show why)
+    from spinbeam.config import load_config
+    from spinbeam.simulate import equations_of, integrate_case
+
+    case = load_config(
+        {"preset": "paper-hL0.05", "model": {"variant": "softening", "drive": "torque"},
+         "maneuver": {"duration": 0.02}}
+    )  # fmt: skip
+    stops = []
+    for flag in ("0", "1"):
+        monkeypatch.setenv("SPINBEAM_COMPILED", flag)
+        eom = equations_of(case)
+        out = integrate_case(case, eom)
+        assert out.status == "diverged" and out.y_stop is not None
+        assert out.t_stop > out.t[-1]  # it stopped between outputs
+        assert out.y_stop[0] > out.y[0, -1] > 0.0  # the hub angle went on past the output
+        stops.append(out.y_stop)
+    assert np.allclose(stops[1], stops[0], rtol=1e-9, atol=0.0)
+    # a run that did not diverge carries no stop state
+    calm = load_config("paper-hL0.05")
+    assert integrate_case(calm, equations_of(calm)).y_stop is None
+
+
 def test_problems_the_kernel_cannot_take_fall_back_to_the_reference(monkeypatch):
     # a spin-up's θ̈ is not a polynomial: the reference path integrates it
     monkeypatch.setenv("SPINBEAM_COMPILED", "1")

@@ -334,7 +334,8 @@ def advance(
     cap then in force) and
     ``u_resume``; called again with these (``u0 = u_resume``) and a larger record holding
     the rows so far, it goes on exactly as if the record had been large enough. ``resume``
-    all zeros is a fresh start."""
+    all zeros is a fresh start. A run that stops early (non-finite, past the divergence
+    limit, or guarded) leaves the state where it stopped in ``u_resume``."""
     n = omega.size
     d = 2 * n
     nf = fvec.shape[0]
@@ -568,6 +569,8 @@ def advance(
         else:
             ratio = 1e10
         if not finite and forced:
+            for i in range(d):  # the last finite state, for the diagnosis
+                u_resume[i] = u[i]
             return NONFINITE, steps, rejected, t
         accept = finite and (ratio <= 1.0 or forced)
         if accept:
@@ -617,10 +620,11 @@ def advance(
             for i in range(d):
                 value += mon[i] * u[i]
                 rate += guard[i] * u[i]
-            if not math.isfinite(value) or abs(value) > limit:
-                return DIVERGED, steps, rejected, t
-            if abs(rate) > guard_limit:
-                return GUARDED, steps, rejected, t
+            past = not math.isfinite(value) or abs(value) > limit
+            if past or abs(rate) > guard_limit:
+                for i in range(d):  # where it stopped, for the diagnosis
+                    u_resume[i] = u[i]
+                return (DIVERGED if past else GUARDED), steps, rejected, t
             if landing:
                 istop += 1
                 if target >= t_end:

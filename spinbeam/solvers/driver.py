@@ -107,6 +107,9 @@ class Trajectory:
     modal
         ``(modes, x, ẋ)``: the modal coordinates it integrated in, when it did (the states
         are ``modes.vectors @ x``), else ``None``.
+    y_stop
+        The state at ``t_stop`` (the end of the last accepted step) when the run diverged,
+        else ``None``: what the diagnosis of a divergence reads besides the outputs.
     """
 
     t: FloatArray
@@ -117,6 +120,7 @@ class Trajectory:
     t_stop: float
     stats: dict[str, Any]
     modal: tuple[Any, FloatArray, FloatArray] | None = None
+    y_stop: FloatArray | None = None
 
 
 @dataclass
@@ -131,6 +135,8 @@ class Solution:
     rejected: IntArray
     seconds: float
     stats: dict[str, Any] = field(default_factory=dict)
+    #: each case's state at ``t_stop`` (columns; the last accepted one)
+    u_stop: FloatArray | None = None
 
 
 def _stop_table(
@@ -331,6 +337,7 @@ def integrate(
         steps=steps,
         rejected=rejected,
         seconds=time.perf_counter() - start_clock,
+        u_stop=u,
     )
 
 
@@ -373,6 +380,7 @@ def integrate_states(
         max_steps=max_steps,
     )
     reached = int(sol.reached[0])
+    diverged = sol.status[0] == Status.DIVERGED and sol.u_stop is not None
     return Trajectory(
         t=t_out[:reached].copy(),
         y=store[:d, :reached],
@@ -381,4 +389,5 @@ def integrate_states(
         message=sol.message[0],
         t_stop=float(sol.t_stop[0]),
         stats={"steps": int(sol.steps[0]), "seconds": sol.seconds},
+        y_stop=sol.u_stop[:d, 0].copy() if diverged and sol.u_stop is not None else None,
     )

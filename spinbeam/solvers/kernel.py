@@ -109,6 +109,9 @@ class CompiledSolution:
     steps: int
     rejected: int
     seconds: float
+    #: the state where a diverged run stopped (the end of its last accepted step), for the
+    #: diagnosis of why; ``None`` for a run that did not diverge
+    u_stop: FloatArray | None = None
 
 
 #: Rows of the step record a staged problem starts with (it grows fourfold when full).
@@ -235,8 +238,10 @@ def integrate_compiled(
             index, offset, states, 1,
         )  # fmt: skip
     status, message = Status.OK, ""
+    u_stop = None
     if code in (k.DIVERGED, k.NONFINITE, k.GUARDED):
         status = Status.DIVERGED
+        u_stop = u_resume.copy()  # advance leaves the state where it stopped there
         if code == k.NONFINITE:
             message = f"the state became non-finite at t = {t_reached:.6g} s"
         elif code == k.GUARDED:
@@ -252,4 +257,5 @@ def integrate_compiled(
         steps=steps,
         rejected=int(rejected),
         seconds=time.perf_counter() - start,
+        u_stop=u_stop,
     )
