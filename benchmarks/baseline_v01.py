@@ -386,7 +386,7 @@ def modal_force(eom):
 
 def run(case):
     """The tip deflection of ``case`` by the v0.1 integrator (and its statistics)."""
-    from spinbeam.registry import VARIANTS
+    from spinbeam.core.registry import VARIANTS
 
     eom = VARIANTS.get(case.model.variant).equations(case)
     modes, force = modal_force(eom)

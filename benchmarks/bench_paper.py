@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 import spinbeam
-from spinbeam.registry import VARIANTS
+from spinbeam.core.registry import VARIANTS
 from spinbeam.solvers import RadauStepper, integrate, kernel
 
 sys.path.insert(0, str(Path(__file__).parent))

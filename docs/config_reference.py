@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from spinbeam.config import config_reference
-from spinbeam.io import write_text
-from spinbeam.summary import summary_table
+from spinbeam.inputs.config import config_reference
+from spinbeam.outputs.io import write_text
+from spinbeam.outputs.summary import summary_table
 
 BEGIN, END = "<!-- begin reference -->\n", "<!-- end reference -->"
 #: (page, its markers, what goes between them)

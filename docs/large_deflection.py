@@ -64,7 +64,7 @@ FIELDS = (
 
 def config(h_over_l: float, rate: float, variant: str) -> dict:
     """The case of one map point (velocity drive)."""
-    from spinbeam.modal import natural_frequencies
+    from spinbeam.analyses.modal import natural_frequencies
 
     beam = {"height": h_over_l * LENGTH}
     omega1 = float(
@@ -120,7 +120,7 @@ def compute() -> list[dict[str, float]]:
                 flush=True,
             )
             rows.append(row)
-    from spinbeam.io import atomic_write
+    from spinbeam.outputs.io import atomic_write
 
     DATA.mkdir(exist_ok=True)
 
@@ -137,7 +137,7 @@ def compute() -> list[dict[str, float]]:
 
 def limit() -> float:
     """The default ``simulation.small_deflection_limit`` (what the page quotes)."""
-    from spinbeam.inputs import SimulationOptions
+    from spinbeam.inputs.case import SimulationOptions
 
     return float(SimulationOptions().small_deflection_limit)
 

@@ -87,9 +87,9 @@ SENSITIVITY_METHODS = (
 # ---------------------------------------------------------------- the cases
 def config(beam: str, drive: str, ratio: float, w1tc: float) -> dict[str, Any]:
     """The case of a table row: the beam, a quintic of the rate ratio and ω₁t_c."""
-    from spinbeam.config import case_to_dict, load_config
-    from spinbeam.modal import natural_frequencies
-    from spinbeam.stiffening import _case_config
+    from spinbeam.analyses.modal import natural_frequencies
+    from spinbeam.inputs.config import case_to_dict, load_config
+    from spinbeam.studies.stiffening import _case_config
 
     _label, preset, height = next(b for b in BEAMS if b[0] == beam)
     raw: dict[str, Any] = {"preset": preset}
@@ -101,7 +101,7 @@ def config(beam: str, drive: str, ratio: float, w1tc: float) -> dict[str, Any]:
 
 
 def make(cfg: dict[str, Any], method: str, variant: str, robust: float = 0.0) -> Any:
-    from spinbeam.maneuver_design import design
+    from spinbeam.analyses.design import design
 
     if method == "quintic":
         d = design(cfg, method="zv", design_variant="paper")  # only its reference is used
@@ -115,7 +115,7 @@ def make(cfg: dict[str, Any], method: str, variant: str, robust: float = 0.0) ->
 
 def design_row(beam: str, drive: str, ratio: float, w1tc: float, label: str) -> dict[str, Any]:
     """One row of ``designs.csv``: the maneuver verified in every variant."""
-    from spinbeam.maneuver_design import verify
+    from spinbeam.analyses.design import verify
 
     _, method, variant = next(m for m in METHODS if m[0] == label)
     cfg = config(beam, drive, ratio, w1tc)
@@ -179,7 +179,7 @@ def sensitivity_rows() -> list[dict[str, Any]]:
 
 # ---------------------------------------------------------------- storage
 def _write(path: Path, rows: list[dict[str, Any]]) -> None:
-    from spinbeam.io import atomic_write
+    from spinbeam.outputs.io import atomic_write
 
     fields = list(rows[0])
 
@@ -350,8 +350,8 @@ def _ratio(rows: list[dict[str, Any]], label: str, variant: str) -> float:
 
 
 def page(data: dict[str, list[dict[str, Any]]]) -> str:
-    from spinbeam.config import params_table
-    from spinbeam.maneuver_design import RESIDUAL_PERIODS, DesignSettings
+    from spinbeam.analyses.design import RESIDUAL_PERIODS, DesignSettings
+    from spinbeam.inputs.config import params_table
 
     designs = data["designs"]
     lines = [
@@ -421,7 +421,7 @@ def page(data: dict[str, list[dict[str, Any]]]) -> str:
         "The inputs of a design, as `spinbeam.design` arguments, `spinbeam design` options",
         "(`--max-rate` for `max_rate`, `--design-variant` for `variant`) and the keys of a",
         "study's `[design]` section or its `design.*` axes ([sweeps.md](sweeps.md)), from one",
-        "declaration (`spinbeam.maneuver_design.DesignSettings`):",
+        "declaration (`spinbeam.analyses.design.DesignSettings`):",
         "",
         *params_table(DesignSettings),
         "",

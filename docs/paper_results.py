@@ -3,7 +3,8 @@
     python docs/paper_results.py
 
 Every number on the page is computed here, from a reproduction of the figures
-(:func:`spinbeam.paper.reproduce`, the same as ``spinbeam paper``) and from the modal analysis
+(:func:`spinbeam.analyses.paper.reproduce`, the same as ``spinbeam paper``) and from the modal
+analysis
 of the paper's two beams; ``tests/test_docs_numbers.py`` regenerates the page and compares it
 with the committed one at the precision it is printed.
 """
@@ -20,8 +21,8 @@ PAGE = HERE / "paper-results.md"
 
 
 def _rows() -> tuple[list, object]:
-    from spinbeam.paper import reproduce
-    from spinbeam.presets import preset
+    from spinbeam.analyses.paper import reproduce
+    from spinbeam.inputs.presets import preset
 
     with tempfile.TemporaryDirectory() as folder:
         figures = reproduce(folder, log=None, workers=1, image_format="svg", dpi=50)
@@ -34,9 +35,9 @@ def _frequency_rise(phi: float, omega0: float, rise: float) -> float:
 
 
 def page() -> str:
-    from spinbeam.matrices import rigid_inertia
-    from spinbeam.modal import natural_frequencies, southwell
-    from spinbeam.presets import preset
+    from spinbeam.analyses.modal import natural_frequencies, southwell
+    from spinbeam.discretisation.matrices import rigid_inertia
+    from spinbeam.inputs.presets import preset
 
     figures, maneuver = _rows()
     beams = {0.0725: "paper-hL0.10", 0.03625: "paper-hL0.05"}

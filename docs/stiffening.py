@@ -51,7 +51,7 @@ WINDOWS = ("during", "after")
 
 
 def compute() -> None:
-    from spinbeam.stiffening import stiffening_map
+    from spinbeam.studies.stiffening import stiffening_map
 
     DATA.mkdir(exist_ok=True)
     for name, config, _ in BEAMS:
@@ -59,7 +59,7 @@ def compute() -> None:
         result = stiffening_map(config)
         result.dataset.attrs["case"] = name
         data = result.dataset.load()
-        from spinbeam.io import atomic_write
+        from spinbeam.outputs.io import atomic_write
 
         atomic_write(
             DATA / f"{name}.nc",
@@ -71,8 +71,8 @@ def compute() -> None:
 def load(name: str):  # -> StiffeningMap
     import xarray as xr
 
-    from spinbeam.config import load_config
-    from spinbeam.stiffening import StiffeningMap
+    from spinbeam.inputs.config import load_config
+    from spinbeam.studies.stiffening import StiffeningMap
 
     config = next(c for n, c, _ in BEAMS if n == name)
     with xr.open_dataset(DATA / f"{name}.nc", engine="h5netcdf") as ds:
@@ -91,7 +91,7 @@ def _nearest(values: np.ndarray, target: float) -> int:
 
 
 def _southwell(name: str) -> float:
-    from spinbeam.modal import southwell
+    from spinbeam.analyses.modal import southwell
 
     config = next(c for n, c, _ in BEAMS if n == name)
     return float(southwell(config, count=1)[0])
@@ -118,8 +118,8 @@ def _lowest(rows: list[dict], drive: str, window: str, level: float, least: floa
 def _overshoot(name: str, ratio: float, w1tc: float, omega1: float) -> float:
     """Peak |θ̇| of the torque drive's free hub over the reference peak rate."""
     import spinbeam
-    from spinbeam.config import case_to_dict, load_config
-    from spinbeam.stiffening import _case_config
+    from spinbeam.inputs.config import case_to_dict, load_config
+    from spinbeam.studies.stiffening import _case_config
 
     config = next(c for n, c, _ in BEAMS if n == name)
     base = case_to_dict(load_config(config))
@@ -130,7 +130,7 @@ def _overshoot(name: str, ratio: float, w1tc: float, omega1: float) -> float:
 
 
 def paper_point(omega1: float) -> tuple[float, float]:
-    from spinbeam.stiffening import paper_point as point
+    from spinbeam.studies.stiffening import paper_point as point
 
     return point(omega1)
 

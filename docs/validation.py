@@ -7,7 +7,7 @@ Every case is a function that returns :class:`Comparison` rows: the reference va
 source, spinbeam's value, the error and the tolerance the source supports. The tests
 (``tests/test_validation.py``) call the same functions and require every row within its
 tolerance, so the gallery cannot drift from what is tested. The reference values and their
-citations live in :mod:`spinbeam.references`. Where a source states no tolerance, the one
+citations live in :mod:`spinbeam.core.references`. Where a source states no tolerance, the one
 used is half a unit in the last digit printed.
 """
 
@@ -22,15 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from spinbeam.collocation import rotating_frequencies
-from spinbeam.config import load_config
-from spinbeam.exact import clamped_frequencies
-from spinbeam.inputs import Beam, Case, Hub, ModelOptions, Tip
-from spinbeam.io import write_text
-from spinbeam.modal import campbell, natural_frequencies, southwell
-from spinbeam.plotting import figure, save_figure
-from spinbeam.presets import paper_beam, preset
-from spinbeam.references import (
+from spinbeam.analyses.modal import campbell, natural_frequencies, southwell
+from spinbeam.core.references import (
     EB_EXACT,
     FLAPWISE_EXACT,
     FLAPWISE_PUBLISHED,
@@ -42,7 +35,14 @@ from spinbeam.references import (
     THOMSON,
     TIMOSHENKO_S10,
 )
-from spinbeam.simulate import simulate
+from spinbeam.discretisation.closed_form import clamped_frequencies
+from spinbeam.discretisation.collocation import rotating_frequencies
+from spinbeam.inputs.case import Beam, Case, Hub, ModelOptions, Tip
+from spinbeam.inputs.config import load_config
+from spinbeam.inputs.presets import paper_beam, preset
+from spinbeam.outputs.io import write_text
+from spinbeam.outputs.plotting import figure, save_figure
+from spinbeam.simulation.simulate import simulate
 
 WRIGHT = SOURCES["wright1982"].short()
 HAMZA = SOURCES["hamza2004"].short()
@@ -137,8 +137,8 @@ def cantilever() -> Section:
         "Non-rotating Euler–Bernoulli cantilever",
         "ω̄ = ω√(ρAL⁴/EI) of the clamped-free uniform beam. spinbeam: 16 Legendre "
         "terms, shear-rigid, no rotary inertia; also the closed-form frequency "
-        "equation (`spinbeam.exact`) and the collocation solver "
-        "(`spinbeam.collocation`).",
+        "equation (`spinbeam.discretisation.closed_form`) and the collocation solver "
+        "(`spinbeam.discretisation.collocation`).",
         rows,
     )
 
@@ -389,7 +389,8 @@ def beyond_tables() -> Section:
     return Section(
         "Beyond the tables: hub radius, tip bodies, slenderness, both planes",
         "No published table covers these cases, so the reference is spinbeam's Chebyshev "
-        "collocation of the strong-form equations (`spinbeam.collocation`). It shares "
+        "collocation of the strong-form equations (`spinbeam.discretisation.collocation`). It "
+        "shares "
         "nothing with the Ritz code but the inputs: it discretises the field equations "
         "and boundary conditions pointwise, the Ritz code the energy. Values are ω̄; "
         "Ritz uses 20 Legendre terms.",
@@ -665,8 +666,10 @@ def _sources() -> list[str]:
         + [
             "",
             '"Exact" values solve the governing equations to the digits shown by an independent '
-            "high-accuracy method: spinbeam's closed-form frequency equation (`spinbeam.exact`), "
-            "its Chebyshev collocation of the strong form (`spinbeam.collocation`), or a power "
+            "high-accuracy method: spinbeam's closed-form frequency equation "
+            "(`spinbeam.discretisation.closed_form`), "
+            "its Chebyshev collocation of the strong form "
+            "(`spinbeam.discretisation.collocation`), or a power "
             "series; they agree with the classic tables of the publications above to the digits "
             "those print.",
             "",

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import spinbeam
-from spinbeam.plotting import figure, save_figure
+from spinbeam.outputs.plotting import figure, save_figure
 
 
 def main(out_dir: Path = Path(".")) -> dict[str, float]:

@@ -77,7 +77,7 @@ def main(out_dir: Path = Path(".")) -> dict[str, float]:
 
     from matplotlib.figure import Figure
 
-    from spinbeam.plotting import save_figure
+    from spinbeam.outputs.plotting import save_figure
 
     fig = Figure(figsize=(6.4, 5.2), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)

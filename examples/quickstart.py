@@ -23,7 +23,7 @@ def main(out_dir: Path = Path(".")) -> dict[str, float]:
             f"residual {result.summary()['residual_frequency_rad_s']:.1f} rad/s"
         )
 
-    from spinbeam.plotting import figure, plot_comparison, save_figure
+    from spinbeam.outputs.plotting import figure, plot_comparison, save_figure
 
     fig, ax = figure()
     plot_comparison(results, "tip_deflection", ax=ax)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spinbeam.stiffening import stiffening_map
+from spinbeam.studies.stiffening import stiffening_map
 
 
 def main(out_dir: Path = Path(".")) -> dict[str, float]:

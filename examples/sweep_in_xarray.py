@@ -10,7 +10,7 @@ Run: ``python examples/sweep_in_xarray.py`` (writes study.zarr and sweep.png whe
 from pathlib import Path
 
 import spinbeam
-from spinbeam.plotting import figure, save_figure
+from spinbeam.outputs.plotting import figure, save_figure
 
 
 def main(out_dir: Path = Path(".")) -> dict[str, float]:

@@ -11,7 +11,7 @@ Run: ``python examples/vibration_free_slew.py`` (writes slew_design.png where yo
 from pathlib import Path
 
 import spinbeam
-from spinbeam.plotting import save_figure
+from spinbeam.outputs.plotting import save_figure
 
 
 def main(out_dir: Path = Path(".")) -> dict[str, float]:

@@ -14,13 +14,13 @@ Quick use::
 Nothing is computed at import time; plotting imports matplotlib only when called.
 """
 
-import spinbeam.profiles
-import spinbeam.variants  # noqa: F401  (registers the built-in variants)
-from spinbeam.batch import run_batch
-from spinbeam.config import case_to_dict, load_config
-from spinbeam.control import Control, ControlState
-from spinbeam.damping import Damping
-from spinbeam.errors import (
+import spinbeam.inputs.profiles
+import spinbeam.physics.variants  # noqa: F401  (registers the built-in variants)
+from spinbeam import _moved
+from spinbeam.analyses.design import Design, design
+from spinbeam.analyses.linearize import LinearModel, linearize
+from spinbeam.analyses.modal import ModalResult, campbell, natural_frequencies
+from spinbeam.core.errors import (
     AccuracyWarning,
     ConfigError,
     SimulationError,
@@ -29,20 +29,28 @@ from spinbeam.errors import (
     SpinbeamError,
     SpinbeamWarning,
 )
-from spinbeam.exact import clamped_frequencies, clamped_modes
-from spinbeam.initial import Initial
-from spinbeam.inputs import Beam, Case, Hub, ModelOptions, SimulationOptions, Tip
-from spinbeam.linearize import LinearModel, linearize
-from spinbeam.loads import Loads
-from spinbeam.maneuver_design import Design, design
-from spinbeam.maneuvers import ConstantRate, FunctionManeuver, Maneuver, Quintic, SpinUp, Table
-from spinbeam.matrices import RitzMatrices, assemble
-from spinbeam.modal import ModalResult, campbell, natural_frequencies
-from spinbeam.presets import preset, preset_names
-from spinbeam.results import SimulationResult, load_result
-from spinbeam.simulate import CheckReport, check, run, simulate
+from spinbeam.core.version import __version__
+from spinbeam.discretisation.closed_form import clamped_frequencies, clamped_modes
+from spinbeam.discretisation.matrices import RitzMatrices, assemble
+from spinbeam.inputs.case import Beam, Case, Hub, ModelOptions, SimulationOptions, Tip
+from spinbeam.inputs.config import case_to_dict, load_config
+from spinbeam.inputs.control import Control, ControlState
+from spinbeam.inputs.damping import Damping
+from spinbeam.inputs.initial import Initial
+from spinbeam.inputs.loads import Loads
+from spinbeam.inputs.maneuvers import (
+    ConstantRate,
+    FunctionManeuver,
+    Maneuver,
+    Quintic,
+    SpinUp,
+    Table,
+)
+from spinbeam.inputs.presets import preset, preset_names
+from spinbeam.outputs.results import SimulationResult, load_result
+from spinbeam.simulation.batch import run_batch
+from spinbeam.simulation.simulate import CheckReport, check, run, simulate
 from spinbeam.studies import SweepResult, open_sweep, sweep
-from spinbeam.version import __version__
 
 __all__ = [
     "AccuracyWarning",
@@ -96,3 +104,15 @@ __all__ = [
     "simulate",
     "sweep",
 ]
+
+
+# the module paths of spinbeam 0.x (spinbeam.modal, spinbeam.matrices, ...) keep working
+_moved.alias_loaded()
+_moved.install()
+
+
+def __getattr__(name: str) -> object:
+    module = _moved.old_module(name)  # spinbeam.matrices, ... (the 0.x module paths)
+    if module is None:
+        raise AttributeError(f"module 'spinbeam' has no attribute {name!r}")
+    return module

@@ -55,35 +55,35 @@ def _docs_module(name: str):  # a script of docs/
 # ---------------------------------------------------------------- defaults and settings
 @claim("stated-accuracy", "equals")
 def _stated():
-    from spinbeam.eigen import STATED_ACCURACY
+    from spinbeam.discretisation.eigen import STATED_ACCURACY
 
     return STATED_ACCURACY
 
 
 @claim("refused-accuracy", "equals")
 def _refused():
-    from spinbeam.eigen import REFUSED_ACCURACY
+    from spinbeam.discretisation.eigen import REFUSED_ACCURACY
 
     return REFUSED_ACCURACY
 
 
 @claim("small-deflection-limit", "equals")
 def _limit():
-    from spinbeam.inputs import SimulationOptions
+    from spinbeam.inputs.case import SimulationOptions
 
     return SimulationOptions().small_deflection_limit
 
 
 @claim("default-rtol", "equals")
 def _rtol():
-    from spinbeam.inputs import SimulationOptions
+    from spinbeam.inputs.case import SimulationOptions
 
     return SimulationOptions().rtol
 
 
 @claim("default-dt", "equals")
 def _dt():
-    from spinbeam.inputs import SimulationOptions
+    from spinbeam.inputs.case import SimulationOptions
 
     return SimulationOptions().dt
 
@@ -146,7 +146,7 @@ def _map_peaks():
     import numpy as np
 
     import spinbeam
-    from spinbeam.stiffening import stiffening_map
+    from spinbeam.studies.stiffening import stiffening_map
 
     m = stiffening_map("paper-hL0.10", rate_ratios=[0.3], omega1_tc=[3.0], workers=0)
     period = 2 * math.pi / m.omega1
@@ -187,7 +187,7 @@ def _ld_threshold():
 # ---------------------------------------------------------------- the stiffening answer
 @claim("southwell-in-plane", "printed")
 def _southwell():
-    from spinbeam.modal import southwell
+    from spinbeam.analyses.modal import southwell
 
     return float(southwell("paper-hL0.10", count=1)[0])
 
@@ -227,7 +227,7 @@ def _jacobi_softening():
 
 def _caption_rates() -> list[float]:
     import spinbeam
-    from spinbeam.presets import PAPER_HEIGHTS
+    from spinbeam.inputs.presets import PAPER_HEIGHTS
 
     rates = []
     length = spinbeam.load_config("paper-hL0.10").beam.length
@@ -336,7 +336,7 @@ def _exudyn_deflection():
 
 @claim("default-max-steps", "equals")
 def _max_steps():
-    from spinbeam.inputs import SimulationOptions
+    from spinbeam.inputs.case import SimulationOptions
 
     return SimulationOptions().max_steps
 
@@ -469,17 +469,19 @@ DEFINED: dict[str, dict[str, str]] = {
     "docs/reliability.md": {
         "1e-9": "the tolerance of tests/test_kernel.py (compiled against NumPy)",
         "1 %": "the level the small-deflection limit is set at",
-        "1e-6": "the shear correction the message quotes (spinbeam/eigen.py), and the E/G floor",
-        "1.5": "the factor spinbeam.check applies to the Ritz terms (spinbeam/simulate.py)",
-        # the limits table: the values spinbeam/inputs.py, spinbeam/checks.py and the CLI
+        "1e-6": "the shear correction the message quotes (spinbeam/discretisation/eigen.py), and "
+        "the E/G floor",
+        "1.5": "the factor spinbeam.check applies to the Ritz terms "
+        "(spinbeam/simulation/simulate.py)",
+        # the limits table: the values spinbeam/inputs/case.py, spinbeam/core/checks.py and the CLI
         # refuse beyond (tests/test_validation.py, tests/test_cli.py)
-        "1e-30": "a limit of spinbeam/inputs.py",
-        "1e30": "a limit of spinbeam/inputs.py",
-        "1e4": "a limit of spinbeam/inputs.py",
-        "1e8": "a limit of spinbeam/inputs.py",
-        "1e-13": "a limit of spinbeam/inputs.py",
-        "0.1": "a limit of spinbeam/inputs.py",
-        "5e7": "a limit of spinbeam/inputs.py",
+        "1e-30": "a limit of spinbeam/inputs/case.py",
+        "1e30": "a limit of spinbeam/inputs/case.py",
+        "1e4": "a limit of spinbeam/inputs/case.py",
+        "1e8": "a limit of spinbeam/inputs/case.py",
+        "1e-13": "a limit of spinbeam/inputs/case.py",
+        "0.1": "a limit of spinbeam/inputs/case.py",
+        "5e7": "a limit of spinbeam/inputs/case.py",
         "2.6": "E/G of an isotropic material (ν = 0.3)",
         "0.0725": "the beam's h (an input)",
         "0.5 %": "the validation tolerance of docs/validation.md (an input of the test)",

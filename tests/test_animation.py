@@ -39,7 +39,7 @@ def test_gif_frames_show_the_moving_beam(result, tmp_path, frame):
 
 
 def test_the_magnification_is_stated_and_follows_the_default(result):
-    from spinbeam.animation import magnification
+    from spinbeam.outputs.animation import magnification
 
     peak = np.abs(result.tip_deflection).max()
     assert magnification(result) * peak == pytest.approx(0.15 * result.case.beam.length)

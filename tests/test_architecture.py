@@ -106,14 +106,16 @@ def test_no_import_cycle_among_spinbeams_modules():
 def test_every_function_level_import_says_why():
     # imports inside functions are for optional dependencies or start-up time only, and
     # say so; spinbeam's own modules are imported at the top, unless the module itself needs
-    # an optional dependency (the compiled kernels need numba)
+    # an optional dependency (the compiled kernels need numba) or is a 0.x path's forwarding
     modules = _modules()
     bad = []
     for name, path in modules.items():
         for line, statement, comment in _imports(path, name, modules)[1]:
-            reason = comment.split()[0] if comment else ""
+            reason = comment.split()[0].rstrip(":") if comment else ""
             own = "spinbeam" in statement.split()[1]
-            if reason not in ("optional", "start-up") or (own and reason != "optional"):
+            # compat: a package forwarding a name of spinbeam 0.x to its module on first use
+            allowed = ("optional", "compat") if own else ("optional", "start-up")
+            if reason not in allowed:
                 bad.append(f"{name}:{line}: {statement}  # {comment}")
     assert not bad, "\n".join(bad)
 
@@ -135,40 +137,87 @@ def test_importing_spinbeam_computes_nothing_and_loads_no_plotting_library():
 
 
 def _listed_modules() -> list[str]:
-    """Module names in the order docs/architecture.md lists them."""
+    """Module names in the order docs/architecture.md lists them (a tree: two spaces a
+    level, packages end in ``/``)."""
     text = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
     block = text.split("```\nspinbeam/\n", 1)[1].split("```", 1)[0]
-    names, package = [], ""
+    names: list[str] = []
+    trail: list[str] = []  # the packages the current line is in
     for line in block.splitlines():
         match = re.match(r"^( +)(\S+)", line)
         if not match or match.group(2).startswith("#"):
             continue
-        indent, entry = len(match.group(1)), match.group(2)
-        if indent == 2:
-            package = entry[:-1] if entry.endswith("/") else ""
-            if entry.endswith(".py"):
-                names.append("spinbeam" if entry == "__init__.py" else f"spinbeam.{entry[:-3]}")
-        elif indent == 4 and package and entry.endswith(".py"):
-            stem = entry[:-3]
-            names.append(f"spinbeam.{package}" + ("" if stem == "__init__" else f".{stem}"))
+        depth, entry = len(match.group(1)) // 2, match.group(2)
+        if not (entry.endswith("/") or entry.endswith(".py")):
+            continue  # a wrapped description
+        trail = trail[: depth - 1]
+        if entry.endswith("/"):
+            trail.append(entry[:-1])
+            continue
+        stem = entry[:-3]
+        names.append(".".join(["spinbeam", *trail] + ([] if stem == "__init__" else [stem])))
     return names
 
 
-def test_architecture_page_lists_every_module_in_import_order():
+def _layers() -> list[str]:
+    import tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    (contract,) = config["tool"]["importlinter"]["contracts"]
+    return list(contract["layers"])
+
+
+def test_the_layers_import_only_the_layers_below_them():
+    # import-linter's layers contract (pyproject.toml), on the import graph of every module,
+    # imports inside functions included (TYPE_CHECKING imports excluded)
+    from importlinter.cli import lint_imports
+
+    assert lint_imports(config_filename=str(ROOT / "pyproject.toml"), no_cache=True) == 0
+
+
+def test_every_package_is_a_layer_and_every_module_in_one():
+    # the contract is not vacuous: each subpackage of spinbeam is one of its layers, and
+    # only the public API (__init__, __main__) and the 0.x paths (_moved) sit outside them
+    layers = _layers()
+    packages = {p.parent.name for p in (ROOT / "spinbeam").glob("*/__init__.py")}
+    assert sorted(layers) == sorted(f"spinbeam.{p}" for p in packages)
+    outside = sorted(p.stem for p in (ROOT / "spinbeam").glob("*.py"))
+    assert outside == ["__init__", "__main__", "_moved"], outside
+
+
+def test_architecture_page_lists_every_module_layer_by_layer():
     modules = _modules()
     listed = _listed_modules()
     missing = sorted(set(modules) - set(listed) - {"spinbeam.__main__"})
     assert not missing, "docs/architecture.md does not list: " + ", ".join(missing)
+    extra = sorted(set(listed) - set(modules))
+    assert not extra, "docs/architecture.md lists modules that do not exist: " + ", ".join(extra)
     assert len(listed) == len(set(listed)), "a module is listed twice"
-    position = {name: k for k, name in enumerate(listed)}
-    upward = []
-    for name, path in modules.items():
-        if name not in position:
-            continue
-        for target in _imports(path, name, modules)[0]:
-            if target in position and position[target] > position[name]:
-                upward.append(f"{name} imports {target}, listed below it")
-    assert not upward, "\n".join(upward)
+    # the page goes bottom-up: its packages in the reverse order of the contract's layers
+    order = [layer for layer in reversed(_layers())]
+    first = {layer: min(k for k, n in enumerate(listed) if n.startswith(layer)) for layer in order}
+    assert sorted(order, key=first.__getitem__) == order
+
+
+def test_old_module_paths_are_the_new_modules():
+    # the 0.x paths keep working, as the same module objects (nothing loaded twice)
+    import importlib
+
+    from spinbeam import _moved
+
+    for old, new in _moved.MOVED.items():
+        assert importlib.import_module(f"spinbeam.{old}") is importlib.import_module(
+            f"spinbeam.{new}"
+        ), old
+    from spinbeam.basis.polynomial import IntegratedLegendre  # noqa: F401  (under an old path)
+    from spinbeam.matrices import assemble
+
+    from spinbeam.inputs import Case
+
+    assert Case is spinbeam.Case and assemble is spinbeam.assemble
+    # the package's functions of the same name as an old module stay functions
+    assert callable(spinbeam.simulate) and callable(spinbeam.linearize)
+    assert spinbeam.matrices is importlib.import_module("spinbeam.discretisation.matrices")
 
 
 def test_every_subpackage_is_in_the_distribution():

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from spinbeam import ConfigError, preset
-from spinbeam.basis import Problem, build, family_names
-from spinbeam.basis.polynomial import IntegratedLegendre
+from spinbeam.discretisation.basis import Problem, build, family_names
+from spinbeam.discretisation.basis.polynomial import IntegratedLegendre
 
 
 @pytest.fixture(scope="module")

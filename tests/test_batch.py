@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import spinbeam
-from spinbeam.batch import run_batch
+from spinbeam.simulation.batch import run_batch
 
 
 def _mixed():
@@ -68,8 +68,8 @@ def test_cases_of_one_model_share_its_modes_and_give_the_numbers_of_their_single
     """A sweep over maneuver times solves the eigenproblem (and its rounding check and the
     critical rate) once per model; the numbers are those of separate runs, bit for bit. A PD
     law, whose gain is part of the linear model, keeps its own modes."""
-    from spinbeam.batch import _SharedModels
-    from spinbeam.config import load_config
+    from spinbeam.inputs.config import load_config
+    from spinbeam.simulation.batch import _SharedModels
 
     base = {"preset": "paper-hL0.10", "model": {"variant": "paper", "terms": 6}}
     cases = [

@@ -7,7 +7,7 @@ import csv
 import pytest
 from conftest import run_cli
 
-from spinbeam.results import COLUMNS as ALL_COLUMNS
+from spinbeam.outputs.results import COLUMNS as ALL_COLUMNS
 
 # the small-deflection variants have no axial signals (those are the exact variant's)
 #: columns only some runs have: the exact variant's, and those of loads and damping

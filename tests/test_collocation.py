@@ -5,9 +5,9 @@ import pytest
 
 import spinbeam
 from spinbeam import Beam, Hub, Tip
-from spinbeam.collocation import rotating_frequencies
-from spinbeam.modal import natural_frequencies
-from spinbeam.references import FLAPWISE_EXACT
+from spinbeam.analyses.modal import natural_frequencies
+from spinbeam.core.references import FLAPWISE_EXACT
+from spinbeam.discretisation.collocation import rotating_frequencies
 
 
 def unit_beam() -> Beam:
@@ -31,7 +31,7 @@ def test_flapwise_exact_table(lam):
 
 @pytest.mark.parametrize("height", [0.0725, 0.003625])
 def test_non_rotating_timoshenko_equals_the_frequency_equation(height):
-    beam, tip = spinbeam.presets.paper_beam(height)
+    beam, tip = spinbeam.inputs.presets.paper_beam(height)
     assert rotating_frequencies(beam, tip=tip, count=3) == pytest.approx(
         spinbeam.clamped_frequencies(beam, tip, 3), rel=3e-9
     )

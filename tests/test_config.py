@@ -8,7 +8,7 @@ import pytest
 
 import spinbeam
 from spinbeam import ConfigError, load_config
-from spinbeam.config import case_to_dict, config_reference
+from spinbeam.inputs.config import case_to_dict, config_reference
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -197,7 +197,7 @@ def test_config_reference_in_docs_is_current():
 
 def test_summary_table_in_docs_is_current():
     # docs/sweeps.md embeds the table of the summary values' registry
-    from spinbeam.summary import summary_table
+    from spinbeam.outputs.summary import summary_table
 
     text = (ROOT / "docs" / "sweeps.md").read_text(encoding="utf-8")
     begin, end = "<!-- begin summaries -->\n", "<!-- end summaries -->"

@@ -14,7 +14,7 @@ from scipy.signal import find_peaks
 
 import spinbeam
 from spinbeam import ConfigError, load_config
-from spinbeam.modal import natural_frequencies
+from spinbeam.analyses.modal import natural_frequencies
 
 PLUCK = {
     "preset": "paper-hL0.10",

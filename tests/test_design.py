@@ -16,14 +16,14 @@ import pytest
 from conftest import run_cli
 
 import spinbeam
-from spinbeam.config import case_to_dict, load_config
-from spinbeam.errors import ConfigError
-from spinbeam.maneuver_design import Limits, design, verify
-from spinbeam.maneuvers import Quintic, Table
-from spinbeam.modal import natural_frequencies
-from spinbeam.profiles import BangBang, Shaped, Spline, Trapezoid
-from spinbeam.shapers import convolve, design_shaper, vibration
-from spinbeam.stiffening import _case_config
+from spinbeam.analyses.design import Limits, design, verify
+from spinbeam.analyses.modal import natural_frequencies
+from spinbeam.core.errors import ConfigError
+from spinbeam.inputs.config import case_to_dict, load_config
+from spinbeam.inputs.maneuvers import Quintic, Table
+from spinbeam.inputs.profiles import BangBang, Shaped, Spline, Trapezoid
+from spinbeam.inputs.shapers import convolve, design_shaper, vibration
+from spinbeam.studies.stiffening import _case_config
 
 
 # ---------------------------------------------------------------- shapers
@@ -339,7 +339,7 @@ def test_an_optimal_design_that_did_not_converge_says_so(monkeypatch):
     # measured on the full variant under the torque drive (paper-hL0.05, 0.4, 50): the
     # optimiser stops at 3.2 times the quintic's residual; here an optimiser that returns the
     # quintic itself stands in for it
-    import spinbeam.maneuver_design as md
+    import spinbeam.analyses.design as md
 
     def no_correction(case, variant, angle, duration, **options):
         return Spline(angle=angle, duration=duration, correction=(0.0,) * 4), {}

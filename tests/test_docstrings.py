@@ -19,11 +19,11 @@ numpydoc_validate = pytest.importorskip("numpydoc.validate")
 CHECKS = ("GL08", "PR01", "PR02", "PR03", "PR07", "PR10")
 MODULES = (
     "spinbeam",
-    "spinbeam.results",
-    "spinbeam.modal",
-    "spinbeam.linearize",
+    "spinbeam.outputs.results",
+    "spinbeam.analyses.modal",
+    "spinbeam.analyses.linearize",
     "spinbeam.studies",
-    "spinbeam.maneuver_design",
+    "spinbeam.analyses.design",
 )
 
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from spinbeam import preset
-from spinbeam.equations import RitzRemainder
-from spinbeam.registry import VARIANTS
+from spinbeam.core.registry import VARIANTS
+from spinbeam.physics.equations import RitzRemainder
 
 
 def _eom(variant, drive, **model):
@@ -108,8 +108,8 @@ def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, 
     those of the physical equations, to rounding."""
     from dataclasses import replace
 
-    from spinbeam.damping import Damping
-    from spinbeam.signals import Context
+    from spinbeam.core.signals import Context
+    from spinbeam.inputs.damping import Damping
 
     case = preset("paper-hL0.05").with_model(terms=5, variant=variant, drive=drive)
     if damped:
@@ -153,7 +153,7 @@ def test_a_run_reports_the_hub_signals_without_solving_for_the_beam_acceleration
     one row of M₀⁻¹(f − K₀y). Neither solves for ë, and both equal the signals of the
     physical accelerations."""
     import spinbeam
-    from spinbeam.equations import RitzEquations
+    from spinbeam.physics.equations import RitzEquations
 
     config = {
         "preset": "paper-hL0.10",
@@ -182,7 +182,7 @@ def test_the_work_integral_is_scipys_cumulative_simpson_bit_for_bit(size):
     # numbers, odd and even point counts alike
     from scipy.integrate import cumulative_simpson
 
-    from spinbeam.signals import cumulative
+    from spinbeam.core.signals import cumulative
 
     rng = np.random.default_rng(size)
     power = rng.standard_normal(size) * 10.0 ** rng.uniform(-6, 6, size)

@@ -5,7 +5,7 @@ import pytest
 from scipy.linalg import eigh
 
 from spinbeam import Beam, Tip, assemble, clamped_frequencies, clamped_modes, preset
-from spinbeam.presets import paper_beam
+from spinbeam.inputs.presets import paper_beam
 
 
 @pytest.mark.parametrize(
@@ -19,7 +19,7 @@ from spinbeam.presets import paper_beam
 )
 def test_the_paper_beams_frequencies(height, expected):
     # the paper's Table 1 beams: exact Timoshenko frequency equation with tip mass and
-    # rotary inertia (spinbeam.references.PAPER_BEAMS)
+    # rotary inertia (spinbeam.core.references.PAPER_BEAMS)
     beam, tip = paper_beam(height)
     assert clamped_frequencies(beam, tip, 3) == pytest.approx(expected, abs=6e-4)
 

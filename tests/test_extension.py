@@ -13,9 +13,9 @@ import pytest
 
 import spinbeam
 from spinbeam.cli.base import COMMANDS
-from spinbeam.registry import FAMILIES, PROFILES, VARIANTS
-from spinbeam.signals import SIGNALS
-from spinbeam.summary import SUMMARIES, summary_table
+from spinbeam.core.registry import FAMILIES, PROFILES, VARIANTS
+from spinbeam.core.signals import SIGNALS
+from spinbeam.outputs.summary import SUMMARIES, summary_table
 
 PLUGIN = '''
 """A plug-in: one family, one maneuver, one variant, one signal, one summary value and one
@@ -26,14 +26,14 @@ from typing import ClassVar
 import numpy as np
 
 import spinbeam
-from spinbeam.basis.polynomial import IntegratedLegendre
-from spinbeam.checks import param, validate_fields
-from spinbeam.maneuvers import Maneuver
-from spinbeam.piecewise import PiecewisePolynomial
-from spinbeam.registry import FAMILIES, PROFILES, VARIANTS
-from spinbeam.signals import Signal, register
-from spinbeam.summary import SummaryValue, register_summary
-from spinbeam.variants import Paper
+from spinbeam.discretisation.basis.polynomial import IntegratedLegendre
+from spinbeam.core.checks import param, validate_fields
+from spinbeam.inputs.maneuvers import Maneuver
+from spinbeam.core.piecewise import PiecewisePolynomial
+from spinbeam.core.registry import FAMILIES, PROFILES, VARIANTS
+from spinbeam.core.signals import Signal, register
+from spinbeam.outputs.summary import SummaryValue, register_summary
+from spinbeam.physics.variants import Paper
 
 
 class Shifted(IntegratedLegendre):
@@ -112,7 +112,7 @@ register(
     )
 )
 
-from spinbeam.checks import Param
+from spinbeam.core.checks import Param
 from spinbeam.cli.base import COMMANDS, Command, add_case_options, load_case, param_type
 
 
@@ -211,7 +211,7 @@ def test_a_plug_in_signal_carries_its_unit_into_every_output(plugin, tmp_path):
 
 
 def test_the_config_reference_documents_a_plug_in(plugin):
-    from spinbeam.config import config_reference
+    from spinbeam.inputs.config import config_reference
 
     text = config_reference()
     assert '"reversed-legendre"' in text and '"half-stiffened"' in text

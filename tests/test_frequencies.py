@@ -5,7 +5,7 @@ import pytest
 from scipy.linalg import eigh
 
 from spinbeam import assemble, clamped_frequencies, preset
-from spinbeam.presets import paper_beam
+from spinbeam.inputs.presets import paper_beam
 
 
 def _ritz(height, family, n, **options):

@@ -24,8 +24,8 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import spinbeam
-from spinbeam.config import dotted_keys
-from spinbeam.presets import preset_names
+from spinbeam.inputs.config import dotted_keys
+from spinbeam.inputs.presets import preset_names
 from spinbeam.studies.study import load_study
 
 pytestmark = pytest.mark.slow

@@ -15,8 +15,8 @@ import pytest
 
 import spinbeam
 from spinbeam import ConfigError, load_config
-from spinbeam.modal import natural_frequencies
-from spinbeam.simulate import equations_of
+from spinbeam.analyses.modal import natural_frequencies
+from spinbeam.simulation.simulate import equations_of
 
 PLUCK = {
     "preset": "paper-hL0.10",
@@ -179,7 +179,7 @@ def test_timed_tip_loads_on_a_free_hub_balance_energy_and_a_callable_matches_the
     r = spinbeam.run(load_config(config))
     assert _balance(r) < 1e-6
     assert r.stats["method"] == "etd (compiled)"  # tables and constants are exact forcing
-    from spinbeam.loads import Loads
+    from spinbeam.inputs.loads import Loads
 
     case = load_config(config)
     import dataclasses
@@ -224,7 +224,7 @@ def test_bad_loads_are_refused(loads, model, key):
 def test_a_load_function_that_returns_nan_is_an_error():
     import dataclasses
 
-    from spinbeam.loads import Loads
+    from spinbeam.inputs.loads import Loads
 
     case = load_config(HELD)
     bad = dataclasses.replace(case, loads=Loads(tip_force=lambda t: math.nan))

@@ -6,7 +6,7 @@ from dataclasses import replace
 import pytest
 
 from spinbeam import ConfigError, Hub, ModelOptions, SimulationOptions, Tip
-from spinbeam.presets import paper_beam
+from spinbeam.inputs.presets import paper_beam
 
 
 def test_rectangular_beam_uses_I_equals_A_h2_over_12():

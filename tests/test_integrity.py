@@ -133,7 +133,7 @@ def test_an_existing_map_folder_is_replaced_only_with_force(cli, tmp_path):
 
 
 def test_a_sidecar_is_never_written_without_its_table(tmp_path, monkeypatch):
-    from spinbeam import io
+    from spinbeam.outputs import io
 
     calls = []
 

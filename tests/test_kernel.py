@@ -152,8 +152,8 @@ def test_both_paths_hand_the_diagnosis_the_state_where_a_run_stopped(monkeypatch
     # paths stop at the same step and hand on that step's state (not the last output's), from
     # which the divergence is explained (the CI's oldest libraries once stopped a run between
     # outputs where the last output did not show why)
-    from spinbeam.config import load_config
-    from spinbeam.simulate import equations_of, integrate_case
+    from spinbeam.inputs.config import load_config
+    from spinbeam.simulation.simulate import equations_of, integrate_case
 
     case = load_config(
         {"preset": "paper-hL0.05", "model": {"variant": "softening", "drive": "torque"},

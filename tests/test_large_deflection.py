@@ -20,17 +20,17 @@ import scipy.linalg
 import scipy.optimize
 
 import spinbeam
-from spinbeam.config import load_config
-from spinbeam.errors import ConfigError
-from spinbeam.matrices import assemble
-from spinbeam.presets import preset
-from spinbeam.reissner import (
+from spinbeam.core.errors import ConfigError
+from spinbeam.discretisation.matrices import assemble
+from spinbeam.inputs.config import load_config
+from spinbeam.inputs.presets import preset
+from spinbeam.physics.reissner import (
     assemble_exact,
     internal_force_nonlinear,
     internal_tangents,
     strain_energy,
 )
-from spinbeam.simulate import equations_of
+from spinbeam.simulation.simulate import equations_of
 
 SLENDER = {"preset": "paper-hL0.10", "beam": {"height": 0.00725}}
 
@@ -147,8 +147,8 @@ def test_the_axial_stretch_part_of_the_gap_falls_like_one_over_ea():
     """At a fixed maneuver the gap between the peaks of ``exact`` and ``full`` is a geometric
     part (second order in the deflection, independent of EA) plus the axial stretch, ∝ 1/EA:
     with EA (alone) ten times larger each time, the gap's successive changes shrink tenfold."""
-    from spinbeam.registry import VARIANTS
-    from spinbeam.simulate import run_case
+    from spinbeam.core.registry import VARIANTS
+    from spinbeam.simulation.simulate import run_case
 
     case = load_config({"preset": "paper-hL0.10", "simulation": {"rtol": 1e-10, "t_end": 0.15}})
     full = _run_case(
@@ -240,7 +240,7 @@ def test_the_compiled_kernels_compute_what_the_numpy_reference_computes(drive):
     are the same formulas, loop by loop): the kernels of the compiled Newton iteration (the
     whole residual and tangents, the free hub's row and column included) and the compiled
     accelerations the signals use."""
-    from spinbeam import _exact_compiled as kernels_module
+    from spinbeam.physics import _reissner_compiled as kernels_module
 
     case = load_config({**SLENDER, "model": {"variant": "exact", "terms": 6, "drive": drive}})
     eom = equations_of(case)
@@ -285,7 +285,7 @@ def test_the_compiled_newton_iteration_takes_the_steps_of_the_numpy_loop(monkeyp
     estimate is a difference of nearly equal terms, so rounding moves the step sizes by
     about 1e-11 and, at a loose tolerance, can change a later decision; at rtol = 1e-6 the
     two agree to 1e-8 of the peak."""
-    from spinbeam.reissner import ExactEquations
+    from spinbeam.physics.reissner import ExactEquations
 
     cfg = {
         **SLENDER,
@@ -383,7 +383,7 @@ def test_a_large_static_tip_load_is_the_elastica(fraction):
     gives it) against Euler's elastica at the same force: within 1e-4 L in both directions
     (measured 7e-6 to 3.4e-5 L: the Timoshenko beam's shear and stretch, which the elastica
     neglects, on the slender beam h/L = 0.01)."""
-    from spinbeam.registry import VARIANTS
+    from spinbeam.core.registry import VARIANTS
 
     case = load_config({"preset": "paper-hL0.10", "beam": {"height": 0.00725},
                         "model": {"variant": "exact", "terms": 8}})  # fmt: skip
@@ -518,7 +518,7 @@ def test_the_exact_beam_sags_under_gravity_as_the_elastica_does():
 def test_a_large_tip_force_settles_on_the_exact_static_shape():
     # a tip force (fixed in the hub frame) that holds the tip at 0.3 L (static_tip_load, the
     # elastica within 3.4e-5 L): the damped run comes to rest there (measured 3e-5)
-    from spinbeam.simulate import equations_of
+    from spinbeam.simulation.simulate import equations_of
 
     case = load_config(SLENDER_AT_REST)
     target = 0.3 * case.beam.length

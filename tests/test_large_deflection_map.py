@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import ROOT, assert_printed_equal
 
-from spinbeam.inputs import SimulationOptions
+from spinbeam.inputs.case import SimulationOptions
 
 _spec = importlib.util.spec_from_file_location(
     "large_deflection", ROOT / "docs" / "large_deflection.py"
@@ -65,7 +65,7 @@ def test_the_two_drive_map_is_complete_and_on_the_page():
 @pytest.mark.slow
 def test_a_point_of_the_two_drive_map_is_what_spinbeam_computes_today():
     xr = pytest.importorskip("xarray")
-    from spinbeam.stiffening import stiffening_map
+    from spinbeam.studies.stiffening import stiffening_map
 
     data = xr.open_dataset(ld.FULL / "stiffening.nc")
     rate = float(data["rate_ratio"].values[12])

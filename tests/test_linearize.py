@@ -12,7 +12,7 @@ import scipy.io
 
 import spinbeam
 from spinbeam import ConfigError, linearize, load_config
-from spinbeam.modal import natural_frequencies
+from spinbeam.analyses.modal import natural_frequencies
 
 control = pytest.importorskip("control")
 

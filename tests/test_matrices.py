@@ -8,7 +8,7 @@ import pytest
 from numpy.polynomial import legendre as leg
 
 from spinbeam import Hub, assemble, preset
-from spinbeam.matrices import axial_force_coefficient, rigid_inertia
+from spinbeam.discretisation.matrices import axial_force_coefficient, rigid_inertia
 
 
 def _spec_blocks(beam, hub, tip, n):

@@ -16,10 +16,10 @@ import pytest
 import xarray as xr
 
 import spinbeam
-from spinbeam.convergence import convergence_study
-from spinbeam.modal import campbell
-from spinbeam.registry import VARIANTS
-from spinbeam.stiffening import stiffening_map
+from spinbeam.analyses.convergence import convergence_study
+from spinbeam.analyses.modal import campbell
+from spinbeam.core.registry import VARIANTS
+from spinbeam.studies.stiffening import stiffening_map
 
 DRIVES = ("velocity", "torque")
 PLANES = ("in-plane", "out-of-plane")

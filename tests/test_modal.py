@@ -5,7 +5,7 @@ import pytest
 
 import spinbeam
 from spinbeam import ConfigError
-from spinbeam.modal import campbell, natural_frequencies, southwell
+from spinbeam.analyses.modal import campbell, natural_frequencies, southwell
 
 UNIT = {
     "beam": {"length": 1.0, "youngs_modulus": 1.0, "density": 1.0, "area": 1.0, "area_moment": 1.0}

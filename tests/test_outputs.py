@@ -14,7 +14,7 @@ import time
 import pytest
 
 import spinbeam
-from spinbeam.io import FOLDER_MARK, atomic_folder, check_output
+from spinbeam.outputs.io import FOLDER_MARK, atomic_folder, check_output
 
 
 def _one_line(r):
@@ -61,7 +61,7 @@ def test_a_failed_write_is_one_line_with_exit_4(cli, tmp_path, monkeypatch):
     def full(path, columns, provenance=None):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
-    monkeypatch.setattr("spinbeam.results.write_csv", full)
+    monkeypatch.setattr("spinbeam.outputs.results.write_csv", full)
     r = cli("simulate", "--preset", "paper-hL0.10", "--dt", "1e-3", "--out", tmp_path / "o.csv")
     assert r.returncode == 4 and _one_line(r) and "No space left on device" in r.stderr
 
@@ -72,7 +72,7 @@ def test_a_divergence_is_reported_even_when_its_partial_file_cannot_be_written(
     def full(path, columns, provenance=None):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
-    monkeypatch.setattr("spinbeam.results.write_csv", full)
+    monkeypatch.setattr("spinbeam.outputs.results.write_csv", full)
     r = cli(
         "simulate", "--preset", "spin-up", "--variant", "softening", "--out", tmp_path / "o.csv"
     )

@@ -9,9 +9,9 @@ import pytest
 
 import spinbeam
 from spinbeam import load_config
-from spinbeam.config import case_to_dict, case_to_toml
-from spinbeam.convergence import convergence_study
-from spinbeam.modal import campbell, natural_frequencies
+from spinbeam.analyses.convergence import convergence_study
+from spinbeam.analyses.modal import campbell, natural_frequencies
+from spinbeam.inputs.config import case_to_dict, case_to_toml
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +47,7 @@ def test_modal_and_convergence_tables_have_sidecars(tmp_path):
 
 @pytest.mark.parametrize("suffix", ["png", "pdf", "svg"])
 def test_images_carry_the_version_and_config(result, tmp_path, suffix):
-    from spinbeam.plotting import figure, save_figure
+    from spinbeam.outputs.plotting import figure, save_figure
 
     fig, ax = figure()
     result.plot(ax=ax)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import spinbeam
-from spinbeam.modal import natural_frequencies
+from spinbeam.analyses.modal import natural_frequencies
 
 
 def _slender(height, **model):
@@ -26,8 +26,8 @@ def test_rounding_of_the_eigenproblem_is_estimated_and_bounded():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", spinbeam.AccuracyWarning)
             ritz = natural_frequencies(config, count=1).frequencies[0]
-        from spinbeam.eigen import generalized_modes
-        from spinbeam.matrices import assemble
+        from spinbeam.discretisation.eigen import generalized_modes
+        from spinbeam.discretisation.matrices import assemble
 
         m = assemble(case.beam, case.hub, case.tip, case.model)
         bound = 0.5 * generalized_modes(m.stiffness, m.mass).rounding[0]
@@ -65,7 +65,7 @@ def test_the_instability_check_reaches_the_same_verdict_with_or_without_the_crit
     # the check first tries a Cholesky factor of K + θ̇²_max K_c (positive definite exactly
     # below the critical rate, 299.1 rad/s here) and solves for the critical rate only when
     # that fails; with the rate already known (a batch shares it) it compares directly
-    from spinbeam.simulate import _instability, equations_of
+    from spinbeam.simulation.simulate import _instability, equations_of
 
     case = spinbeam.load_config(
         {

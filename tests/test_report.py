@@ -10,7 +10,7 @@ import pytest
 
 import spinbeam
 from spinbeam import load_config
-from spinbeam.report import report_html
+from spinbeam.analyses.report import report_html
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 

@@ -189,7 +189,7 @@ def test_the_exact_residual_is_what_the_spinning_beam_rings_at(drive):
 def test_the_exact_linearisation_about_spin_reduces_to_the_stiffened_beam():
     # to first order in (Ω/ω_axial)² the exact beam's tangent about its stretched
     # equilibrium is paper's K + Ω²(K_σ − M_e): equal frequencies within that order
-    from spinbeam.simulate import equations_of
+    from spinbeam.simulation.simulate import equations_of
 
     case = spinbeam.load_config(
         {"preset": "paper-hL0.10", "model": {"variant": "exact", "terms": 8}}

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import spinbeam
-from spinbeam.results import COLUMNS as ALL_COLUMNS
+from spinbeam.outputs.results import COLUMNS as ALL_COLUMNS
 
 # the small-deflection variants have no axial signals (those are the exact variant's)
 #: columns only some runs have: the exact variant's, and those of loads and damping
@@ -51,7 +51,7 @@ def test_plot_returns_the_axes(result):
     import matplotlib
 
     matplotlib.use("Agg")
-    from spinbeam.plotting import figure
+    from spinbeam.outputs.plotting import figure
 
     _fig, ax = figure()
     assert result.plot("root_moment", ax=ax) is ax

@@ -188,7 +188,7 @@ def test_a_runaway_free_hub_stops_at_four_times_the_critical_rate():
     # message, checked by hand; 8 s of NumPy steps are not worth a place in the suite)
     import warnings
 
-    from spinbeam.equations import CRITICAL_RATE_MARGIN
+    from spinbeam.physics.equations import CRITICAL_RATE_MARGIN
 
     config = {"preset": "paper-hL0.10", "model": {"drive": "torque"},
               "maneuver": {"duration": 0.01}}  # fmt: skip

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from spinbeam.piecewise import PiecewisePolynomial
+from spinbeam.core.piecewise import PiecewisePolynomial
 from spinbeam.solvers import (
     ETDRK4,
     KnownForcing,

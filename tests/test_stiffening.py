@@ -13,7 +13,7 @@ import xarray as xr
 from conftest import assert_printed_equal
 
 import spinbeam
-from spinbeam.stiffening import stiffening_map
+from spinbeam.studies.stiffening import stiffening_map
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from spinbeam import summary
+from spinbeam.outputs import summary
 from spinbeam.solvers import kernel
 
 

@@ -15,7 +15,7 @@ import pytest
 import xarray as xr
 
 import spinbeam
-from spinbeam.batch import SUMMARY_UNITS
+from spinbeam.simulation.batch import SUMMARY_UNITS
 
 STUDY = """
 base = "paper-hL0.10"
@@ -157,7 +157,7 @@ def test_a_failed_start_leaves_no_store(cli, study, tmp_path, monkeypatch):
     def failing(*args, **kwargs):
         raise spinbeam.ConfigError("--scheduler", "a reachable dask scheduler", "tcp://x:1")
 
-    monkeypatch.setattr("spinbeam.studies.run_tasks", failing)
+    monkeypatch.setattr("spinbeam.studies.sweeps.run_tasks", failing)
     r = cli("sweep", study, "--out", out, "--workers", "0")
     assert r.returncode == 2 and "a reachable dask scheduler" in r.stderr
     assert not out.exists()
@@ -325,7 +325,7 @@ t_end = 0.3
 
 @pytest.mark.filterwarnings("ignore::spinbeam.SmallDeflectionWarning")
 def test_a_study_of_designed_maneuvers_matches_single_designs(tmp_path):
-    from spinbeam.maneuver_design import design
+    from spinbeam.analyses.design import design
 
     path = tmp_path / "designed.toml"
     path.write_text(DESIGNED)
@@ -371,7 +371,7 @@ def test_the_design_settings_are_part_of_the_study_fingerprint():
     ],
 )  # fmt: skip
 def test_bad_design_keys_name_the_key(study, message):
-    from spinbeam.errors import ConfigError
+    from spinbeam.core.errors import ConfigError
     from spinbeam.studies.study import load_study
 
     with pytest.raises(ConfigError) as info:

@@ -1,7 +1,7 @@
 """The validation gallery (``docs/validation.py``): every row within the tolerance its source
 supports.
 
-Sources (full citations in ``spinbeam.references.SOURCES``): W. T. Thomson, *Theory of
+Sources (full citations in ``spinbeam.core.references.SOURCES``): W. T. Thomson, *Theory of
 Vibration with Applications*, App. D; Mathematical Problems in Engineering 2017, article
 1568019, Table 1; Hamza-Cherif & Houmat, ICAS 2004, Table 2; the exact rotating table of
 Wright et al. (1982) and Hodges & Rutkowski (1981); exact perturbation Southwell

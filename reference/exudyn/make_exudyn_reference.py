@@ -125,7 +125,7 @@ def run_exudyn(
             CoordinateConstraint(markerNumbers=[m_ground, root[2]], offsetUserFunction=angle)
         )
     else:
-        from spinbeam.matrices import rigid_inertia
+        from spinbeam.discretisation.matrices import rigid_inertia
 
         mu = rigid_inertia(beam, hub, tip)
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import warnings
 
-from spinbeam.animation import animate, check_animation_output, magnification
 from spinbeam.cli.base import (
     CASE_OPTIONS,
     COMMANDS,
@@ -18,9 +17,10 @@ from spinbeam.cli.base import (
     param_type,
     signal_list,
 )
-from spinbeam.errors import ConfigError, SpinbeamWarning
-from spinbeam.results import load_result
-from spinbeam.simulate import simulate
+from spinbeam.core.errors import ConfigError, SpinbeamWarning
+from spinbeam.outputs.animation import animate, check_animation_output, magnification
+from spinbeam.outputs.results import load_result
+from spinbeam.simulation.simulate import simulate
 
 
 def arguments(sub: argparse.ArgumentParser) -> None:

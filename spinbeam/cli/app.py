@@ -32,8 +32,8 @@ from spinbeam.cli.base import (
     EXIT_TERMINATED,
     Parser,
 )
-from spinbeam.errors import ConfigError, SpinbeamError, printable
-from spinbeam.version import __version__
+from spinbeam.core.errors import ConfigError, SpinbeamError, printable
+from spinbeam.core.version import __version__
 
 __all__ = ["ORDER", "build_parser", "load_plugins", "main"]
 

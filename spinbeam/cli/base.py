@@ -5,7 +5,7 @@
 * The case-building options (:data:`CASE_OPTIONS`: ``--variant``, ``--drive``, ``--terms``,
   ``--t-end``, ...), generated from the ``checks.param`` declarations of the config keys they
   override: their types, limits, choices and help come from there, not from copies.
-* Argument types built from a :class:`~spinbeam.checks.Param` (:func:`param_type`), and the
+* Argument types built from a :class:`~spinbeam.core.checks.Param` (:func:`param_type`), and the
   parsers of lists (spin rates, log-spaced grids).
 * The checks of a command's inputs and outputs before any work (:func:`check_run_files`).
 
@@ -25,13 +25,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NoReturn
 
-from spinbeam.checks import Param, params
-from spinbeam.config import input_files, load_config
-from spinbeam.errors import ConfigError
-from spinbeam.inputs import Case, ModelOptions, SimulationOptions
-from spinbeam.io import Output, check_clashes, check_output, check_replaceable
-from spinbeam.registry import Registry
-from spinbeam.signals import check_signal_names
+from spinbeam.core.checks import Param, params
+from spinbeam.core.errors import ConfigError
+from spinbeam.core.registry import Registry
+from spinbeam.core.signals import check_signal_names
+from spinbeam.inputs.case import Case, ModelOptions, SimulationOptions
+from spinbeam.inputs.config import input_files, load_config
+from spinbeam.outputs.io import Output, check_clashes, check_output, check_replaceable
 
 __all__ = [
     "CASE_OPTIONS",
@@ -70,7 +70,7 @@ class Parser(argparse.ArgumentParser):
 class Command:
     """One command: its name, one line of help, what it adds to its parser, what it runs.
 
-    ``run(args)`` returns the exit code; it raises :class:`~spinbeam.errors.ConfigError`
+    ``run(args)`` returns the exit code; it raises :class:`~spinbeam.core.errors.ConfigError`
     for bad input (exit 2). Register an instance in :data:`COMMANDS` (a plug-in's module
     does the same to add a command).
     """
@@ -361,7 +361,8 @@ class RunFiles:
         return out
 
     def check(self) -> None:
-        """No output replaces or deletes an input (see :func:`spinbeam.io.check_clashes`)."""
+        """No output replaces or deletes an input (see
+        :func:`spinbeam.outputs.io.check_clashes`)."""
         check_clashes(self.reads, self.writes)
 
 
@@ -370,7 +371,7 @@ def _same(a: Path, b: Path) -> bool:
 
 
 def check_run_files(reads: Iterable[tuple[str, Path]], writes: Iterable[Output]) -> None:
-    """See :func:`spinbeam.io.check_clashes`."""
+    """See :func:`spinbeam.outputs.io.check_clashes`."""
     check_clashes(reads, writes)
 
 

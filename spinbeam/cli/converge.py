@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from spinbeam.analyses.convergence import DEFAULT_TERMS, convergence_study
 from spinbeam.cli.base import (
     COMMANDS,
     COUNT,
@@ -15,12 +16,11 @@ from spinbeam.cli.base import (
     param_type,
     renamed,
 )
-from spinbeam.convergence import DEFAULT_TERMS, convergence_study
-from spinbeam.errors import ConfigError
-from spinbeam.inputs import MAX_TERMS
-from spinbeam.plotting import figure, save_figure
-from spinbeam.provenance import record
-from spinbeam.registry import FAMILIES
+from spinbeam.core.errors import ConfigError
+from spinbeam.core.registry import FAMILIES
+from spinbeam.inputs.case import MAX_TERMS
+from spinbeam.outputs.plotting import figure, save_figure
+from spinbeam.outputs.provenance import record
 
 
 def _int_list(text: str) -> list[int]:

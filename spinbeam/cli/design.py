@@ -6,7 +6,7 @@ import argparse
 import json
 import math
 
-from spinbeam.checks import Param, params
+from spinbeam.analyses.design import DEFAULT_VERIFY, DesignSettings
 from spinbeam.cli.base import (
     COMMANDS,
     Command,
@@ -15,8 +15,8 @@ from spinbeam.cli.base import (
     load_case,
     param_type,
 )
-from spinbeam.maneuver_design import DEFAULT_VERIFY, DesignSettings
-from spinbeam.registry import VARIANTS
+from spinbeam.core.checks import Param, params
+from spinbeam.core.registry import VARIANTS
 
 
 def _choice(name: str, choices: tuple[str, ...]) -> Param:

@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 
+from spinbeam.analyses.linearize import INPUTS, OUTPUTS, linearize
 from spinbeam.cli.base import (
     COMMANDS,
     COUNT,
@@ -17,7 +18,6 @@ from spinbeam.cli.base import (
     param_type,
     renamed,
 )
-from spinbeam.linearize import INPUTS, OUTPUTS, linearize
 
 
 def arguments(sub: argparse.ArgumentParser) -> None:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from spinbeam.analyses.modal import HUBS, CampbellResult, campbell, natural_frequencies
 from spinbeam.cli.base import (
     COMMANDS,
     COUNT,
@@ -21,9 +22,8 @@ from spinbeam.cli.base import (
     renamed,
     require_output,
 )
-from spinbeam.inputs import Case
-from spinbeam.modal import HUBS, CampbellResult, campbell, natural_frequencies
-from spinbeam.plotting import RATE_UNITS, figure, save_figure
+from spinbeam.inputs.case import Case
+from spinbeam.outputs.plotting import RATE_UNITS, figure, save_figure
 
 IMAGES = (".png", ".pdf", ".svg")
 

@@ -6,10 +6,10 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from spinbeam.analyses.paper import reproduce
 from spinbeam.cli.base import COMMANDS, COUNT, Command, RunFiles, add_case_options, param_type
-from spinbeam.config import load_config
-from spinbeam.io import atomic_folder
-from spinbeam.paper import reproduce
+from spinbeam.inputs.config import load_config
+from spinbeam.outputs.io import atomic_folder
 
 #: The case options that apply: the discretisation and the output step (the cases are the
 #: paper's, with both variants and both drives).

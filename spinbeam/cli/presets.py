@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from spinbeam.cli.base import COMMANDS, Command
-from spinbeam.presets import describe_preset, preset_names
+from spinbeam.inputs.presets import describe_preset, preset_names
 
 
 def arguments(sub: argparse.ArgumentParser) -> None:

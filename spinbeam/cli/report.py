@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from spinbeam.analyses.report import report_html
 from spinbeam.cli.base import COMMANDS, Command, RunFiles, add_case_options, load_case
-from spinbeam.io import write_text
-from spinbeam.report import report_html
+from spinbeam.outputs.io import write_text
 
 
 def arguments(sub: argparse.ArgumentParser) -> None:

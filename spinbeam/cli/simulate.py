@@ -22,12 +22,12 @@ from spinbeam.cli.base import (
     signal_list,
     warn,
 )
-from spinbeam.config import case_to_toml
-from spinbeam.errors import ConfigError, SpinbeamWarning
-from spinbeam.io import write_text
-from spinbeam.plotting import save_figure
-from spinbeam.results import SimulationResult
-from spinbeam.simulate import check, simulate
+from spinbeam.core.errors import ConfigError, SpinbeamWarning
+from spinbeam.inputs.config import case_to_toml
+from spinbeam.outputs.io import write_text
+from spinbeam.outputs.plotting import save_figure
+from spinbeam.outputs.results import SimulationResult
+from spinbeam.simulation.simulate import check, simulate
 
 IMAGES = (".png", ".pdf", ".svg")
 

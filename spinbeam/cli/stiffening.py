@@ -15,9 +15,9 @@ from spinbeam.cli.base import (
     load_case,
     param_type,
 )
-from spinbeam.errors import ConfigError
-from spinbeam.registry import VARIANTS
-from spinbeam.stiffening import (
+from spinbeam.core.errors import ConfigError
+from spinbeam.core.registry import VARIANTS
+from spinbeam.studies.stiffening import (
     DEFAULT_OMEGA1_TC,
     DEFAULT_RATE_RATIOS,
     DEFAULT_VARIANTS,

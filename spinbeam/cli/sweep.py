@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import math
 
-from spinbeam.checks import Param
 from spinbeam.cli.base import (
     COMMANDS,
     COUNT,
@@ -14,8 +13,9 @@ from spinbeam.cli.base import (
     RunFiles,
     param_type,
 )
-from spinbeam.errors import ConfigError
-from spinbeam.io import Output, check_output
+from spinbeam.core.checks import Param
+from spinbeam.core.errors import ConfigError
+from spinbeam.outputs.io import Output, check_output
 from spinbeam.studies import study_inputs, sweep
 from spinbeam.studies.study import MAX_CASES
 

@@ -9,7 +9,8 @@ the three-stage Radau IIA method (order 5, L-stable: the unresolved stiff oscill
 damped, not carried) takes steps set by the accuracy of the slow response. (Gauss–Legendre,
 symplectic but not damping, was tried: its undamped stiff oscillations stall Newton's
 iteration.) The price of L-stability is numerical damping of modes the steps do not resolve
-(``ωh ≳ 1``); :mod:`spinbeam.reissner` caps the step at an eighth of the first elastic period.
+(``ωh ≳ 1``); :mod:`spinbeam.physics.reissner` caps the step at an eighth of the first elastic
+period.
 
 One step from ``(y₀, v₀)`` solves for the stage accelerations ``Aᵢ``:
 
@@ -107,7 +108,7 @@ class SecondOrderSystem(Protocol):
     rtol, refresh)``: Newton's iteration of :meth:`CollocationStepper._solve` compiled for
     it, returning ``(stages or None, iterations, newton_matrices, end_acceleration)`` (the
     last: ``accelerations`` at the step's end); the stepper then uses it instead of its own
-    loop (the exact beam's numba kernel, :mod:`spinbeam._exact_compiled`).
+    loop (the exact beam's numba kernel, :mod:`spinbeam.physics._reissner_compiled`).
     """
 
     mass: FloatArray

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.errors import ConfigError
+from spinbeam.core.errors import ConfigError
 
 __all__ = ["Oscillators", "oscillators"]
 

@@ -24,7 +24,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.piecewise import BatchPiecewise, PiecewisePolynomial
+from spinbeam.core.piecewise import BatchPiecewise, PiecewisePolynomial
 
 __all__ = ["CompiledRemainder", "KnownForcing", "ModalProblem", "Remainder"]
 

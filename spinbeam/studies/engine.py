@@ -1,7 +1,8 @@
 """Execution engines: where the tasks of a study run.
 
 A task is one chunk of the study grid. It builds its cases, runs them with
-:func:`spinbeam.batch.run_batch` and returns plain arrays; the process that owns the store
+:func:`spinbeam.simulation.batch.run_batch` and returns plain arrays; the process that owns the
+store
 writes them. Engines differ only in where tasks run:
 
 * ``local`` (default): a pool of worker processes on this machine (``workers``);
@@ -29,8 +30,8 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from typing import Any
 
-from spinbeam.batch import CaseOutcome, nan_values, run_batch
-from spinbeam.errors import ConfigError, SpinbeamError, printable
+from spinbeam.core.errors import ConfigError, SpinbeamError, printable
+from spinbeam.simulation.batch import CaseOutcome, nan_values, run_batch
 from spinbeam.studies.store import Chunk, empty_arrays, fill
 from spinbeam.studies.study import Study
 

@@ -49,11 +49,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.batch import SUMMARY_UNITS
-from spinbeam.errors import ConfigError, printable
-from spinbeam.signals import SIGNALS
+from spinbeam.core.errors import ConfigError, printable
+from spinbeam.core.signals import SIGNALS
+from spinbeam.core.version import MODEL_VERSION, __version__
+from spinbeam.simulation.batch import SUMMARY_UNITS
 from spinbeam.studies.study import Study, describe_changes
-from spinbeam.version import MODEL_VERSION, __version__
 
 __all__ = ["Chunk", "StoreWriter", "chunks_of", "to_netcdf", "units_of_key"]
 

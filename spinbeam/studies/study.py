@@ -14,7 +14,7 @@ t_end = 0.3
 histories = ["tip_deflection"]   # signals stored on the common output grid
 ```
 
-A ``[design]`` section (the keys of :class:`~spinbeam.maneuver_design.DesignSettings`,
+A ``[design]`` section (the keys of :class:`~spinbeam.analyses.design.DesignSettings`,
 e.g. ``method = "zvd"``) makes every case's maneuver a designed one, made for that case's
 beam (in the worker, from the case's own maneuver angle and time unless ``angle`` or
 ``duration`` are set); its keys can be axes as ``"design.method"``, ``"design.duration"``.
@@ -23,7 +23,7 @@ A design that is infeasible for a case records that case as invalid, with the re
 Any config key can be an axis: numbers as ``{start, stop, num, scale}`` (``scale`` is
 ``"linear"`` or ``"log"``) or an explicit list, strings as a list. Cases are numbered in C
 order over the axes as the file lists them (the last axis varies fastest). Every error is a
-:class:`~spinbeam.errors.ConfigError` naming the key.
+:class:`~spinbeam.core.errors.ConfigError` naming the key.
 """
 
 from __future__ import annotations
@@ -42,14 +42,21 @@ from typing import Any
 
 import numpy as np
 
-from spinbeam.checks import Param
-from spinbeam.config import case_to_dict, dotted_keys, input_files, load_config, nest, read_toml
-from spinbeam.errors import ConfigError
-from spinbeam.inputs import Case
-from spinbeam.maneuver_design import DesignSettings, design_keys
-from spinbeam.presets import preset_names
-from spinbeam.signals import check_signal_names
-from spinbeam.version import MODEL_VERSION
+from spinbeam.analyses.design import DesignSettings, design_keys
+from spinbeam.core.checks import Param
+from spinbeam.core.errors import ConfigError
+from spinbeam.core.signals import check_signal_names
+from spinbeam.core.version import MODEL_VERSION
+from spinbeam.inputs.case import Case
+from spinbeam.inputs.config import (
+    case_to_dict,
+    dotted_keys,
+    input_files,
+    load_config,
+    nest,
+    read_toml,
+)
+from spinbeam.inputs.presets import preset_names
 
 __all__ = ["MAX_CASES", "Study", "describe_changes", "flatten", "load_study"]
 
@@ -187,7 +194,7 @@ class Study:
         """Everything that decides the study's cases, by value: the first valid case's whole
         configuration (the base with its defaults), the fixed keys, the axes and the stored
         histories, with every file a key names replaced by a hash of its bytes, and the
-        model's version (:data:`spinbeam.version.MODEL_VERSION`)."""
+        model's version (:data:`spinbeam.core.version.MODEL_VERSION`)."""
         cached = self.__dict__.get("_content")
         if cached is not None:
             return dict(cached)

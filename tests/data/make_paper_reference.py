@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import spinbeam
-from spinbeam.io import write_csv
+from spinbeam.outputs.io import write_csv
 
 CASES = [
     (p, d, v)

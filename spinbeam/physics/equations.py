@@ -1,0 +1,1096 @@
+"""Equations of motion of the Ritz model: two drives × the small-deflection variants.
+
+Every case is written as a *linear model* plus forcing:
+
+    M₀ ÿ + C₀ ẏ + K₀ y = Σ_f a_f(t) F_f + f_r(t, y, ẏ)
+
+* **velocity drive**: ``y = e``, ``M₀ = M_e``, ``K₀ = K``; known forcing ``θ̈(t) · (−c)``;
+  remainder ``f_r = −θ̇(t)² K_c e``. The hub torque needed is ``μ θ̈ + cᵀë`` (with the
+  deformation-dependent inertia: ``+ eᵀAe θ̈ + 2θ̇ eᵀAė``, ``A = −K_c``).
+* **torque drive**: ``y = [θ; e]``, ``M₀ = [[μ, cᵀ], [c, M_e]]``, ``K₀ = diag(0, K)``; known
+  forcing ``M(t) · e_θ``; remainder ``[0; −θ̇² K_c e]``. With the deformation-dependent hub
+  inertia the hub equation reads ``(μ + eᵀAe) θ̈ + 2θ̇ eᵀAė + cᵀë = M``; its extra terms are
+  moved into the remainder with θ̈ solved exactly (a rank-one update of ``M₀``), so the
+  remainder stays explicit.
+
+``C₀`` is the damping (``diag(0, C_e)`` under the torque drive: internal damping does not act
+on the rigid rotation). The variant object supplies ``K_c`` and says whether the hub inertia
+terms are present; this module never asks which variant it is.
+
+The integrator works in the modes of the linear model (:meth:`RitzEquations.modal_problem`):
+known forcing that is piecewise polynomial in time is integrated exactly, and the remainder
+is evaluated by :class:`RitzRemainder`, which holds its data as arrays so that many cases can
+share one batch.
+
+The Jacobi integral
+
+    h = ½μθ̇² + θ̇ cᵀė + ½ėᵀM_e ė − ½θ̇² eᵀK_c e + ½eᵀK e
+
+obeys ``dh/dt = M θ̇ − ėᵀC_e ė`` exactly for the conservative variants.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from spinbeam.core.errors import ConfigError
+from spinbeam.core.piecewise import BatchPiecewise, linear_combination
+from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
+from spinbeam.discretisation.matrices import RitzMatrices
+from spinbeam.discretisation.steady import SteadySpin, steady_spin
+from spinbeam.solvers.driver import Trajectory
+from spinbeam.solvers.linear import Oscillators, oscillators
+from spinbeam.solvers.problem import CompiledRemainder, KnownForcing, ModalProblem
+
+if TYPE_CHECKING:
+    from spinbeam.core.signals import Context
+    from spinbeam.inputs.case import Case
+
+__all__ = ["CRITICAL_RATE_MARGIN", "EquationsOfMotion", "RitzEquations", "RitzRemainder"]
+
+#: Under the torque drive a run stops as diverged once its hub rate exceeds this multiple of
+#: its variant's critical rate. Past the critical rate ``K + θ̇² K_c`` is indefinite; at four
+#: times it the unstable mode grows at a rate of at least √15 times its frequency at rest
+#: (Rayleigh's quotient), and the free hub's θ̇² coupling feeds the rate: the small-deflection
+#: models then blow up in finite time (the paper's beam under a 0.01 s torque slew: from the
+#: critical rate to a non-finite state in 0.07 ms, four fifths of the run's 43 000 steps).
+#: Stopping here gives the same status and the same explanation, for a fifth of the work.
+#: Not for ``full``: there a runaway rate follows the collapse of the hub's effective inertia,
+#: and the run goes on to the deformation that shows it, which its message names.
+CRITICAL_RATE_MARGIN = 4.0
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+
+def _quadratic(a: FloatArray, x: FloatArray) -> FloatArray:
+    """``xᵀ A x`` for every column of ``x``."""
+    return np.asarray(np.einsum("ij,ij->j", x, a @ x))
+
+
+def _columns(a: FloatArray) -> FloatArray:
+    return a if a.ndim == 2 else a[:, None]
+
+
+@runtime_checkable
+class EquationsOfMotion(Protocol):
+    """What the simulation, the outputs and the analyses ask of a case's equations of motion:
+    the seam between the physics and everything after it (:class:`RitzEquations` is the
+    implementation; the geometrically exact beam's subclasses it).
+
+    ``y`` is ``[θ; e]`` for a free hub (``offset = 1``) and ``e`` for a clamped one; arrays
+    of states have one column per time.
+    """
+
+    case: Case
+    matrices: RitzMatrices
+    free_hub: bool
+    offset: int
+    #: integrated with other cases in one NumPy batch (else one at a time)
+    stackable: bool
+    #: the variant's centrifugal matrix ``K_c`` (``None``: no θ̇² stiffness)
+    centrifugal: FloatArray | None
+    #: the linear part ``M₀ ÿ + C₀ ẏ + K₀ y`` (``damping`` ``None``: undamped)
+    mass: FloatArray
+    stiffness: FloatArray
+    damping: FloatArray | None
+
+    @property
+    def size(self) -> int:
+        """Number of coordinates of ``y``."""
+
+    def modes(self) -> Modes:
+        """The modes of the linear part (the integrator's and the outputs')."""
+
+    def critical_rate(self) -> float:
+        """The variant's critical spin rate (rad/s; ``inf``: none)."""
+
+    def below_critical_rate(self, rate: float) -> bool:
+        """Whether ``|rate|`` is at most the critical rate."""
+
+    def initial_state(self) -> tuple[FloatArray, FloatArray]:
+        """``y`` and ``ẏ`` at t = 0."""
+
+    def remainder_vanishes_after(self) -> float:
+        """The time after which the equations are linear (``inf``: never)."""
+
+    def modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
+        """The modal problem the exponential integrator advances."""
+
+    def integrate(self, t_out: FloatArray) -> Trajectory | None:
+        """Its own integration at ``t_out``, or ``None`` to be integrated as a modal problem."""
+
+    def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ÿ`` from the equations of motion."""
+
+    def modal_accelerations(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ÿ`` in the coordinates of :meth:`modes`."""
+
+    def hub_motion(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+        """θ, θ̇ and θ̈ (``None`` when not known without ``ÿ``) at the states given."""
+
+    def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
+        """θ̈ of a free hub without solving for ``ÿ``, when the model allows it."""
+
+    def elastic(self, y: FloatArray) -> FloatArray:
+        """The elastic coordinates ``e`` inside ``y``."""
+
+    def output_row(self, row: FloatArray) -> FloatArray:
+        """A row acting on ``e`` extended to act on ``y``."""
+
+    def diagnose(self, y: FloatArray) -> dict[str, float]:
+        """Numbers that explain a divergence (the largest deflection over the length, ...)."""
+
+    def about_spin(self, spin_rate: float) -> SteadySpin:
+        """The linear system about steady spin at ``spin_rate``."""
+
+    def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
+        """The angular momentum about the hub axis at one state of a free hub."""
+
+
+class RitzEquations:
+    """The equations of one case (drive, variant, maneuver) for assembled Ritz matrices.
+
+    Parameters
+    ----------
+    matrices
+        Output of :func:`spinbeam.discretisation.matrices.assemble`.
+    variant
+        A :class:`spinbeam.physics.variants.Variant`.
+    case
+        The case (for the drive, the maneuver and the options).
+    """
+
+    def __init__(self, matrices: RitzMatrices, variant: Any, case: Case) -> None:
+        maneuver = case.maneuver
+        drive = case.model.drive
+        if maneuver is None:
+            raise ConfigError("maneuver", "a maneuver (a [maneuver] table with a profile)")
+        self.case = case
+        self.matrices = matrices
+        self.variant = variant
+        self.drive = drive
+        self.maneuver = maneuver
+        self.centrifugal = variant.centrifugal(matrices) if variant.rate_terms else None
+        self.hub_inertia = bool(variant.hub_inertia)
+        n = matrices.size
+        self.mu = matrices.rigid_inertia
+        self.free_hub = drive == "torque"
+        self.offset = 1 if self.free_hub else 0
+        self.initial = case.initial
+        self.loads = case.loads if case.loads is not None and case.loads.active else None
+        self.control = case.control
+        damping = matrices.damping
+        if damping is None and case.damping is not None:
+            damping = damping_matrix(case.damping, matrices.stiffness, matrices.mass)
+        if self.free_hub:
+            m0 = np.zeros((n + 1, n + 1))
+            m0[0, 0] = self.mu
+            m0[0, 1:] = m0[1:, 0] = matrices.coupling
+            m0[1:, 1:] = matrices.mass
+            k0 = np.zeros((n + 1, n + 1))
+            k0[1:, 1:] = matrices.stiffness
+            c0 = None
+            if damping is not None:
+                c0 = np.zeros((n + 1, n + 1))
+                c0[1:, 1:] = damping
+            if self.control is not None and self.control.linear:
+                # the PD law's −k_p θ − k_d θ̇ is part of the linear model (exact, like the
+                # beam's stiffness); its reference terms are the known forcing
+                k0[0, 0] += self.control.kp
+                c0 = np.zeros((n + 1, n + 1)) if c0 is None else c0
+                c0[0, 0] += self.control.kd
+        else:
+            m0, k0, c0 = matrices.mass, matrices.stiffness, damping
+        self.mass, self.stiffness, self.damping = m0, k0, c0
+        try:
+            self._cho = scipy.linalg.cho_factor(m0)
+        except np.linalg.LinAlgError:
+            raise ConfigError(
+                "model.trial_functions",
+                "trial functions that are numerically independent (the mass matrix is "
+                "singular to working precision); use fewer terms or the 'legendre' family",
+            ) from None
+        self._inverse = scipy.linalg.cho_solve(self._cho, np.eye(m0.shape[0]))
+        self._hub_compliance = float(self._inverse[0, 0])
+        self._accel_poly = maneuver.acceleration_polynomial()
+        self._rate_poly = maneuver.rate_polynomial()
+        # under a feedback law the maneuver is the reference: no open-loop torque is applied
+        self._pd = self.control is not None and self.control.linear
+        if self._pd:
+            self._torque_poly = self._pd_polynomial()
+        elif self.control is not None:
+            self._torque_poly = None
+        else:
+            self._torque_poly = maneuver.torque_polynomial(self.mu)
+        if self.initial is not None:
+            self.initial.check(drive, matrices.size)
+        #: the feedback law acts (partly) through the remainder: a callable, or a saturation
+        self._control_state = self.control is not None and (
+            not self._pd or self.control.saturation is not None
+        )
+        self._load_terms = self._timed_loads()
+        self._gravity = self._gravity_terms()
+        #: cases with loads, a feedback law or non-classical damping run one at a time, and
+        #: so do those of a variant with its own stepper
+        self.stackable = variant.modal and not (
+            self.loads is not None
+            or self.control is not None
+            or (self.free_hub and self.damping is not None)
+        )
+
+    # ------------------------------------------------------------------ structure
+    @property
+    def size(self) -> int:
+        """Number of coordinates of ``y``."""
+        return int(self.mass.shape[0])
+
+    def modes(self) -> Modes:
+        """Mass-normalised modes of ``(M₀, K₀)`` (with the exact rigid mode if the hub is
+        free); computed once."""
+        cached = self.__dict__.get("_modes")
+        if cached is None:
+            m = self.matrices
+            if self._pd:  # the PD law's k_p holds the hub: no rigid mode
+                cached = generalized_modes(self.stiffness, self.mass)
+            elif self.free_hub:
+                cached = free_hub_modes(m.stiffness, m.mass, m.coupling, self.mu)
+            else:
+                cached = generalized_modes(m.stiffness, m.mass)
+            self._modes = cached
+        return cached
+
+    def critical_rate(self) -> float:
+        """The variant's critical spin rate for these matrices (rad/s, ``inf`` if none; see
+        :meth:`spinbeam.physics.variants.Variant.critical_rate`); computed once."""
+        cached = self.__dict__.get("_critical_rate")
+        if cached is None:
+            cached = self._critical_rate = float(self.variant.critical_rate(self.matrices))
+        return cached
+
+    def below_critical_rate(self, rate: float) -> bool:
+        """``|rate|`` is at most the critical rate: compared with it once it is known, else
+        shown by a Cholesky factor of ``K + θ̇² K_c`` (a tenth of the eigenvalue solve; the
+        rates where that matrix is positive definite are an interval from 0 that reaches up
+        to the critical rate)."""
+        if self.centrifugal is None:
+            return True
+        known = self.__dict__.get("_critical_rate")
+        if known is not None:
+            return not abs(rate) > known
+        try:
+            np.linalg.cholesky(self.matrices.stiffness + rate**2 * self.centrifugal)
+        except np.linalg.LinAlgError:
+            return False
+        return True
+
+    def share_model(self, other: RitzEquations) -> None:
+        """Take ``other``'s modes and critical rate, computed once for both: ``other`` must
+        be the equations of a case with the same matrices object, drive and feedback law
+        (what those depend on; the maneuver, loads and simulation settings may differ)."""
+        if other.matrices is not self.matrices or other.drive != self.drive:
+            raise ValueError("share_model: the equations of another model")
+        if self._pd or other._pd:  # the PD law's k_p is part of the linear model
+            return
+        self._modes = other.modes()
+        self._critical_rate = other.critical_rate()
+
+    def about_spin(self, spin_rate: float) -> SteadySpin:
+        """The linear system about steady spin at ``spin_rate`` (rad/s) with this drive's hub
+        (clamped or free): :func:`spinbeam.discretisation.steady.steady_spin` of the straight beam.
+        The
+        geometrically exact beam overrides it with its linearisation about the stretched
+        equilibrium (:meth:`spinbeam.physics.reissner.ExactEquations.about_spin`).
+
+        Parameters
+        ----------
+        spin_rate
+            The steady hub rate Ω (rad/s).
+        """
+        return steady_spin(self.case, spin_rate, free_hub=self.free_hub, matrices=self.matrices)
+
+    def integrate(self, t_out: FloatArray) -> Trajectory | None:
+        """``None``: these equations are integrated through their modal problem
+        (:meth:`modal_problem`) by the integrator ``simulation.method`` names. Equations
+        that bring their own stepper return its :class:`~spinbeam.solvers.Trajectory` at the
+        outputs ``t_out`` (the geometrically exact beam does).
+
+        Parameters
+        ----------
+        t_out
+            The output times (s).
+        """
+        return None
+
+    def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
+        """The angular momentum about the hub axis at one state of a free hub, ``μθ̇ + cᵀė``
+        (what the torque drive keeps once the torque is off).
+
+        Parameters
+        ----------
+        y, yd
+            The state ``[θ; e]`` and its rate.
+        """
+        return float(self.mass[0] @ yd)
+
+    def elastic(self, y: FloatArray) -> FloatArray:
+        """The elastic coordinates ``e`` inside ``y`` (rows)."""
+        return y[self.offset :]
+
+    def output_row(self, row: FloatArray) -> FloatArray:
+        """A row acting on ``e`` extended to act on ``y``."""
+        return np.concatenate([np.zeros(self.offset), row])
+
+    def initial_state(self) -> tuple[FloatArray, FloatArray]:
+        """The state at t = 0: ``[initial]`` if given, else at rest and undeformed; under the
+        torque drive θ(0) = ``initial.angle`` and θ̇(0) = ``initial.rate`` or the maneuver's
+        initial rate."""
+        y0 = np.zeros(self.size)
+        yd0 = np.zeros(self.size)
+        init = self.initial
+        if self.free_hub:
+            rate = init.rate if init is not None and init.rate is not None else None
+            yd0[0] = self.maneuver.initial_rate if rate is None else rate
+            y0[0] = init.angle if init is not None else 0.0
+        if init is not None and init.deformed:
+            e0, ed0 = self.initial_shape()
+            y0[self.offset :] = e0
+            yd0[self.offset :] = ed0
+        return y0, yd0
+
+    def clamped_mode_shapes(self) -> tuple[FloatArray, FloatArray]:
+        """The non-rotating clamped modes as columns of ``e``, each scaled to a largest
+        deflection of +1 (the units of ``initial.modal_amplitudes``), and their ω (rad/s)."""
+        m = self.matrices
+        # the hub held: this run's own modes under the velocity drive
+        modes = generalized_modes(m.stiffness, m.mass) if self.free_hub else self.modes()
+        x = np.linspace(0.0, m.beam.length, 401)
+        w = m.deflection(x, modes.vectors.T)
+        peak = w[np.arange(w.shape[0]), np.argmax(np.abs(w), axis=1)]
+        peak = np.where(np.abs(peak) > 0.0, peak, 1.0)
+        return modes.vectors / peak, modes.omega
+
+    def initial_shape(self) -> tuple[FloatArray, FloatArray]:
+        """The beam's ``e`` and ``ė`` at t = 0 from ``[initial]``."""
+        init = self.initial
+        m = self.matrices
+        n = m.size
+        e0, ed0 = np.zeros(n), np.zeros(n)
+        if init is None:
+            return e0, ed0
+        if init.tip_deflection is not None:
+            row = m.rows["tip_deflection"]
+            shape = np.linalg.solve(m.stiffness, row)  # the static shape under a tip force
+            e0 = np.asarray(shape * (init.tip_deflection / float(row @ shape)), dtype=float)
+        if init.modal_amplitudes is not None or init.modal_velocities is not None:
+            shapes, _ = self.clamped_mode_shapes()
+            if init.modal_amplitudes is not None:
+                a = np.asarray(init.modal_amplitudes)
+                e0 = shapes[:, : a.size] @ a
+            if init.modal_velocities is not None:
+                v = np.asarray(init.modal_velocities)
+                ed0 = shapes[:, : v.size] @ v
+        return e0, ed0
+
+    def remainder_vanishes_after(self) -> float:
+        """The time from which the remainder is identically zero (``inf``: never)."""
+        if self._gravity is not None or self._control_state:
+            return np.inf  # state-dependent forcing
+        if any(g.polynomial() is None for _n, g, _v, _a in self._load_terms):
+            return np.inf  # a load sampled inside the steps
+        polynomial = (self._torque_poly if self.free_hub else self._accel_poly) is not None
+        end = self.maneuver.active_until
+        if self.centrifugal is None and not self.hub_inertia:
+            if polynomial:
+                return 0.0
+            return float(end) if end is not None else np.inf
+        if self.free_hub or end is None or self.maneuver.final_rate != 0.0:
+            return np.inf
+        return float(end)
+
+    # ------------------------------------------------------------------ physics
+    def _kinematics(self, t: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The maneuver's θ, θ̇, θ̈ at ``t``; the last array asked for is remembered (the
+        outputs ask twice: for the accelerations and for the hub motion)."""
+        cached = self.__dict__.get("_kinematics_cache")
+        if cached is not None and cached[0] is t:
+            return cached[1]
+        value = self.maneuver.kinematics(t)
+        if isinstance(t, np.ndarray) and t.size > 16:
+            self._kinematics_cache = (t, value)
+        return value
+
+    # ------------------------------------------------------------------ loads
+    def _timed_loads(self) -> list[tuple[str, Any, FloatArray, float]]:
+        """``(name, g(t), vector on e, moment arm about the hub axis)`` of each timed load."""
+        loads = self.loads
+        if loads is None:
+            return []
+        m = self.matrices
+        in_plane = self.case.model.bending == "in-plane"
+        out = []
+        for name, g in loads.timed():
+            if name == "tip_force":
+                vector = m.rows["tip_deflection"]
+                arm = (self.case.hub.radius + self.case.beam.length) if in_plane else 0.0
+            elif name == "tip_moment":
+                vector, arm = m.rows["tip_slope"], (1.0 if in_plane else 0.0)
+            else:
+                density = loads.load_density(m.quadrature_points(), self.case.beam.length)
+                vector, arm = m.distributed_load(density)
+            out.append((name, g, np.asarray(vector, dtype=float).copy(), float(arm)))
+        return out
+
+    def load_vector(self, vector: FloatArray, arm: float) -> FloatArray:
+        """A load's generalised force on ``y`` (the hub row is the moment about the axis)."""
+        return np.concatenate([[arm], vector]) if self.free_hub else vector
+
+    def _gravity_terms(self) -> dict[str, Any] | None:
+        """Gravity's data: potential ``V = −g [S cos(θ−β) + sin(β−θ) gᵀe]`` (plus, for the
+        variants with geometric stiffening, ``½ g cos(θ−β) eᵀK_g e``): the first moment of
+        mass ``S``, the vector ``g = ∫ρAΦ_w + m_tΦ_w(L)`` and ``K_g = ∫(ρA(L−x)+m_t)Φ_w′Φ_w′ᵀ``."""
+        loads = self.loads
+        if loads is None or loads.gravity <= 0.0:
+            return None
+        m, beam, tip = self.matrices, self.case.beam, self.case.tip
+        vector, first = m.distributed_load(beam.mass_per_length)
+        vector = vector + tip.mass * m.rows["tip_deflection"]
+        first += tip.mass * (self.case.hub.radius + beam.length)
+        kg = None
+        if getattr(self.variant, "stiffening", False):
+            x = m.quadrature_points()
+            kg = m.axial_matrix(beam.mass_per_length * (beam.length - x) + tip.mass)
+        return {
+            "g": loads.gravity,
+            "direction": loads.gravity_direction,
+            "vector": vector,
+            "first": first,
+            "kg": kg,
+        }
+
+    def gravity_force(self, theta: FloatArray, e: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Gravity's generalised force ``(Q_θ (P,), Q_e (N, P))`` at hub angles ``theta``."""
+        grav = self._gravity
+        assert grav is not None
+        g, vector = grav["g"], grav["vector"]
+        phase = theta - grav["direction"]
+        sn, cs = np.sin(phase), np.cos(phase)
+        q_e = -g * np.outer(vector, sn)
+        q_theta = -g * (grav["first"] * sn + cs * (vector @ e))
+        if grav["kg"] is not None:
+            ke = grav["kg"] @ e
+            q_e = q_e - (g * cs) * ke
+            q_theta = q_theta + 0.5 * g * sn * np.sum(e * ke, axis=0)
+        return q_theta, q_e
+
+    def _theta(self, t: FloatArray) -> FloatArray:
+        """The prescribed hub angle (velocity drive), ``initial.angle`` included."""
+        offset = self.initial.angle if self.initial is not None else 0.0
+        return np.asarray(self._kinematics(t)[0], dtype=float) + offset
+
+    def control_torque(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, *, saturate: bool = True
+    ) -> FloatArray:
+        """The feedback law's hub torque for states as columns (torque drive)."""
+        assert self.control is not None
+        return self.control.torque(
+            t, y[0], yd[0], self.elastic(y), self.elastic(yd), self.matrices.rows,
+            self.maneuver, self.mu, saturate=saturate,
+        )  # fmt: skip
+
+    def _pd_polynomial(self) -> Any:
+        """The PD law's known forcing ``k_p θ_ref + k_d θ̇_ref (+ μ θ̈_ref)`` as one piecewise
+        polynomial over the run, or ``None`` if the reference has no polynomial form."""
+        control, m = self.control, self.maneuver
+        assert control is not None
+        rate, accel = m.rate_polynomial(), m.acceleration_polynomial()
+        if rate is None or accel is None:
+            return None
+        end = max(self.case.simulation.t_end, 1e-12)
+        terms = [(control.kp, rate.antiderivative(end)), (control.kd, rate)]
+        if control.feedforward:
+            terms.append((self.mu, accel))
+        return linear_combination(terms, end)
+
+    def hub_forcing(self, t: FloatArray) -> FloatArray:
+        """The known hub forcing at times ``t``: the open-loop torque, the PD law's reference
+        terms, or 0 under a callable law."""
+        if self._pd:
+            assert self.control is not None
+            if self._torque_poly is not None:
+                return np.asarray(self._torque_poly(t), dtype=float)
+            return self.control.reference_forcing(t, self.maneuver, self.mu)
+        if self.control is not None:
+            return np.zeros(t.shape)
+        return np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
+
+    def hub_forcing_at(self, t: float) -> float:
+        """:meth:`hub_forcing` at one time."""
+        if self.control is None:
+            return self.maneuver.torque_at(t, self.mu)
+        return float(self.hub_forcing(np.array([t]))[0])
+
+    def state_force(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
+        """The state-dependent external forcing on ``y`` (gravity, the feedback torque), as
+        columns; ``None`` if there is none."""
+        if self._gravity is None and not self._control_state:
+            return None
+        f = np.zeros(y.shape)
+        if self._gravity is not None:
+            theta = y[0] if self.free_hub else self._theta(t)
+            q_theta, q_e = self.gravity_force(theta, self.elastic(y))
+            f[self.offset :] += q_e
+            if self.free_hub:
+                f[0] += q_theta
+        if self._pd:  # only the saturation is not in the linear part
+            assert self.control is not None
+            raw = self.control_torque(t, y, yd, saturate=False)
+            f[0] += self.control.saturate(raw) - raw
+        elif self.control is not None:
+            f[0] += self.control_torque(t, y, yd)
+        return f
+
+    def timed_force(self, t: FloatArray) -> FloatArray | None:
+        """The timed loads' generalised force on ``y`` at times ``t`` (columns)."""
+        if not self._load_terms:
+            return None
+        f = np.zeros((self.size, t.size))
+        for _name, g, vector, arm in self._load_terms:
+            f += np.outer(self.load_vector(vector, arm), g(t))
+        return f
+
+    def load_moment(self, t: FloatArray, theta: FloatArray, e: FloatArray) -> FloatArray:
+        """The loads' moment about the hub axis (N m): what the hub torque must also balance
+        under the velocity drive, and the hub row of the load power."""
+        out = np.zeros(t.shape)
+        for _name, g, _vector, arm in self._load_terms:
+            out += arm * g(t)
+        if self._gravity is not None:
+            out += self.gravity_force(theta, e)[0]
+        return out
+
+    def load_power(self, ctx: Context) -> FloatArray | None:
+        """The power of the external loads (W), ``None`` without loads."""
+        if self.loads is None:
+            return None
+        power = np.zeros(ctx.t.shape)
+        for _name, g, vector, arm in self._load_terms:
+            power = power + g(ctx.t) * (arm * ctx.theta_dot + vector @ ctx.e_dot)
+        if self._gravity is not None:
+            q_theta, q_e = self.gravity_force(ctx.theta, ctx.e)
+            power = power + q_theta * ctx.theta_dot + np.sum(q_e * ctx.e_dot, axis=0)
+        return power
+
+    def dissipation_power(self, ctx: Context) -> FloatArray | None:
+        """``ėᵀC_e ė`` (W), ``None`` when undamped."""
+        if self.damping is None:
+            return None
+        c = self.damping[self.offset :, self.offset :]
+        return _quadratic(c, ctx.e_dot)
+
+    def _rate_accel(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        _, rate, accel = self._kinematics(t)
+        return np.asarray(rate, dtype=float), np.asarray(accel, dtype=float)
+
+    def force(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """All the forcing ``f(t, y, ẏ)`` (known + remainder; states as columns or one)."""
+        single = y.ndim == 1
+        y2, yd2 = _columns(y), _columns(yd)
+        t_arr = (
+            t
+            if isinstance(t, np.ndarray) and t.shape == (y2.shape[1],) and t.dtype == float
+            else np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
+        )
+        e = self.elastic(y2)
+        external = self.timed_force(t_arr)
+        state = self.state_force(t_arr, y2, yd2)
+        if state is not None:
+            external = state if external is None else external + state
+        if not self.free_hub:
+            rate, accel = self._rate_accel(t_arr)
+            f = -np.outer(self.matrices.coupling, accel)
+            if self.centrifugal is not None:
+                f = f - rate**2 * (self.centrifugal @ e)
+            if external is not None:
+                f = f + external
+            return f[:, 0] if single else f
+        rate = yd2[0]
+        torque = self.hub_forcing(t_arr)
+        elastic = (
+            -(rate**2) * (self.centrifugal @ e)
+            if self.centrifugal is not None
+            else np.zeros_like(e)
+        )
+        f = np.vstack([torque[None, :], elastic])
+        if external is not None:
+            f = f + external
+        if self.hub_inertia and self.centrifugal is not None:
+            a = -self.centrifugal
+            ae = a @ e
+            s = np.sum(e * ae, axis=0)
+            q = np.sum(self.elastic(yd2) * ae, axis=0)
+            f[0] -= 2.0 * rate * q
+            rhs = f - self.stiffness @ y2
+            if self.damping is not None:
+                rhs = rhs - self.damping @ yd2
+            accel = (self._inverse[0] @ rhs) / (1.0 + s * self._hub_compliance)
+            f[0] -= s * accel
+        return f[:, 0] if single else f
+
+    def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ÿ`` from the equations of motion (states as columns, or one state)."""
+        return self._inverse @ self._rhs(t, y, yd)
+
+    def _rhs(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        rhs = self.force(t, y, yd) - self.stiffness @ y
+        if self.damping is not None:
+            rhs = rhs - self.damping @ yd
+        return rhs
+
+    def modal_accelerations(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """``ẍ`` in the modes of :meth:`modes` (mass-normalised, so ``ẍ = Φᵀ M₀ ÿ = Φᵀ(f −
+        K₀y − C₀ẏ)``: no solve for ``ÿ``)."""
+        return np.asarray(self.modes().vectors.T @ self._rhs(t, y, yd))
+
+    def _modal_terms(self) -> tuple[FloatArray, FloatArray | None, FloatArray | None]:
+        """``Φᵀc`` (the hub-angle coupling in the modes; zeros for a free hub), ``Φₑᵀ K_c Φₑ``
+        and ``Φᵀ C Φ`` (``None`` if absent) in the modes of :meth:`modes`; computed once."""
+        cached = self.__dict__.get("_modal_terms_cache")
+        if cached is None or cached[0] is not self.modes():
+            phi = self.modes().vectors
+            phi_e = phi[self.offset :]
+            coupling = np.zeros(phi.shape[1]) if self.free_hub else phi.T @ self.matrices.coupling
+            kc = None if self.centrifugal is None else phi_e.T @ self.centrifugal @ phi_e
+            c = None if self.damping is None else phi.T @ self.damping @ phi
+            cached = self._modal_terms_cache = (self.modes(), (coupling, kc, c))
+        return cached[1]
+
+    def _coupling_acceleration(self, ctx: Context) -> FloatArray:
+        """``cᵀë`` at the outputs (the beam's share of the hub torque): see
+        :meth:`row_acceleration`."""
+        return self.row_acceleration(ctx, self.matrices.coupling)
+
+    def row_acceleration(self, ctx: Context, row: FloatArray) -> FloatArray:
+        """``rᵀë`` at the outputs for a row ``r`` acting on ``e`` (a signal's acceleration).
+        From ``ë`` once it is solved for; before, without loads or a feedback law, by rows
+        (one product per output, without solving for ``ë``):
+
+        * velocity drive, from the modal coordinates, where ``ẍ = −ω²x − θ̇² K̃_c x − C̃ẋ −
+          c̃ θ̈_ref``: ``rᵀΦẍ = r̃ᵀẍ = −(r̃∘ω²)ᵀx − θ̇² (K̃_c r̃)ᵀx − (r̃·c̃) θ̈_ref −
+          (C̃ r̃)ᵀẋ`` with ``r̃ = Φᵀr``, ``c̃ = Φᵀc``;
+        * torque drive, from ``ÿ = M₀⁻¹ (f − K₀ y − C₀ ẏ)`` with the row ``ρ = (M₀⁻¹)ᵀ[0; r]``:
+          ``ρ₀ M − θ̇² (ρₑᵀK_c)·e − (ρᵀK₀)·y − (ρᵀC₀)·ẏ`` (not with the deformation-dependent
+          hub inertia, whose hub equation is not linear in ``ÿ``'s forcing)."""
+        row = np.asarray(row, dtype=float)
+        if ctx.e_ddot_given is None and self.loads is None and self.control is None:
+            if not self.free_hub and ctx.modal is not None:
+                x, xd = ctx.modal
+                phi = self.modes().vectors
+                coupling, kc, c = self._modal_terms()
+                r = phi.T @ row
+                rate, accel = self._rate_accel(ctx.t)
+                out = -((r * self.modes().eigenvalues) @ x) - (r @ coupling) * accel
+                if kc is not None:
+                    out -= rate**2 * ((kc @ r) @ x)
+                if c is not None:
+                    out -= (c @ r) @ xd
+                return np.asarray(out)
+            if self.free_hub and not (self.hub_inertia and self.centrifugal is not None):
+                y = np.vstack([ctx.theta[None, :], ctx.e])
+                yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
+                return self._solved_row(ctx.t, y, yd, self._inverse @ self.output_row(row))
+        return np.asarray(row @ ctx.e_ddot)
+
+    def _solved_row(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, rho: FloatArray
+    ) -> FloatArray:
+        """``ρᵀ(f − K₀ y − C₀ ẏ)`` of a free hub's equations (``ρ`` a row of ``M₀⁻¹``)."""
+        out = rho[0] * self.hub_forcing(t) - (rho @ self.stiffness) @ y
+        if self.centrifugal is not None:
+            out -= yd[0] ** 2 * ((rho[1:] @ self.centrifugal) @ y[1:])
+        if self.damping is not None:
+            out -= (rho @ self.damping) @ yd
+        return np.asarray(out)
+
+    def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
+        """A free hub's θ̈ at the outputs without the beam's accelerations: the first row of
+        ``ÿ = M₀⁻¹ (f − K₀ y − C₀ ẏ)``, i.e. ``(M₀⁻¹)₀₀ M − θ̇² ((M₀⁻¹)₀ₑ K_c)·e − ((M₀⁻¹)₀
+        K₀)·y − ((M₀⁻¹)₀ C₀)·ẏ``, products with one row per output. ``None`` where that
+        row is not the whole story (the velocity drive, loads, a feedback law, the hub
+        equation of the deformation-dependent inertia): the caller then solves for ``ÿ``."""
+        if not self.free_hub or self.loads is not None or self.control is not None:
+            return None
+        if self.hub_inertia and self.centrifugal is not None:
+            return None
+        return self._solved_row(t, y, yd, self._inverse[0])
+
+    def hub_motion(
+        self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+        """θ, θ̇, θ̈ at times ``t`` for states given as columns (θ̈ is ``None`` for a free
+        hub when the accelerations ``ydd`` are not given)."""
+        if self.free_hub:
+            accel = None if ydd is None else _columns(ydd)[0].copy()
+            return _columns(y)[0].copy(), _columns(yd)[0].copy(), accel
+        theta, rate, accel = self._kinematics(t)
+        shape = np.shape(t)
+        if self.initial is not None and self.initial.angle:
+            theta = np.asarray(theta) + self.initial.angle
+        return (
+            np.broadcast_to(theta, shape).astype(float),
+            np.broadcast_to(rate, shape).astype(float),
+            np.broadcast_to(accel, shape).astype(float),
+        )
+
+    def hub_torque(self, ctx: Context) -> FloatArray:
+        """The hub torque: prescribed (torque drive) or needed (velocity drive), N m."""
+        if self.free_hub:
+            if self.control is not None:
+                y = np.vstack([ctx.theta[None, :], ctx.e])
+                yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
+                return self.control_torque(ctx.t, y, yd)
+            return np.asarray(self.maneuver.torque(ctx.t, self.mu), dtype=float)
+        torque = self.mu * ctx.theta_ddot + self._coupling_acceleration(ctx)
+        if self.hub_inertia and self.centrifugal is not None:
+            ae = -self.centrifugal @ ctx.e
+            s = np.sum(ctx.e * ae, axis=0)
+            q = np.sum(ctx.e_dot * ae, axis=0)
+            torque = torque + s * ctx.theta_ddot + 2.0 * ctx.theta_dot * q
+        if self.loads is not None:
+            torque = torque - self.load_moment(ctx.t, ctx.theta, ctx.e)
+        return np.asarray(torque)
+
+    def energy(self, ctx: Context) -> FloatArray:
+        """The Jacobi integral ``h`` (J) of the module docstring, per output time."""
+        m = self.matrices
+        e, ed, rate = ctx.e, ctx.e_dot, ctx.theta_dot
+        if ctx.modal is not None and not self._pd:
+            # in the modes (without the PD law's k_p) ẏᵀM₀ẏ = |ẋ|² and yᵀK₀y = Σ ω² x²;
+            # under the velocity drive the hub's rate adds its own kinetic terms
+            x, xd = ctx.modal
+            lam = self.modes().eigenvalues
+            h = 0.5 * np.einsum("ij,ij->j", xd, xd) + 0.5 * (lam @ (x * x))
+            if not self.free_hub:
+                h += 0.5 * self.mu * rate**2 + rate * (self._modal_terms()[0] @ xd)
+            kc = self._modal_terms()[1]
+            if kc is not None:
+                h -= 0.5 * rate**2 * np.einsum("ij,ij->j", x, kc @ x)
+            return np.asarray(h)
+        h = (
+            0.5 * self.mu * rate**2
+            + rate * (m.coupling @ ed)
+            + 0.5 * _quadratic(m.mass, ed)
+            + 0.5 * _quadratic(m.stiffness, e)
+        )
+        if self.centrifugal is not None:
+            h = h - 0.5 * rate**2 * _quadratic(self.centrifugal, e)
+        return np.asarray(h)
+
+    def diagnose(self, y: FloatArray) -> dict[str, float]:
+        """What a diverged run's states (columns ``y``) say about why: the largest tip
+        deflection over the length and, for a free hub with the deformation-dependent
+        inertia, the smallest ratio of the hub's effective inertia to its undeformed value
+        (``1 + s (M₀⁻¹)₀₀``; the hub equation is singular where it reaches zero)."""
+        out: dict[str, float] = {}
+        if y.shape[1] == 0:
+            return out
+        e = self.elastic(y)
+        tip = self.matrices.rows["tip_deflection"] @ e
+        out["max_tip_over_length"] = float(np.max(np.abs(tip))) / self.case.beam.length
+        if self.free_hub and self.hub_inertia and self.centrifugal is not None:
+            s = _quadratic(-self.centrifugal, e)
+            margin = 1.0 + s * self._hub_compliance
+            k = int(np.argmin(margin))
+            out["hub_inertia_margin"] = float(margin[k])
+            out["hub_inertia_tip"] = float(abs(tip[k])) / self.case.beam.length
+            out["reduced_hub_inertia"] = 1.0 / self._hub_compliance
+        return out
+
+    def signal(self, name: str, ctx: Context) -> FloatArray | None:
+        """Signals this model computes its own way (none: the registry's defaults apply)."""
+        return None
+
+    # ------------------------------------------------------------------ modal form
+    def modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
+        """This case as a one-case :class:`~spinbeam.solvers.problem.ModalProblem`.
+
+        Returns the problem, the undamped modes ``Φ`` (physical ``y = Φ x``) and the
+        oscillator blocks (with the transform from integrator to modal coordinates, if the
+        damping is not classical). Built once per ``t_end``.
+        """
+        cache = self.__dict__.setdefault("_modal_problems", {})
+        if t_end not in cache:
+            cache[t_end] = self._modal_problem(t_end)
+        return cache[t_end]
+
+    def _modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
+        modes = self.modes()
+        phi = modes.vectors
+        n = phi.shape[1]
+        damping = None if self.damping is None else phi.T @ self.damping @ phi
+        osc = oscillators(modes.omega, modes.rigid, damping)
+        y0, yd0 = self.initial_state()
+        u0 = np.concatenate([modes.to_modal(y0), modes.to_modal(yd0)])
+        if osc.inverse is not None:
+            u0 = osc.inverse @ u0
+        if self.free_hub:
+            vector = np.zeros(self.size)
+            vector[0] = 1.0
+            poly = self._torque_poly
+            scalar = self.hub_forcing_at
+        else:
+            vector = -self.matrices.coupling
+            poly = self._accel_poly
+            maneuver = self.maneuver
+
+            def scalar(t: float) -> float:
+                return maneuver.at(t)[2]
+
+        def modal(vec: FloatArray) -> FloatArray:
+            out = np.concatenate([np.zeros(n), phi.T @ vec])
+            return osc.inverse @ out if osc.inverse is not None else out
+
+        forcing = []
+        if self.control is None or self._pd:  # a callable law lives in the remainder
+            forcing.append(KnownForcing.single(modal(vector), poly, scalar))
+        stops = tuple(self.maneuver.breakpoints)
+        if poly is not None:
+            stops = stops + tuple(poly.breaks)
+        for _name, g, load, arm in self._load_terms:
+            polynomial = g.polynomial()
+            forcing.append(
+                KnownForcing.single(modal(self.load_vector(load, arm)), polynomial, g.at)
+            )
+            stops = stops + tuple(g.breakpoints)
+            if polynomial is not None:
+                stops = stops + tuple(polynomial.breaks)
+        remainder = RitzRemainder.single(self, modes, osc)
+        zero_after = self.remainder_vanishes_after()
+        row = self.output_row(self.matrices.rows["tip_deflection"]) @ phi
+        monitor = np.concatenate([row, np.zeros(n)])
+        if osc.transform is not None:
+            monitor = monitor @ osc.transform
+        limit = self.case.simulation.divergence_limit * self.case.beam.length
+        guard, guard_limit = None, None
+        # (not for the deformation-dependent hub inertia: its runaway is the inertia's
+        # collapse, which the divergence message names from the deformation reached)
+        if self.free_hub and self.centrifugal is not None and not self.hub_inertia:
+            critical = self.critical_rate()
+            if np.isfinite(critical):  # the hub rate θ̇ = Φ[0]·ẋ, bounded past recovery
+                guard = np.concatenate([np.zeros(n), phi[0]])
+                if osc.transform is not None:
+                    guard = guard @ osc.transform
+                guard_limit = np.array([CRITICAL_RATE_MARGIN * critical])
+        problem = ModalProblem(
+            omega=osc.omega[:, None],
+            zeta=osc.zeta[:, None],
+            rigid=osc.rigid[:, None],
+            u0=u0[:, None],
+            forcing=forcing,
+            remainder=remainder if remainder.active else None,
+            zero_after=np.array([zero_after]),
+            stops=[stops],
+            monitor=monitor[:, None],
+            limit=np.array([limit]),
+            guard=None if guard is None else guard[:, None],
+            guard_limit=guard_limit,
+            data={"ritz_remainder": remainder},
+        )
+        return problem, modes, osc
+
+
+@dataclass(eq=False)
+class RitzRemainder:
+    """The remainder of the small-deflection Ritz equations in modal coordinates, for a batch.
+
+    All cases of a batch share the drive (``free_hub``) and the number of modes; everything
+    else is per case: ``kc`` (B, N, N) the modal centrifugal matrix (zero for ``linear``),
+    ``full`` (B,) whether the hub inertia terms apply, ``ainv`` (B, N, N) ``ΦᵀAΦ`` for them,
+    ``lam`` (N, B) ``ω²``, ``hub`` (N, B) the hub row of ``Φ`` (torque drive), ``cdamp``
+    (B, N, N) the modal damping matrix, ``transform``/``inverse`` (B, 2N, 2N) for non-classical
+    damping. ``rate`` gives θ̇ (velocity drive) and ``torque`` M (torque drive, for the hub
+    inertia terms) per column; ``sampled_accel`` is θ̈ for maneuvers without a polynomial form
+    (it is then part of the known forcing's sampled terms, not of this remainder).
+    """
+
+    free_hub: bool
+    kc: FloatArray
+    has_rate: NDArray[np.bool_]
+    full: NDArray[np.bool_]
+    ainv: FloatArray
+    lam: FloatArray
+    hub: FloatArray
+    hub_norm: FloatArray
+    cdamp: FloatArray | None
+    transform: FloatArray | None
+    inverse: FloatArray | None
+    rate_poly: BatchPiecewise | None
+    rate_functions: list[Any]
+    torque_poly: BatchPiecewise | None
+    torque_functions: list[Any]
+    external: Any = None
+    phi: FloatArray | None = None
+
+    @property
+    def active(self) -> bool:
+        return bool(np.any(self.has_rate) or np.any(self.full) or self.external is not None)
+
+    @classmethod
+    def single(cls, eom: RitzEquations, modes: Modes, osc: Oscillators) -> RitzRemainder:
+        phi = modes.vectors
+        n = phi.shape[1]
+        pe = phi[eom.offset :]
+        kc = pe.T @ eom.centrifugal @ pe if eom.centrifugal is not None else np.zeros((n, n))
+        full = eom.hub_inertia and eom.centrifugal is not None
+        ainv = pe.T @ (-eom.centrifugal) @ pe if full else np.zeros((n, n))  # type: ignore[operator]
+        hub = phi[0].copy() if eom.free_hub else np.zeros(n)
+        damping = None if eom.damping is None else phi.T @ eom.damping @ phi
+        maneuver = eom.maneuver
+        rate_poly = eom._rate_poly
+        torque_poly = eom._torque_poly
+        state = eom._gravity is not None or eom._control_state
+        torque_functions = [eom.hub_forcing_at]
+        return cls(
+            free_hub=eom.free_hub,
+            kc=kc[None],
+            has_rate=np.array([eom.centrifugal is not None]),
+            full=np.array([full]),
+            ainv=ainv[None],
+            lam=modes.eigenvalues[:, None],
+            hub=hub[:, None],
+            hub_norm=np.array([float(hub @ hub)]),
+            cdamp=None if damping is None else damping[None],
+            transform=None if osc.transform is None else osc.transform[None],
+            inverse=None if osc.inverse is None else osc.inverse[None],
+            rate_poly=None if rate_poly is None else BatchPiecewise.stack([rate_poly]),
+            rate_functions=[lambda t, m=maneuver: m.at(t)[1]],
+            torque_poly=None if torque_poly is None else BatchPiecewise.stack([torque_poly]),
+            torque_functions=torque_functions,
+            external=eom.state_force if state else None,
+            phi=phi if state else None,
+        )
+
+    @classmethod
+    def stack(cls, parts: list[RitzRemainder]) -> RitzRemainder:
+        """One remainder for the concatenated batches ``parts`` (same drive and size)."""
+
+        def cat(name: str, axis: int) -> Any:
+            arrays = [getattr(p, name) for p in parts]
+            if any(a is None for a in arrays):
+                if all(a is None for a in arrays):
+                    return None
+                raise ValueError(f"cannot stack remainders with and without {name}")
+            return np.concatenate(arrays, axis=axis)
+
+        def polys(name: str) -> BatchPiecewise | None:
+            items = [getattr(p, name) for p in parts]
+            if any(i is None for i in items):
+                return None
+            return BatchPiecewise.concat(items)
+
+        if any(p.external is not None for p in parts):
+            raise ValueError("cases with state-dependent external forcing are not stacked")
+        return cls(
+            free_hub=parts[0].free_hub,
+            kc=cat("kc", 0),
+            has_rate=cat("has_rate", 0),
+            full=cat("full", 0),
+            ainv=cat("ainv", 0),
+            lam=cat("lam", 1),
+            hub=cat("hub", 1),
+            hub_norm=cat("hub_norm", 0),
+            cdamp=cat("cdamp", 0),
+            transform=cat("transform", 0),
+            inverse=cat("inverse", 0),
+            rate_poly=polys("rate_poly"),
+            rate_functions=[f for p in parts for f in p.rate_functions],
+            torque_poly=polys("torque_poly"),
+            torque_functions=[f for p in parts for f in p.torque_functions],
+        )
+
+    def compiled(self) -> CompiledRemainder | None:
+        """The compiled kernel's form of this one-case remainder, or ``None`` where the
+        kernel cannot take it: non-classical damping (a transform), state-dependent external
+        forcing (loads, feedback), a θ̇(t) or M(t) the terms need but without a polynomial."""
+        if self.kc.shape[0] != 1 or self.transform is not None or self.external is not None:
+            return None
+        has_rate, full = bool(self.has_rate[0]), bool(self.full[0])
+        if has_rate and not self.free_hub and self.rate_poly is None:
+            return None
+        if full and self.torque_poly is None:
+            return None
+
+        def table(poly: BatchPiecewise | None) -> tuple[FloatArray, FloatArray]:
+            if poly is None:
+                return np.full(2, np.inf), np.zeros((1, 1))
+            return np.ascontiguousarray(poly.breaks[0]), np.ascontiguousarray(poly.table[0])
+
+        n = self.kc.shape[1]
+        cdiag = np.diag(self.cdamp[0]) if self.cdamp is not None else np.zeros(n)
+        return CompiledRemainder(
+            self.free_hub, has_rate, full,
+            np.ascontiguousarray(self.kc[0]), np.ascontiguousarray(self.ainv[0]),
+            np.ascontiguousarray(self.lam[:, 0]), np.ascontiguousarray(self.hub[:, 0]),
+            float(self.hub_norm[0]), np.ascontiguousarray(cdiag),
+            *table(self.rate_poly), *table(self.torque_poly),
+        )  # fmt: skip
+
+    def _scalar(
+        self, poly: BatchPiecewise | None, functions: list[Any], t: FloatArray, cases: IntArray
+    ) -> FloatArray:
+        if poly is not None:
+            return poly.derivatives(t, cases, 0)[0]
+        return np.array([functions[c](float(x)) for x, c in zip(t, cases, strict=True)])
+
+    def evaluate(self, t: FloatArray, u: FloatArray, cases: IntArray) -> FloatArray:
+        """The remainder (2N, P) at times ``t`` and states ``u`` (2N, P) of ``cases``."""
+        n = u.shape[0] // 2
+        single = self.kc.shape[0] == 1
+        if self.transform is not None:
+            tr = self.transform[0] if single else self.transform[cases]
+            uu = tr @ u if single else np.einsum("pij,jp->ip", tr, u)
+        else:
+            uu = u
+        x, v = uu[:n], uu[n:]
+
+        def mat(a: FloatArray, w: FloatArray) -> FloatArray:
+            return a[0] @ w if single else np.einsum("pij,jp->ip", a[cases], w)
+
+        hub = None
+        if self.free_hub:
+            hub = self.hub if single else self.hub[:, cases]
+            rate = np.sum(hub * v, axis=0)
+        else:
+            rate = self._scalar(self.rate_poly, self.rate_functions, t, cases)
+        has_rate = self.has_rate if single else self.has_rate[cases]
+        g = -(rate * rate * has_rate) * mat(self.kc, x)
+        if self.external is not None:  # one case: gravity and the feedback torque
+            assert self.phi is not None
+            f = self.external(t, self.phi @ x, self.phi @ v)
+            g = g + self.phi.T @ f
+        full = self.full if single else self.full[cases]
+        if np.any(full) and hub is not None:
+            ax = mat(self.ainv, x)
+            s = np.sum(x * ax, axis=0) * full
+            q = np.sum(v * ax, axis=0) * full
+            torque = self._scalar(self.torque_poly, self.torque_functions, t, cases)
+            total = g + (torque - 2.0 * rate * q) * hub
+            lam = self.lam if single else self.lam[:, cases]
+            accel_rhs = total - lam * x
+            if self.cdamp is not None:
+                accel_rhs = accel_rhs - mat(self.cdamp, v)
+            norm = self.hub_norm if single else self.hub_norm[cases]
+            accel = np.sum(hub * accel_rhs, axis=0) / (1.0 + s * norm)
+            g = g - 2.0 * rate * q * hub - (s * accel) * hub
+        out = np.concatenate([np.zeros_like(g), g])
+        if self.inverse is not None:
+            inv = self.inverse[0] if single else self.inverse[cases]
+            out = inv @ out if single else np.einsum("pij,jp->ip", inv, out)
+        return out

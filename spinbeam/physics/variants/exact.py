@@ -1,0 +1,81 @@
+"""The geometrically exact variant: the planar Simo–Reissner beam
+(:mod:`spinbeam.physics.reissner`)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from spinbeam.core.registry import VARIANTS
+from spinbeam.physics.reissner import (
+    ExactEquations,
+    ExactMatrices,
+    assemble_exact,
+    require_exact_options,
+)
+from spinbeam.physics.variants import small  # noqa: F401  (the small variants are listed first)
+from spinbeam.physics.variants.base import FloatArray, Variant
+
+if TYPE_CHECKING:
+    from spinbeam.discretisation.matrices import RitzMatrices
+    from spinbeam.inputs.case import Case
+
+__all__ = ["Exact"]
+
+
+class Exact(Variant):
+    """Large deflection: exact kinematics in the hub frame, axial and shear strains.
+
+    No tension is assumed: the stiffening follows from the kinematics. Linearised about the
+    straight beam at spin rate Ω it reduces, to first order in ``(Ω/ω_axial)²``, to the
+    ``paper`` variant's ``K + Ω²(K_σ − M_e)``, which is what modal analysis uses.
+    """
+
+    name: ClassVar[str] = "exact"
+    also_called: ClassVar[tuple[str, ...]] = ("geometrically-exact", "large-deflection")
+    description: ClassVar[str] = (
+        "geometrically exact (Simo–Reissner) beam: large deflection, axial stretch, no "
+        "assumed tension; conserves energy"
+    )
+    conservative: ClassVar[bool] = True
+    large_deflection: ClassVar[bool] = True
+    modal: ClassVar[bool] = False
+    linearisable: ClassVar[bool] = False
+
+    def matrices(self, case: Case) -> ExactMatrices:
+        self.check_model(case.model)  # planar, shear-deformable, with rotary inertia
+        return assemble_exact(case.beam, case.hub, case.tip, case.model)
+
+    def centrifugal(self, matrices: RitzMatrices) -> FloatArray:
+        return matrices.geometric - matrices.softening
+
+    def check_model(self, model: Any) -> None:
+        require_exact_options(model)
+
+    def check(self, case: Case) -> None:
+        require_exact_options(case.model)
+
+    def equations(self, case: Case, matrices: RitzMatrices | None = None) -> Any:
+        m = matrices if isinstance(matrices, ExactMatrices) else self.matrices(case)
+        return ExactEquations(m, self, case)
+
+    def critical_rate(self, matrices: RitzMatrices) -> float:
+        return math.inf
+
+    def explain_divergence(
+        self,
+        rate: float,
+        critical: float,
+        first_frequency: float,
+        details: dict[str, float] | None = None,
+    ) -> str:
+        tip = (details or {}).get("max_tip_over_length")
+        what = f" (the tip deflection had reached {tip:.3g} L)" if tip is not None else ""
+        return (
+            f"; the geometrically exact beam's response grew without bound{what}: check the "
+            "inputs and the maneuver, or raise simulation.divergence_limit for a beam that "
+            "may fold over"
+        )
+
+
+VARIANTS.register(Exact.name, Exact())
