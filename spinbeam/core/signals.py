@@ -26,7 +26,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,6 +37,7 @@ __all__ = [
     "SIGNALS",
     "Context",
     "Signal",
+    "SignalSource",
     "check_signal_names",
     "cumulative",
     "register",
@@ -113,6 +114,35 @@ def check_signal_names(names: Any, key: str) -> tuple[str, ...]:
     return tuple(names)
 
 
+class SignalSource(Protocol):
+    """What the signals ask of the equations of motion (a run's ``Context.eom``): the part of
+    :class:`spinbeam.physics.equations.EquationsOfMotion` this layer sees."""
+
+    def signal(self, name: str, ctx: Context) -> FloatArray | None:
+        """The named signal computed the model's own way, or ``None`` for the default."""
+        ...
+
+    def hub_torque(self, ctx: Context) -> FloatArray:
+        """The hub torque (N m) at the output times."""
+        ...
+
+    def energy(self, ctx: Context) -> FloatArray:
+        """The energy or Jacobi integral (J) at the output times."""
+        ...
+
+    def load_power(self, ctx: Context) -> FloatArray | None:
+        """The power of the external loads (W), ``None`` without loads."""
+        ...
+
+    def dissipation_power(self, ctx: Context) -> FloatArray | None:
+        """The power dissipated by damping (W), ``None`` when undamped."""
+        ...
+
+    def row_acceleration(self, ctx: Context, row: FloatArray) -> FloatArray:
+        """The second time derivative of the linear signal ``row · y``."""
+        ...
+
+
 @dataclass
 class Context:
     """What a signal is computed from: the solution at the output times.
@@ -141,7 +171,7 @@ class Context:
     e: FloatArray
     e_dot: FloatArray
     rows: dict[str, FloatArray]
-    eom: Any
+    eom: SignalSource
     theta_ddot_given: FloatArray | None = None
     e_ddot_given: FloatArray | None = None
     accelerations: Callable[[], tuple[FloatArray, FloatArray]] | None = None
@@ -174,8 +204,7 @@ class Context:
     def get(self, name: str) -> FloatArray | None:
         """The named signal (``None`` if it does not apply to this run)."""
         if name not in self.cache:
-            own = getattr(self.eom, "signal", None)
-            value = own(name, self) if own is not None else None
+            value = self.eom.signal(name, self)
             if value is None:
                 value = SIGNALS[name].evaluate(self)
             self.cache[name] = (
@@ -232,10 +261,11 @@ def _work(ctx: Context) -> FloatArray:
     return cumulative(ctx.t, power * ctx.theta_dot)
 
 
-def _power_integral(method: str) -> Callable[[Context], FloatArray | None]:
+def _power_integral(
+    power_of: Callable[[SignalSource, Context], FloatArray | None],
+) -> Callable[[Context], FloatArray | None]:
     def compute(ctx: Context) -> FloatArray | None:
-        own = getattr(ctx.eom, method, None)
-        power = own(ctx) if own is not None else None
+        power = power_of(ctx.eom, ctx)
         return None if power is None else cumulative(ctx.t, np.asarray(power, dtype=float))
 
     return compute
@@ -243,12 +273,8 @@ def _power_integral(method: str) -> Callable[[Context], FloatArray | None]:
 
 def _row_acceleration(ctx: Context, name: str) -> FloatArray:
     """The acceleration of a row signal: the equations' own (by rows, without solving for
-    the beam's accelerations) where they have one, else the row times ``ë``."""
-    own = getattr(ctx.eom, "row_acceleration", None)
-    row = ctx.rows[name]
-    if own is not None:
-        return np.asarray(own(ctx, row))
-    return np.asarray(row @ ctx.e_ddot)
+    the beam's accelerations)."""
+    return np.asarray(ctx.eom.row_acceleration(ctx, ctx.rows[name]))
 
 
 def _root_shear(maps: Any) -> FloatArray:
@@ -369,14 +395,14 @@ for _signal in (
         "load work",
         "work done by the external loads (tip force and moment, distributed load, gravity); "
         "only with [loads]",
-        compute=_power_integral("load_power"),
+        compute=_power_integral(lambda eom, ctx: eom.load_power(ctx)),
     ),
     Signal(
         "dissipated_work",
         "J",
         "dissipated work ∫ėᵀCė dt",
         "energy removed by the structural damping; only with [damping]",
-        compute=_power_integral("dissipation_power"),
+        compute=_power_integral(lambda eom, ctx: eom.dissipation_power(ctx)),
     ),
 ):
     register(_signal)

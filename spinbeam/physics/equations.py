@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from spinbeam.core.errors import ConfigError
 from spinbeam.core.piecewise import BatchPiecewise, linear_combination
+from spinbeam.core.signals import SignalSource
 from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
 from spinbeam.discretisation.matrices import RitzMatrices
 from spinbeam.discretisation.steady import SteadySpin, steady_spin
@@ -78,8 +79,9 @@ def _columns(a: FloatArray) -> FloatArray:
 
 
 @runtime_checkable
-class EquationsOfMotion(Protocol):
-    """What the simulation, the outputs and the analyses ask of a case's equations of motion:
+class EquationsOfMotion(SignalSource, Protocol):
+    """What the simulation, the outputs and the analyses ask of a case's equations of motion
+    (with what the signals ask, :class:`~spinbeam.core.signals.SignalSource`):
     the seam between the physics and everything after it (:class:`RitzEquations` is the
     implementation; the geometrically exact beam's subclasses it).
 
