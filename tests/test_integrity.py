@@ -255,11 +255,18 @@ def _alive(pid: int) -> bool:
     return bool(state.stdout.strip()) and not state.stdout.strip().startswith("Z")
 
 
+def _default_sigint() -> None:
+    # as from a terminal: a test runner's worker may ignore SIGINT, and a child started
+    # with SIGINT ignored keeps ignoring it (Python then installs no KeyboardInterrupt)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(study: Path, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "spinbeam", "sweep", str(study), "--out", str(out),
          "--task-size", "4", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=_default_sigint,
     )  # fmt: skip
 
 
