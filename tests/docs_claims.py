@@ -465,6 +465,9 @@ DEFINED: dict[str, dict[str, str]] = {
         "1e-9": "tests/test_linearize.py (Bode magnitudes)",
         "0.1": "h/L of the case (an input)",
         "0.4": "when the examples measure the late residual (an input)",
+        "0.01": "h/L of the slender case (an input)",
+        "1 %": "the bound of tests/test_damping.py::"
+        "test_exact_material_damping_follows_the_deformed_beam_where_rayleigh_does_not",
     },
     "docs/reliability.md": {
         "1e-9": "the tolerance of tests/test_kernel.py (compiled against NumPy)",

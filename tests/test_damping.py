@@ -199,6 +199,8 @@ def test_batched_damped_cases_agree_with_single_runs():
         ({"rayleigh": {"mas": 1.0}}, "damping.rayleigh.mas"),
         ({"rayleigh": 0.1}, "damping.rayleigh"),
         ({"modal": 0.01, "rayleigh": {"mass": 1.0}}, "damping.modal"),
+        ({"material": 1e-4, "modal": 0.01}, "damping.modal"),
+        ({"material": -1e-4}, "damping.material"),
         ({"ratio": 0.01}, "damping.ratio"),
     ],
 )
@@ -236,3 +238,57 @@ def test_the_check_counts_the_dissipated_and_the_load_work():
     )
     report = spinbeam.check(spinbeam.run(case))
     assert report.energy_error is not None and report.energy_error < 1e-5
+
+
+# ------------------------------------------------------------------ material damping
+SLENDER = {"preset": "paper-hL0.10", "beam": {"height": 0.00725},
+           "model": {"variant": "exact", "terms": 8}, "simulation": {"rtol": 1e-6}}  # fmt: skip
+
+
+def test_material_damping_is_the_material_tangent_times_the_rates_and_never_gains_energy():
+    from spinbeam.physics.reissner import internal_tangents, material_damping_force
+    from spinbeam.simulation.simulate import equations_of
+
+    eom = equations_of(load_config(SLENDER))
+    m = eom.exact
+    rng = np.random.default_rng(7)
+    e = 0.05 * rng.standard_normal((m.mass.shape[0], 3))  # large rotations of the sections
+    ed = rng.standard_normal(e.shape)
+    force = material_damping_force(m, e, ed, 1e-3)
+    tangent = internal_tangents(m, e, stresses=False)  # JᵀDJ, the material part
+    for k in range(3):
+        assert np.allclose(force[:, k], 1e-3 * tangent[k] @ ed[:, k], rtol=1e-10, atol=0.0)
+        assert ed[:, k] @ force[:, k] > 0.0
+
+
+def test_material_damping_is_beta_k_in_the_small_deflection_variants():
+    base = {"preset": "paper-hL0.10", "simulation": {"t_end": 0.2}}
+    material = spinbeam.run({**base, "damping": {"material": 2e-4}})
+    rayleigh = spinbeam.run({**base, "damping": {"rayleigh": {"stiffness": 2e-4}}})
+    assert np.array_equal(material.tip_deflection, rayleigh.tip_deflection)
+
+
+def test_exact_material_damping_balances_the_energy_at_large_deflection():
+    result = spinbeam.run({**SLENDER, "damping": {"material": 2e-3}})
+    assert result.status == "ok" and result.summary()["max_tip_over_length"] > 0.5
+    assert float(result.dissipated_work[-1]) > 0.0
+    # (the dissipated work is the trapezoidal sum of its power at the outputs, 1e-4 s apart)
+    assert _imbalance(result) < 5e-4
+    assert _imbalance(result, dissipated=False) > 1e-2  # the dissipated work is not small
+
+
+def test_exact_material_damping_follows_the_deformed_beam_where_rayleigh_does_not():
+    # at small deflection (h/L = 0.1, |w(L)| = 0.014 L) material damping and Rayleigh βK of
+    # the straight beam agree; at 0.8 L (h/L = 0.01) βK damps the linear axial strain u′,
+    # which foreshortening drives, and cuts the peak by two thirds, while the damping of the
+    # true strain rates (ε̇ ≈ 0 for a nearly inextensible beam) leaves it within 1 %
+    def peak(config, damping):
+        run = spinbeam.run({**config, "damping": damping} if damping else config)
+        return run.summary()["peak_tip_deflection_during"]
+
+    small = {**SLENDER, "beam": {"height": 0.0725}}
+    agree = peak(small, {"material": 2e-4}) / peak(small, {"rayleigh": {"stiffness": 2e-4}})
+    assert abs(agree - 1.0) < 5e-3
+    free = peak(SLENDER, None)
+    assert abs(peak(SLENDER, {"material": 1e-4}) / free - 1.0) < 1e-2
+    assert peak(SLENDER, {"rayleigh": {"stiffness": 1e-4}}) < 0.5 * free

@@ -176,11 +176,13 @@ def damping_matrix(damping: Any, stiffness: FloatArray, mass: FloatArray) -> Flo
 
     Modal: ``C_e = M_e Φ diag(2 ζ_k ω_k) Φᵀ M_e`` with the mass-normalised clamped modes
     ``Φ``, so that ``Φᵀ C_e Φ = diag(2 ζ_k ω_k)``. Rayleigh: ``C_e = α M_e + β K``.
+    Material (Kelvin–Voigt): ``β K``, what it is in linear strains.
     """
     if damping is None or not damping.active:
         return None
-    if damping.modal is None:
-        c = damping.rayleigh_mass * mass + damping.rayleigh_stiffness * stiffness
+    if damping.modal is None:  # Rayleigh, or material: β K in linear strains
+        beta = damping.rayleigh_stiffness + damping.material
+        c = damping.rayleigh_mass * mass + beta * stiffness
     else:
         modes = generalized_modes(stiffness, mass)
         zeta = np.asarray(damping.ratios(modes.eigenvalues.size))

@@ -299,13 +299,49 @@ def strain_energy(m: ExactMatrices, e: FloatArray) -> FloatArray:
 _PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2), (3, 3))
 
 
-def internal_tangents(m: ExactMatrices, e: FloatArray) -> FloatArray:
+def _local_rates(m: ExactMatrices, ed: FloatArray) -> tuple[FloatArray, ...]:
+    """``(u̇′, ẇ′, φ̇, φ̇′)`` at the quadrature points for rates ``ed`` (N, P)."""
+    qd = m.quadrature
+    p, q, a = qd["slices"]
+    return qd["dpsi"].T @ ed[a], qd["dw"].T @ ed[p], qd["psi"].T @ ed[q], qd["dpsi"].T @ ed[q]
+
+
+def material_damping_force(
+    m: ExactMatrices, e: FloatArray, ed: FloatArray, beta: float
+) -> FloatArray:
+    """The generalised force of Kelvin–Voigt damping ``β`` (s) at states ``e`` and rates
+    ``ed`` (N, P): the virtual work of the resultants ``β EA ε̇``, ``β κGA γ̇``, ``β EI κ̇``
+    of the large-deflection strain rates.
+
+    With ``z = (u′, w′, φ, φ′)``, ``ε̇ = c u̇′ + s ẇ′ + γ φ̇``, ``γ̇ = −s u̇′ + c ẇ′ −
+    (1 + ε) φ̇`` and ``κ̇ = φ̇′``; the force is ``∫ (∂(ε, γ, κ)/∂z)ᵀ β D (ε̇, γ̇, κ̇)``
+    mapped to the coordinates, i.e. ``β K_m(e) ė`` with ``K_m`` the material part of the
+    tangent stiffness (:func:`internal_tangents` without the stress terms), so its power
+    ``ėᵀ β K_m ė`` is never negative.
+    """
+    qd = m.quadrature
+    p, q, a = qd["slices"]
+    wq, ea, kga, ei = qd["weights"][:, None], qd["ea"], qd["kga"], qd["ei"]
+    st = _strains(m, e)
+    s, c, gam, one_eps = st["sin"], st["cos"], st["gamma"], 1.0 + st["eps"]
+    dud, dwd, phid, kapd = _local_rates(m, ed)
+    n_d = beta * ea * (c * dud + s * dwd + gam * phid)
+    q_d = beta * kga * (-s * dud + c * dwd - one_eps * phid)
+    out = np.zeros_like(e)
+    out[a] = qd["dpsi"] @ (wq * (c * n_d - s * q_d))
+    out[p] = qd["dw"] @ (wq * (s * n_d + c * q_d))
+    out[q] = qd["psi"] @ (wq * (gam * n_d - one_eps * q_d)) + qd["dpsi"] @ (wq * (beta * ei * kapd))
+    return out
+
+
+def internal_tangents(m: ExactMatrices, e: FloatArray, *, stresses: bool = True) -> FloatArray:
     """``∂f/∂e`` at the states ``e`` (N, S): the tangent stiffnesses, shape (S, N, N).
 
     At each quadrature point the local variables are ``z = (u′, w′, φ, φ′)`` and
     ``∂²V/∂z² = JᵀDJ + N ∂²ε/∂z² + Q ∂²γ/∂z²`` with ``J = ∂(ε, γ, κ)/∂z`` and
     ``D = diag(EA, κGA, EI)``; only the φ row and column of the second derivatives of the
-    strains are nonzero.
+    strains are nonzero. ``stresses=False``: the material part ``JᵀDJ`` alone (what
+    Kelvin–Voigt damping multiplies, :func:`material_damping_force`).
     """
     qd = m.quadrature
     p, q, a = qd["slices"]
@@ -313,7 +349,7 @@ def internal_tangents(m: ExactMatrices, e: FloatArray) -> FloatArray:
     s, c = st["sin"], st["cos"]
     eps, gam = st["eps"], st["gamma"]
     ea, kga, ei = qd["ea"], qd["kga"], qd["ei"]
-    n_ax, q_sh = ea * eps, kga * gam
+    n_ax, q_sh = (ea * eps, kga * gam) if stresses else (0.0 * eps, 0.0 * gam)
     one_eps = 1.0 + eps
     w = qd["weights"][:, None]
     h = {
@@ -391,6 +427,9 @@ class ExactEquations(RitzEquations):
         self._elastic_damping = (
             None if self.damping is None else np.ascontiguousarray(self.damping[o:, o:])
         )
+        # damping.material: Kelvin–Voigt in the beam's own strain rates (integration); the
+        # linearisations (about_spin) keep its value at the straight beam, β K, above
+        self._material = 0.0 if case.damping is None else float(case.damping.material)
         self._exact_loads = self._exact_load_terms()
         if self._gravity is not None:  # the axial weight vector: ∫ρA u dx + m_t u(L) per e
             self._gravity["axial"] = matrices.axial_load(case.beam.mass_per_length) + (
@@ -759,6 +798,14 @@ class ExactEquations(RitzEquations):
             out.append((np.asarray(up) - np.asarray(down)) / (2.0 * step))
         return out[0], out[1]
 
+    def dissipation_power(self, ctx: Context) -> FloatArray | None:
+        """The power the damping dissipates (W): ``ė · f_d(e, ė)`` of the material damping in
+        the large-deflection strain rates, else ``ėᵀC_e ė``; ``None`` when undamped."""
+        if self._material > 0.0:
+            force = material_damping_force(self.exact, ctx.e, ctx.e_dot, self._material)
+            return _dot(ctx.e_dot, force)
+        return super().dissipation_power(ctx)
+
     def hub_torque(self, ctx: Context) -> FloatArray:
         """Prescribed or the feedback law's (torque drive), or ``m(e)θ̈ + b(e)·ë + 2θ̇ g(e)·ė``
         (velocity drive)."""
@@ -871,7 +918,9 @@ class ExactEquations(RitzEquations):
         rate, accel = self._hub_rates(t, yd, ydd)
         e, ed, ee = (np.ascontiguousarray(a[o:]) for a in (y, yd, ydd))
         elastic = self._elastic_residual(e, ed, ee, rate, accel)
-        if self._elastic_damping is not None:
+        if self._material > 0.0:  # Kelvin–Voigt: in the large-deflection strain rates
+            elastic = elastic + material_damping_force(self.exact, e, ed, self._material)
+        elif self._elastic_damping is not None:
             elastic = elastic + self._elastic_damping @ ed
         q_theta = None
         if self.loads is not None:
@@ -902,7 +951,9 @@ class ExactEquations(RitzEquations):
         rate, accel = self._hub_rates(t, yd, ydd)
         e = np.ascontiguousarray(y[o:])
         elastic = self._elastic_tangents(e, rate, accel)
-        damping = 0.0 if self._elastic_damping is None else self._elastic_damping
+        damping: Any = 0.0 if self._elastic_damping is None else self._elastic_damping
+        if self._material > 0.0:  # ∂f_d/∂ė = β K_m(e) (its small ∂f_d/∂e left out of Newton's)
+            damping = self._material * internal_tangents(m, e, stresses=False)
         if not self.free_hub:  # (velocity drive: the loads' Q_e does not depend on e)
             c_t = 2.0 * rate[:, None, None] * m.skew + damping
             return np.broadcast_to(self.mass, (count, d, d)), elastic, c_t
