@@ -1,16 +1,19 @@
 """Regenerate the reference blocks embedded in the docs (between their markers): the key
-reference of docs/config.md and the summary values of docs/sweeps.md.
+reference of docs/config.md, the summary values of docs/sweeps.md and the measured table of
+``simulation.accuracy`` in docs/numerics.md.
 
     python docs/config_reference.py
 
 They are generated from the input dataclasses' field metadata and the registries;
-``tests/test_config.py`` fails when an embedded copy is out of date.
+``tests/test_config.py`` and ``tests/test_accuracy.py`` fail when an embedded copy is out of
+date.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from spinbeam.inputs.accuracy import table_markdown
 from spinbeam.inputs.config import config_reference
 from spinbeam.outputs.io import write_text
 from spinbeam.outputs.summary import summary_table
@@ -20,6 +23,7 @@ BEGIN, END = "<!-- begin reference -->\n", "<!-- end reference -->"
 BLOCKS = (
     ("config.md", (BEGIN, END), config_reference),
     ("sweeps.md", ("<!-- begin summaries -->\n", "<!-- end summaries -->"), summary_table),
+    ("numerics.md", ("<!-- begin accuracy -->\n", "<!-- end accuracy -->"), table_markdown),
 )
 
 

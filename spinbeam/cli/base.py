@@ -213,7 +213,7 @@ class CaseOption:
 
     flag: str
     key: str  # section.name
-    group: str  # "model" (the equations) or "time" (the simulated span)
+    group: str  # "model" (the equations) or "time" (the simulated span and its accuracy)
 
     @property
     def param(self) -> Param:
@@ -237,6 +237,7 @@ CASE_OPTIONS: tuple[CaseOption, ...] = (
     CaseOption("--rotary-inertia", "model.rotary_inertia", "model"),
     CaseOption("--t-end", "simulation.t_end", "time"),
     CaseOption("--dt", "simulation.dt", "time"),
+    CaseOption("--accuracy", "simulation.accuracy", "time"),
 )
 
 

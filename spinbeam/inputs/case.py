@@ -455,6 +455,10 @@ class SimulationOptions(Section):
         ``"radau"``: SciPy's implicit Radau IIA on the full system (slow, for checks).
     rtol
         Relative tolerance of the step control, relative to the largest response so far.
+    accuracy
+        The relative accuracy wanted of the peaks (1e-6 to 1e-2): ``model.terms`` and
+        ``rtol`` are then chosen from the measured table of the variant and drive
+        (:mod:`spinbeam.inputs.accuracy`), where the config does not give them.
     small_deflection_limit
         Warn when ``|w_L|`` exceeds this fraction of ``L`` (default 0.1).
     divergence_limit
@@ -485,6 +489,15 @@ class SimulationOptions(Section):
         strict=False,
         maximum=0.1,
         help="Step-control tolerance relative to the largest response so far (1e-13 to 0.1).",
+    )
+    accuracy: float | None = param(
+        None,
+        minimum=1e-6,
+        maximum=1e-2,
+        optional=True,
+        help="Relative accuracy of the peaks (1e-6 to 1e-2): chooses model.terms and "
+        "simulation.rtol from the variant's measured table where they are not given "
+        "(docs/accuracy.md).",
     )
     small_deflection_limit: float = param(
         0.15,

@@ -45,6 +45,7 @@ from typing import Any
 from spinbeam.core.checks import Param, params
 from spinbeam.core.errors import ConfigError
 from spinbeam.core.registry import PROFILES
+from spinbeam.inputs.accuracy import settings_for
 from spinbeam.inputs.case import Case, Section
 from spinbeam.inputs.control import Control
 from spinbeam.inputs.damping import Damping
@@ -290,10 +291,12 @@ def load_config(
     8
     """
     base: Path | None = None
+    given: Mapping[str, Any] | None = None  # the case a Case source brings (a base layer)
     if isinstance(source, Case):
         if not overrides:
             return source
-        source = case_to_dict(source)
+        given = case_to_dict(source)
+        source = {}
     if isinstance(source, str) and source in named_preset_names() and not Path(source).exists():
         source = {"preset": source}
     if isinstance(source, str | Path):
@@ -319,9 +322,12 @@ def load_config(
         if not isinstance(name, str):
             raise ConfigError("preset", "a preset name (a string)", name)
         layers = case_to_dict(named_preset(name))
-    merged = _merge(layers, {k: v for k, v in data.items() if k != "preset"})
+    if given is not None:
+        layers = _merge(layers, dict(given))
+    user = {k: v for k, v in data.items() if k != "preset"}
     if overrides:
-        merged = _merge(merged, {k: v for k, v in overrides.items() if k != "preset"})
+        user = _merge(user, {k: v for k, v in overrides.items() if k != "preset"})
+    merged = _merge(layers, user)
     built: dict[str, Any] = {}
     for cls in Case.SECTIONS:
         raw = merged.get(cls.section, {})
@@ -334,6 +340,7 @@ def load_config(
                 "Euler-Bernoulli)",
             )
         built[cls.section] = cls.from_config(values, built)
+    _apply_accuracy(built, user)
     context = {"drive": built["model"].drive, "base": base}
     maneuver = _maneuver(merged.get("maneuver", {}), context)
     optional: dict[str, Any] = {}
@@ -347,6 +354,19 @@ def load_config(
     if not isinstance(label, str):
         raise ConfigError("name", "a string", label)
     return Case(maneuver=maneuver, name=label, **built, **optional)
+
+
+def _apply_accuracy(built: dict[str, Any], user: Mapping[str, Any]) -> None:
+    """``simulation.accuracy``: ``model.terms`` and ``simulation.rtol`` from the measured table
+    (:func:`spinbeam.inputs.accuracy.settings_for`) where the user's layers leave them out."""
+    sim, model = built["simulation"], built["model"]
+    if sim.accuracy is None:
+        return
+    terms, rtol = settings_for(model.variant, model.drive, sim.accuracy)
+    if "terms" not in (user.get("model") or {}):
+        built["model"] = dataclasses.replace(model, terms=terms)
+    if "rtol" not in (user.get("simulation") or {}):
+        built["simulation"] = dataclasses.replace(sim, rtol=rtol)
 
 
 def path_keys(data: Mapping[str, Any]) -> list[str]:

@@ -48,6 +48,7 @@ __all__ = [
     "SummaryValue",
     "hermite_peak",
     "peak",
+    "peak_error",
     "peak_step",
     "quintic_peak",
     "register_summary",
@@ -379,6 +380,41 @@ def _hermite_coefficients(ends: list[tuple[FloatArray, FloatArray]]) -> list[Flo
 #: Relative error of a peak that :func:`peak_step` aims at (the stated accuracy of spinbeam's
 #: peaks is 1e-4 of the peak; the sampling gets a fifth of it, the integration the rest).
 PEAK_TOLERANCE = 2e-5
+
+
+def peak_error(values: Mapping[str, float], reference: Mapping[str, float], drive: str) -> float:
+    """The relative error of a run's peaks against a reference run's: what
+    ``simulation.accuracy`` asks for and its measured table was made with.
+
+    The larger of (a) the errors of the peak |w(L)| during and after the maneuver, relative to
+    the reference's overall peak (the residual after a torque slew can be a hundredth of the
+    peak, and its error counts against the response a user sees), and (b) the error of the
+    hub's peak relative to itself: the hub torque under the velocity drive, the hub rate
+    under the torque drive. ``values`` and ``reference`` are run summaries; NaN when the
+    reference defines none of them.
+
+    Examples
+    --------
+    >>> ref = {"peak_tip_deflection_during": 1.0, "peak_tip_deflection_after": 0.01,
+    ...        "peak_hub_torque": 2.0}
+    >>> got = {"peak_tip_deflection_during": 1.001, "peak_tip_deflection_after": 0.011,
+    ...        "peak_hub_torque": 2.0}
+    >>> round(peak_error(got, ref, "velocity"), 6)
+    0.001
+    """
+    during, after = "peak_tip_deflection_during", "peak_tip_deflection_after"
+    hub = "peak_hub_torque" if drive == "velocity" else "peak_theta_dot"
+    errors = []
+    tips = [abs(reference.get(k, math.nan)) for k in (during, after)]
+    scale = max((v for v in tips if math.isfinite(v)), default=math.nan)
+    for key in (during, after):
+        a, b = values.get(key, math.nan), reference.get(key, math.nan)
+        if math.isfinite(a) and math.isfinite(b) and scale > 0.0:
+            errors.append(abs(a - b) / scale)
+    a, b = values.get(hub, math.nan), reference.get(hub, math.nan)
+    if math.isfinite(a) and math.isfinite(b) and b != 0.0:
+        errors.append(abs(a - b) / abs(b))
+    return max(errors) if errors else math.nan
 
 
 def peak_step(

@@ -32,7 +32,7 @@ from spinbeam.discretisation.steady import spin_stiffness
 from spinbeam.inputs.case import MAX_TERMS, Case
 from spinbeam.inputs.config import load_config
 from spinbeam.outputs.results import SimulationResult
-from spinbeam.outputs.summary import peak_step
+from spinbeam.outputs.summary import peak_error, peak_step
 from spinbeam.physics.equations import CRITICAL_RATE_MARGIN, EquationsOfMotion
 from spinbeam.physics.residual import residual_vibration
 from spinbeam.solvers import (
@@ -609,6 +609,12 @@ class CheckReport:
         ``|W|`` (the Jacobi integral against the hub work); ``None`` otherwise.
     note
         Why a rerun could not be made, if it could not.
+    accuracy
+        The case's ``simulation.accuracy`` (``None`` if it asked for none): :attr:`met` says
+        whether the estimate reaches it.
+    peak_error
+        The estimated error of the peaks in the sense of ``simulation.accuracy``
+        (:func:`spinbeam.outputs.summary.peak_error` against the rerun; NaN without one).
     """
 
     changes: dict[str, float]
@@ -618,6 +624,16 @@ class CheckReport:
     refined_rtol: float
     energy_error: float | None
     note: str = ""
+    accuracy: float | None = None
+    peak_error: float = math.nan
+
+    @property
+    def met(self) -> bool | None:
+        """Whether the estimated error of the peaks is within ``accuracy`` (``None`` when no
+        accuracy was asked for, or there is no estimate)."""
+        if self.accuracy is None or not math.isfinite(self.peak_error):
+            return None
+        return self.peak_error <= self.accuracy
 
     @property
     def worst(self) -> float:
@@ -639,6 +655,12 @@ class CheckReport:
             lines.append(
                 "  energy balance (Jacobi integral against the work done and dissipated): "
                 f"{self.energy_error:.1e}"
+            )
+        if self.met is not None:
+            verdict = "met" if self.met else "NOT met"
+            lines.append(
+                f"  simulation.accuracy = {self.accuracy:g}: {verdict} (the peaks' estimated "
+                f"error is {self.peak_error:.1e})"
             )
         return "\n".join(lines)
 
@@ -681,6 +703,7 @@ def check(result: SimulationResult) -> CheckReport:
     )
     base = {k: v for k, v in result.summary().items() if k != "status"}
     note = ""
+    peak = math.nan
     changes = dict.fromkeys(base, math.nan)
     if not result.ok:  # a rerun of a diverged run measures nothing about its error
         return CheckReport(
@@ -692,6 +715,7 @@ def check(result: SimulationResult) -> CheckReport:
             energy_error=None,
             note=f"no error estimate for a run that {result.status} "
             f"({result.message or 'no message'}): its numbers are of the part computed",
+            accuracy=case.simulation.accuracy,
         )
     try:
         with warnings.catch_warnings():
@@ -704,6 +728,7 @@ def check(result: SimulationResult) -> CheckReport:
                 changes[key] = abs(value - ref) / abs(ref)
             elif value == ref == 0.0:
                 changes[key] = 0.0
+        peak = peak_error(base, other, case.model.drive)
         if again.status != result.status:
             note = f"the rerun ended '{again.status}' where the result ended '{result.status}'"
     except ConfigError as exc:
@@ -725,6 +750,8 @@ def check(result: SimulationResult) -> CheckReport:
         refined_rtol=finer.simulation.rtol,
         energy_error=energy,
         note=note,
+        accuracy=case.simulation.accuracy,
+        peak_error=peak,
     )
 
 
