@@ -464,8 +464,9 @@ DEFINED: dict[str, dict[str, str]] = {
         "3e-6": "tests/test_linearize.py (the root shear)",
         "1e-9": "tests/test_linearize.py (Bode magnitudes)",
         "0.1": "h/L of the case (an input)",
-        "0.4": "when the examples measure the late residual (an input)",
         "0.01": "h/L of the slender case (an input)",
+        "0.4": "when the examples measure the late residual (an input); the static tip "
+        "deflection of tests/test_linearize.py's loaded exact beam (an input)",
         "1 %": "the bound of tests/test_damping.py::"
         "test_exact_material_damping_follows_the_deformed_beam_where_rayleigh_does_not",
     },

@@ -166,7 +166,7 @@ def test_files_npz_and_mat(tmp_path, cli):
         (("--drive", "torque", "--inputs", "hub_acceleration"), "inputs: expected names among"),
         (("--truncate", "0"), "--truncate"),
         (("--spin-rate", "nan"), "--spin-rate"),
-        (("--variant", "exact"), "model.variant"),
+        (("--variant", "exact", "--truncate", "3"), "no modal truncation for variant 'exact'"),
     ],
 )
 def test_bad_linearize_arguments(tmp_path, cli, args, message):
@@ -225,3 +225,61 @@ def test_a_pd_loop_closed_in_python_control_equals_spinbeams_pd_slew():
     peak = np.abs(r.tip_deflection).max()
     assert np.abs(y[2] - r.tip_deflection).max() < 1e-6 * peak
     assert np.abs(y[0] - r.theta).max() < 1e-6 * np.abs(r.theta).max()
+
+
+# ------------------------------------------------------------ the exact beam, deformed
+SLENDER = {"preset": "paper-hL0.10", "beam": {"height": 0.00725},
+           "model": {"variant": "exact", "terms": 8}}  # fmt: skip
+
+
+@pytest.mark.parametrize("drive", ["torque", "velocity"])
+def test_the_exact_beam_at_rest_linearises_to_the_straight_beams_model(drive):
+    # unloaded and at rest the exact beam's equilibrium is the straight beam, whose linear
+    # model is the small-deflection one (plus the axial modes, far above these); to the
+    # rounding of the poles of A, whose stiff modes reach 1e5 rad/s
+    exact = linearize(SLENDER, 0.0, drive=drive)
+    paper = linearize({**SLENDER, "model": {"variant": "paper", "terms": 8}}, 0.0, drive=drive)
+    assert exact.physical and not paper.physical
+    np.testing.assert_allclose(exact.frequencies()[:4], paper.frequencies()[:4], rtol=1e-6,
+                               atol=1e-6)  # fmt: skip
+    assert exact.state_names[:2] == ("theta", "p1") and exact.state_units[:2] == ("rad", "m")
+
+
+def test_about_a_large_static_load_the_exact_beam_rings_at_its_linear_frequency():
+    # a tip force that holds the slender tip at 0.4 L: the linear model about that deformed
+    # equilibrium against the free vibration of the exact beam released 1 % beyond it
+    from spinbeam.core.spectral import dominant_frequency
+    from spinbeam.simulation.simulate import equations_of
+
+    length = 0.725
+    _shape, force = equations_of(load_config(SLENDER)).static_tip_load(0.4 * length)
+    loaded = {**SLENDER, "loads": {"tip_force": force}}
+    model = linearize(loaded, 0.0, drive="velocity")
+    first = float(model.frequencies()[1])
+    unloaded = float(linearize(SLENDER, 0.0, drive="velocity").frequencies()[1])
+    assert first > 1.1 * unloaded  # the deformed beam is another beam
+    run = spinbeam.run({**loaded, "initial": {"tip_deflection": 0.404 * length},
+                        "maneuver": {"profile": "constant", "rate": 0.0},
+                        "simulation": {"t_end": 1.0, "dt": 1e-3, "rtol": 1e-8}})  # fmt: skip
+    tip = run.tip_deflection
+    assert abs(float(tip.mean()) / length - 0.4) < 0.01
+    measured = dominant_frequency(run.t, tip - tip.mean())
+    assert abs(measured / first - 1.0) < 1e-3
+
+
+def test_the_exact_linearisation_refuses_what_it_cannot_do_in_one_line():
+    with pytest.raises(ConfigError, match="spin_rate: expected 0 with gravity"):
+        linearize({**SLENDER, "loads": {"gravity": 9.81}}, 10.0)
+    with pytest.raises(ConfigError, match="outputs"):
+        linearize(SLENDER, 0.0, outputs=["root_shear"])
+    at_rest = linearize({**SLENDER, "loads": {"gravity": 9.81}}, 0.0, drive="velocity")
+    assert at_rest.frequencies()[1] > 0.0
+
+
+def test_spinbeam_linearize_takes_the_exact_variant(tmp_path, cli):
+    out = tmp_path / "m.npz"
+    r = cli("linearize", "--preset", "paper-hL0.10", "--variant", "exact", "--terms", "6",
+            "--spin-rate", "50", "--out", out)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    with np.load(out) as data:
+        assert str(data["variant"]) == "exact" and data["A"].shape == (38, 38)

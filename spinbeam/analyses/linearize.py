@@ -65,6 +65,7 @@ from spinbeam.inputs.case import Case
 from spinbeam.inputs.config import load_config
 from spinbeam.outputs.io import atomic_write
 from spinbeam.outputs.provenance import record, to_json
+from spinbeam.simulation.simulate import equations_of
 
 __all__ = ["INPUTS", "OUTPUTS", "LinearModel", "linearize"]
 
@@ -119,6 +120,9 @@ class LinearModel:
         The mode shapes the modal states are of (columns on ``y``), for :meth:`state`.
     mass
         The mass matrix they are normalised with.
+    physical
+        ``True`` when the states are the coordinates ``[θ; e]`` and their rates (the
+        geometrically exact variant, about its deformed equilibrium).
     """
 
     A: FloatArray
@@ -135,6 +139,9 @@ class LinearModel:
     case: Case = field(repr=False)
     vectors: FloatArray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
     mass: FloatArray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
+    #: the states are the physical coordinates ``[θ; e; θ̇; ė]`` (the geometrically exact
+    #: variant, linearised about its deformed equilibrium), not modal ones
+    physical: bool = False
 
     def state(
         self,
@@ -182,6 +189,12 @@ class LinearModel:
         """Unit of every state: modal coordinates are ``√(kg) m`` (mass-normalised modes),
         the velocity drive's hub angle ``rad``, and their rates per second."""
         n = len(self.state_names) // 2
+        if self.physical:  # θ, then the exact beam's p (m), q (rad) and a (m) coordinates
+            positions = tuple(
+                "rad" if name == "theta" or name.startswith("q") else "m"
+                for name in self.state_names[:n]
+            )
+            return positions + tuple(f"{u}/s" for u in positions)
         positions = tuple("rad" if name == "theta" else "kg^0.5 m" for name in self.state_names[:n])
         return positions + tuple(f"{u}/s" for u in positions)
 
@@ -198,8 +211,11 @@ class LinearModel:
 
     def frequencies(self) -> FloatArray:
         """The undamped natural frequencies of the modes kept (rad/s; 0 for the rigid mode
-        and the velocity drive's hub angle), lowest first."""
+        and the velocity drive's hub angle), lowest first; for a :attr:`physical` model,
+        the magnitudes of the poles (its gyroscopic and damping terms included)."""
         n = self.A.shape[0] // 2
+        if self.physical:  # |λ| of the eigenvalues of A, one of each pair (equal |λ|)
+            return np.asarray(np.sort(np.abs(np.linalg.eigvals(self.A)))[::2])
         stiffness = -np.diag(self.A[n:, :n])
         return np.asarray(np.sqrt(np.maximum(stiffness, 0.0)))
 
@@ -385,9 +401,14 @@ def linearize(
     if not VARIANTS.get(case.model.variant).linearisable:
         raise ConfigError(
             "model.variant",
-            "a small-deflection variant (linear, softening, paper, full): the exact beam is "
-            "linearised by its 'paper' stiffness K + Ω²(K_σ − M); use variant 'paper'",
+            "a variant that linearises about steady spin (not this plug-in's)",
             case.model.variant,
+        )
+    if not VARIANTS.get(case.model.variant).modal:  # the exact beam, about its deformed state
+        allowed = tuple(n for n in OUTPUTS[drive] if n not in EXACT_NONLINEAR)
+        output_names = _names("outputs", outputs, allowed)
+        return _linearize_deformed(
+            case, spin_rate, _names("inputs", inputs, INPUTS[drive]), output_names, modes
         )
     input_names = _names("inputs", inputs, INPUTS[drive])
     output_names = _names("outputs", outputs, OUTPUTS[drive])
@@ -501,4 +522,111 @@ def linearize(
         variant=case.model.variant,
         modes=kept,
         case=case,
+    )
+
+
+#: Outputs that are not linear in the exact beam's coordinates (its shear strain is not)
+EXACT_NONLINEAR = ("root_shear",)
+
+
+def _linearize_deformed(
+    case: Case,
+    spin_rate: float,
+    input_names: tuple[str, ...],
+    output_names: tuple[str, ...],
+    modes: int | None,
+) -> LinearModel:
+    """The geometrically exact beam linearised about its equilibrium at steady spin under
+    the static loads (``[loads]`` at t = 0; gravity at the initial hub angle, at rest only):
+    the state-space model in the coordinates ``[θ; e]`` and their rates (module docstring)."""
+    if modes is not None:
+        raise ConfigError(
+            "modes",
+            "no modal truncation for variant 'exact' (its model is in the beam's coordinates)",
+            modes,
+        )
+    if case.loads is not None and case.loads.gravity and spin_rate != 0.0:
+        raise ConfigError(
+            "spin_rate",
+            "0 with gravity (gravity turns in the hub frame of a spinning beam, which then has "
+            "no static equilibrium to linearise about)",
+            spin_rate,
+        )
+    eom: Any = equations_of(case)
+    angle = case.initial.angle if case.initial is not None else 0.0
+    try:
+        e_star, mass, damping, stiffness, b_force = eom.operating_point(spin_rate, angle)
+    except ValueError as exc:
+        raise ConfigError(
+            "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
+        ) from None
+    m = eom.exact
+    d = e_star.size + 1
+    b_moment = np.concatenate([[1.0], m.rows["tip_slope"]])
+    hub = np.zeros(d)
+    hub[0] = 1.0
+    forces = {"hub_torque": hub, "tip_force": b_force, "tip_moment": b_moment}
+    rows: dict[str, FloatArray] = {"theta": hub}
+    for name in ("tip_deflection", "tip_slope", "root_moment"):
+        rows[name] = np.concatenate([[0.0], m.rows[name]])
+    free_hub = case.model.drive == "torque"
+    k = d if free_hub else d - 1  # the velocity drive: θ̈ = a, the beam's rows solved
+    if free_hub:
+        inverse = np.linalg.inv(mass)
+        a = np.zeros((2 * d, 2 * d))
+        a[:d, d:] = np.eye(d)
+        a[d:, :d] = -inverse @ stiffness
+        a[d:, d:] = -inverse @ damping
+        b = np.zeros((2 * d, len(input_names)))
+        for j, name in enumerate(input_names):
+            b[d:, j] = inverse @ forces[name]
+        acc_c, acc_d = a[d:], b[d:]  # ÿ = acc_c x + acc_d u
+    else:
+        e_rows = slice(1, d)
+        inverse = np.linalg.inv(mass[e_rows, e_rows])
+        a = np.zeros((2 * d, 2 * d))
+        a[:d, d:] = np.eye(d)
+        # M_ee ë = B_e u − M_eθ a − C_e· ẏ − K_e· y
+        a[d + 1 :, :d] = -inverse @ stiffness[e_rows]
+        a[d + 1 :, d:] = -inverse @ damping[e_rows]
+        b = np.zeros((2 * d, len(input_names)))
+        for j, name in enumerate(input_names):
+            if name == "hub_acceleration":
+                b[d, j] = 1.0
+                b[d + 1 :, j] = -inverse @ mass[e_rows, 0]
+            else:
+                b[d + 1 :, j] = inverse @ forces[name][e_rows]
+        acc_c, acc_d = a[d:], b[d:]
+    del k
+    c = np.zeros((len(output_names), 2 * d))
+    dd = np.zeros((len(output_names), len(input_names)))
+    for i, name in enumerate(output_names):
+        if name == "theta_dot":
+            c[i, d] = 1.0
+        elif name == "hub_torque":  # the hub row: M = m θ̈ + b·ë + C_θ·ẏ + K_θ·y − Q_θ
+            c[i] = mass[0] @ acc_c + np.concatenate([stiffness[0], damping[0]])
+            dd[i] = mass[0] @ acc_d
+            for j, inp in enumerate(input_names):
+                if inp != "hub_acceleration":
+                    dd[i, j] -= forces[inp][0]
+        else:
+            c[i, :d] = rows[name]
+    names = ("theta", *m.coordinate_names)
+    state_names = names + tuple(f"{n}_rate" for n in names)
+    return LinearModel(
+        vectors=np.eye(d),
+        mass=np.eye(d),
+        A=a,
+        B=b,
+        C=c,
+        D=dd,
+        state_names=state_names,
+        input_names=input_names,
+        output_names=output_names,
+        spin_rate=spin_rate,
+        drive=case.model.drive,
+        variant=case.model.variant,
+        modes=d - 1,
+        case=case,
+        physical=True,
     )

@@ -584,7 +584,7 @@ class ExactEquations(RitzEquations):
         return np.asarray(q_theta * ctx.theta_dot + np.sum(q_e * ctx.e_dot, axis=0))
 
     def _load_tangents(
-        self, t: FloatArray, theta: FloatArray, e: FloatArray
+        self, t: FloatArray, theta: FloatArray, e: FloatArray, gravity: bool = True
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``∂Q_θ/∂θ`` (P,), ``∂Q_θ/∂e`` (P, N) and ``∂Q_e/∂θ`` (N, P) of :meth:`_load_force`
         (``Q_e`` does not depend on ``e``)."""
@@ -596,7 +596,7 @@ class ExactEquations(RitzEquations):
         ):
             d_te += np.outer(np.asarray(g(t), dtype=float), extra)
         grav = self._gravity
-        if grav is not None:
+        if grav is not None and gravity:
             g, vector, axial = grav["g"], grav["vector"], grav["axial"]
             phase = theta - grav["direction"]
             sn, cs = np.sin(phase), np.cos(phase)
@@ -605,29 +605,51 @@ class ExactEquations(RitzEquations):
             d_et += -g * (np.outer(axial, sn) + np.outer(vector, cs))
         return d_tt, d_te, d_et
 
-    def spin_equilibrium(self, spin_rate: float, steps: int = 8) -> FloatArray:
+    def static_load(self, angle: float | None) -> FloatArray:
+        """``Q_e`` of ``[loads]`` at t = 0 (the loads keep their direction in the hub frame, so
+        it does not depend on ``e``), with gravity at hub angle ``angle`` (rad) or without
+        it (``None``: gravity turns in the hub frame of a spinning beam, which then has no
+        static equilibrium under it)."""
+        n = self._elastic_stiffness.shape[0]
+        q = np.zeros(n)
+        for _name, g, vector, _arm in self._load_terms:
+            q += float(np.asarray(g(np.zeros(1)), dtype=float)[0]) * vector
+        if self._gravity is not None and angle is not None:
+            q += self.gravity_force(np.array([float(angle)]), np.zeros((n, 1)))[1][:, 0]
+        return q
+
+    def spin_equilibrium(
+        self, spin_rate: float, steps: int = 8, *, angle: float | None = None, loaded: bool = False
+    ) -> FloatArray:
         """The beam's exact equilibrium in the hub frame at steady spin ``spin_rate``: the
         coordinates ``e`` of ``K e + f_nl(e) = Ω² g(e)`` (the beam stretched by its own
-        centrifugal force and the tip body's, at rest relative to the hub).
+        centrifugal force and the tip body's, at rest relative to the hub), and with
+        ``loaded`` the static loads ``+ Q_e`` of :meth:`static_load` (gravity at ``angle``).
 
-        Newton's method with the tangent ``∂f/∂e − Ω² M_t``, Ω² reached in ``steps`` equal
-        increments; a ValueError if it does not converge (a rate beyond the beam's
-        strength).
+        Newton's method with the tangent ``∂f/∂e − Ω² M_t``, Ω² and the loads reached in
+        ``steps`` equal increments; a ValueError if it does not converge (a rate or a load
+        beyond the beam's strength).
 
         Parameters
         ----------
         spin_rate
             The steady hub rate Ω (rad/s).
         steps
-            Increments of Ω² (continuation).
+            Increments of Ω² and of the loads (continuation).
+        angle
+            The hub angle gravity acts at (rad; with ``loaded``).
+        loaded
+            Include the static loads.
         """
         m = self.exact
         stiffness = self._elastic_stiffness
         n = stiffness.shape[0]
         e = np.zeros(n)
-        if spin_rate == 0.0:
+        load = self.static_load(angle) if loaded else np.zeros(n)
+        if spin_rate == 0.0 and not np.any(load):
             return e
         scale = float(np.max(np.abs(stiffness @ np.ones(n)))) + 1e-300
+        scale += float(np.max(np.abs(load)))
         for k in range(1, steps + 1):
             rate2 = spin_rate**2 * k / steps
             for _ in range(50):
@@ -635,12 +657,16 @@ class ExactEquations(RitzEquations):
                     stiffness @ e
                     + internal_force_nonlinear(m, e[:, None])[:, 0]
                     - rate2 * (m.first_moment + m.translational @ e)
+                    - (k / steps) * load
                 )
                 if np.max(np.abs(r)) <= 1e-14 * scale * (1.0 + float(np.max(np.abs(e)))):
                     break
                 e = e - np.linalg.solve(internal_tangent(m, e) - rate2 * m.translational, r)
             else:
-                raise ValueError(f"no steady equilibrium of the exact beam at {spin_rate} rad/s")
+                raise ValueError(
+                    f"no steady equilibrium of the exact beam at {spin_rate} rad/s"
+                    + (" under its static loads" if loaded else "")
+                )
         return e
 
     def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
@@ -655,6 +681,56 @@ class ExactEquations(RitzEquations):
         e, ed = y[1:], yd[1:]
         inertia = self.mu + 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
         return inertia * float(yd[0]) + float((m.coupling + m.skew @ e) @ ed)
+
+    def operating_point(
+        self, spin_rate: float, angle: float | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The exact equations linearised on ``y = [θ; e]`` about steady spin at
+        ``spin_rate`` under the static loads (gravity at hub angle ``angle``; ``None``:
+        none): ``(e*, M, C, K, b_F)`` with ``M δÿ + C δẏ + K δy`` the change of the
+        residual's rows (the hub row without the applied torque) and the equilibrium
+        ``e*`` of :meth:`spin_equilibrium`. ``b_F`` is a unit tip force's generalised force
+        there (its hub row the arm ``R + L + u(L)``).
+
+        Parameters
+        ----------
+        spin_rate
+            The steady hub rate Ω (rad/s).
+        angle
+            The hub angle gravity acts at (rad), or ``None``.
+        """
+        m = self.exact
+        rate = float(spin_rate)
+        e = self.spin_equilibrium(rate, angle=angle, loaded=True)
+        n = e.size
+        elastic = internal_tangent(m, e) - rate**2 * m.translational
+        g = m.first_moment + m.translational @ e
+        mass = np.zeros((n + 1, n + 1))
+        mass[0, 0] = self.mu + 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
+        mass[0, 1:] = m.coupling + m.skew @ e
+        mass[1:, 0] = m.coupling + m.skew @ e
+        mass[1:, 1:] = self._elastic_mass
+        damping = np.zeros((n + 1, n + 1))
+        damping[1:, 1:] = 2.0 * rate * m.skew
+        if self._elastic_damping is not None:
+            damping[1:, 1:] += self._elastic_damping
+        damping[0, 1:] = 2.0 * rate * g
+        damping[1:, 0] = -2.0 * rate * g
+        stiffness = np.zeros((n + 1, n + 1))
+        stiffness[1:, 1:] = elastic
+        if self.loads is not None:  # − ∂Q/∂y of the loads (gravity only at an angle)
+            theta = np.array([0.0 if angle is None else float(angle)])
+            d_tt, d_te, d_et = self._load_tangents(
+                np.zeros(1), theta, e[:, None], gravity=angle is not None
+            )
+            stiffness[0, 0] -= float(d_tt[0])
+            stiffness[0, 1:] -= d_te[0]
+            stiffness[1:, 0] -= d_et[:, 0]
+        in_plane = self.case.model.bending == "in-plane"
+        arm = self.case.hub.radius + self.case.beam.length if in_plane else 0.0
+        tip_axial = np.asarray(m.rows["tip_axial_displacement"], dtype=float)
+        b_force = np.concatenate([[arm + float(tip_axial @ e)], m.rows["tip_deflection"]])
+        return e, mass, damping, stiffness, b_force
 
     def about_spin(self, spin_rate: float) -> SteadySpin:
         """The exact equations linearised about steady spin at ``spin_rate`` (rad/s): about

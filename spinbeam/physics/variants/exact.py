@@ -40,7 +40,7 @@ class Exact(Variant):
     conservative: ClassVar[bool] = True
     large_deflection: ClassVar[bool] = True
     modal: ClassVar[bool] = False
-    linearisable: ClassVar[bool] = False
+    linearisable: ClassVar[bool] = True
 
     def matrices(self, case: Case) -> ExactMatrices:
         self.check_model(case.model)  # planar, shear-deformable, with rotary inertia
