@@ -123,9 +123,12 @@ def test_modes_converge_and_linearize(variant, drive, bending):
     study = convergence_study(config, [2, 4], ["legendre"], count=2, response=False)
     assert len(study.rows) == 2
     if VARIANTS.get(variant).large_deflection:
+        # about its deformed equilibrium, in its own coordinates: no modal truncation
         with pytest.raises(spinbeam.ConfigError) as error:
-            spinbeam.linearize(config, 10.0)
-        assert "\n" not in str(error.value)
+            spinbeam.linearize(config, 10.0, modes=2)
+        assert "\n" not in str(error.value) and "modal truncation" in str(error.value)
+        plant = spinbeam.linearize(config, 10.0)
+        assert plant.physical and plant.A.shape[0] == 2 * (1 + 3 * config["model"]["terms"])
         return
     plant = spinbeam.linearize(config, 10.0, modes=2)
     assert plant.A.shape == (6, 6)
