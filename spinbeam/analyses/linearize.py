@@ -59,7 +59,7 @@ from spinbeam.core.registry import VARIANTS
 from spinbeam.core.signals import SIGNALS
 from spinbeam.core.version import __version__
 from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
-from spinbeam.discretisation.matrices import RitzMatrices, assemble
+from spinbeam.discretisation.matrices import assemble
 from spinbeam.discretisation.steady import spin_stiffness
 from spinbeam.inputs.case import Case
 from spinbeam.inputs.config import load_config
@@ -344,19 +344,17 @@ def _names(key: str, given: Sequence[str] | None, allowed: Sequence[str]) -> tup
     return tuple(out)
 
 
-def _input_vectors(m: RitzMatrices, case: Case, free_hub: bool) -> dict[str, FloatArray]:
-    """Each input's generalised force on ``y`` (``[θ; e]`` for both drives here)."""
-    in_plane = case.model.bending == "in-plane"
-    arm = case.hub.radius + case.beam.length if in_plane else 0.0
-    size = m.size + 1
-    hub = np.zeros(size)
+def _input_vectors(case: Case) -> dict[str, FloatArray]:
+    """Each input's generalised force on ``y = [θ; e]`` (for both drives here), from the
+    equations' own declaration of a unit load (:meth:`RitzEquations.unit_load`)."""
+    eom: Any = equations_of(case)
+    hub = np.zeros(eom.matrices.size + 1)
     hub[0] = 1.0
-    return {
-        "hub_torque": hub,
-        "hub_acceleration": hub,  # handled apart: it prescribes θ̈
-        "tip_force": np.concatenate([[arm], m.rows["tip_deflection"]]),
-        "tip_moment": np.concatenate([[1.0 if in_plane else 0.0], m.rows["tip_slope"]]),
-    }
+    out = {"hub_torque": hub, "hub_acceleration": hub}  # the latter prescribes θ̈: apart
+    for name in ("tip_force", "tip_moment"):
+        vector, arm = eom.unit_load(name)
+        out[name] = np.concatenate([[arm], vector])
+    return out
 
 
 def linearize(
@@ -455,7 +453,7 @@ def linearize(
     if damping is not None:
         c_y[1:, 1:] = damping
     c_modal = phi.T @ c_y @ phi
-    forces = _input_vectors(m, case, free_hub)
+    forces = _input_vectors(case)
     # modal forcing of each input (per unit input)
     b_modal = np.zeros((size, len(input_names)))
     for j, name in enumerate(input_names):
@@ -562,10 +560,8 @@ def _linearize_deformed(
         ) from None
     m = eom.exact
     d = e_star.size + 1
-    b_moment = np.concatenate([[1.0], m.rows["tip_slope"]])
-    hub = np.zeros(d)
-    hub[0] = 1.0
-    forces = {"hub_torque": hub, "tip_force": b_force, "tip_moment": b_moment}
+    forces = {**_input_vectors(case), "tip_force": b_force}  # the deformed arm
+    hub = forces["hub_torque"]
     rows: dict[str, FloatArray] = {"theta": hub}
     for name in ("tip_deflection", "tip_slope", "root_moment"):
         rows[name] = np.concatenate([[0.0], m.rows[name]])

@@ -430,25 +430,37 @@ class RitzEquations:
         return value
 
     # ------------------------------------------------------------------ loads
-    def _timed_loads(self) -> list[tuple[str, Any, FloatArray, float]]:
-        """``(name, g(t), vector on e, moment arm about the hub axis)`` of each timed load."""
-        loads = self.loads
-        if loads is None:
-            return []
+    def unit_load(self, name: str) -> tuple[FloatArray, float]:
+        """The generalised force of a unit load ``name`` about the undeformed beam: its vector
+        on ``e`` and its moment arm about the hub axis (the hub row). ``tip_force`` (N) acts
+        on ``w(L)`` at the arm ``R + L``, ``tip_moment`` (N m) on ``ψ(L)`` (arm 1), and the
+        distributed load (``[loads]``' shape, per unit of its factor) on its ``∫ f W``; the arm
+        is 0 out of plane. The one place these are written: the equations' forcing and
+        :func:`spinbeam.linearize`'s inputs read it.
+
+        Parameters
+        ----------
+        name
+            ``"tip_force"``, ``"tip_moment"`` or ``"distributed"``.
+        """
         m = self.matrices
         in_plane = self.case.model.bending == "in-plane"
-        out = []
-        for name, g in loads.timed():
-            if name == "tip_force":
-                vector = m.rows["tip_deflection"]
-                arm = (self.case.hub.radius + self.case.beam.length) if in_plane else 0.0
-            elif name == "tip_moment":
-                vector, arm = m.rows["tip_slope"], (1.0 if in_plane else 0.0)
-            else:
-                density = loads.load_density(m.quadrature_points(), self.case.beam.length)
-                vector, arm = m.distributed_load(density)
-            out.append((name, g, np.asarray(vector, dtype=float).copy(), float(arm)))
-        return out
+        if name == "tip_force":
+            vector = m.rows["tip_deflection"]
+            arm = (self.case.hub.radius + self.case.beam.length) if in_plane else 0.0
+        elif name == "tip_moment":
+            vector, arm = m.rows["tip_slope"], (1.0 if in_plane else 0.0)
+        else:
+            assert self.loads is not None
+            density = self.loads.load_density(m.quadrature_points(), self.case.beam.length)
+            vector, arm = m.distributed_load(density)
+        return np.asarray(vector, dtype=float).copy(), float(arm)
+
+    def _timed_loads(self) -> list[tuple[str, Any, FloatArray, float]]:
+        """``(name, g(t), vector on e, moment arm about the hub axis)`` of each timed load."""
+        if self.loads is None:
+            return []
+        return [(name, g, *self.unit_load(name)) for name, g in self.loads.timed()]
 
     def load_vector(self, vector: FloatArray, arm: float) -> FloatArray:
         """A load's generalised force on ``y`` (the hub row is the moment about the axis)."""

@@ -726,10 +726,9 @@ class ExactEquations(RitzEquations):
             stiffness[0, 0] -= float(d_tt[0])
             stiffness[0, 1:] -= d_te[0]
             stiffness[1:, 0] -= d_et[:, 0]
-        in_plane = self.case.model.bending == "in-plane"
-        arm = self.case.hub.radius + self.case.beam.length if in_plane else 0.0
+        vector, arm = self.unit_load("tip_force")  # its arm grows by u(L) as the beam bends
         tip_axial = np.asarray(m.rows["tip_axial_displacement"], dtype=float)
-        b_force = np.concatenate([[arm + float(tip_axial @ e)], m.rows["tip_deflection"]])
+        b_force = np.concatenate([[arm + float(tip_axial @ e)], vector])
         return e, mass, damping, stiffness, b_force
 
     def about_spin(self, spin_rate: float) -> SteadySpin:
