@@ -287,7 +287,9 @@ def test_min_time_finds_the_shortest_shaped_maneuver():
 
 
 def test_the_exact_variant_verifies_but_does_not_design():
-    with pytest.raises(ConfigError, match=r"^design\.variant: expected a small-deflection"):
+    # the list of variants that can be designed on comes from the registry
+    expected = r"^design\.variant: expected a variant with a modal model \(linear, softening"
+    with pytest.raises(ConfigError, match=expected):
         design("paper-hL0.10", design_variant="exact")
 
 

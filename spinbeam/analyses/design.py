@@ -1197,11 +1197,12 @@ def design(
     method = check_choice("design.method", method, METHODS)
     variant = design_variant or case.model.variant
     entry = VARIANTS.get(variant)
-    if not getattr(entry, "modal", True):
+    if not entry.modal:
+        modal = ", ".join(n for n in VARIANTS.names() if VARIANTS.get(n).modal)
         raise ConfigError(
             "design.variant",
-            "a small-deflection variant to design on (linear, softening, paper, full); "
-            "verify an 'exact' run with Design.verify('exact')",
+            f"a variant with a modal model to design on ({modal}); verify a run of "
+            f"{variant!r} with Design.verify({variant!r})",
             variant,
         )
     base = check_choice("design.base", base, tuple(BASES))
