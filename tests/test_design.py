@@ -288,7 +288,7 @@ def test_min_time_finds_the_shortest_shaped_maneuver():
 
 def test_the_exact_variant_verifies_but_does_not_design():
     # the list of variants that can be designed on comes from the registry
-    expected = r"^design\.variant: expected a variant with a modal model \(linear, softening"
+    expected = r"^design\.variant: expected a variant with a modal model to design on \(linear,"
     with pytest.raises(ConfigError, match=expected):
         design("paper-hL0.10", design_variant="exact")
 
