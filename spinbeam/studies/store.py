@@ -52,7 +52,7 @@ from numpy.typing import NDArray
 from spinbeam.core.errors import ConfigError, printable
 from spinbeam.core.signals import SIGNALS
 from spinbeam.core.version import MODEL_VERSION, __version__
-from spinbeam.simulation.batch import SUMMARY_UNITS
+from spinbeam.outputs.summary import SUMMARY_UNITS
 from spinbeam.studies.study import Study, describe_changes
 
 __all__ = ["Chunk", "StoreWriter", "chunks_of", "to_netcdf", "units_of_key"]

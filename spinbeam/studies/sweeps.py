@@ -34,7 +34,7 @@ from spinbeam.core.errors import ConfigError
 from spinbeam.core.progress import Progress
 from spinbeam.outputs.io import atomic_write
 from spinbeam.outputs.plotting import new_axes
-from spinbeam.simulation.batch import SUMMARY_UNITS
+from spinbeam.outputs.summary import SUMMARY_UNITS
 from spinbeam.solvers import kernel
 from spinbeam.studies.engine import Engine, check_scheduler, check_workers, run_tasks
 from spinbeam.studies.store import StoreWriter, to_netcdf
