@@ -283,3 +283,29 @@ def test_spinbeam_linearize_takes_the_exact_variant(tmp_path, cli):
     assert r.returncode == 0, r.stderr
     with np.load(out) as data:
         assert str(data["variant"]) == "exact" and data["A"].shape == (38, 38)
+
+
+def test_material_damping_linearises_about_the_deformed_state():
+    # Kelvin–Voigt damping linearises to β K_m(e*), the material tangent at the operating
+    # point: at rest and straight that is β K (Rayleigh), under a large tip load it is not
+    from spinbeam.physics.reissner import internal_tangent_material
+    from spinbeam.simulation.simulate import equations_of
+
+    damped = {**SLENDER, "damping": {"material": 1e-4}}
+    straight = linearize(damped, 0.0, drive="velocity")
+    rayleigh = linearize({**SLENDER, "damping": {"rayleigh": {"stiffness": 1e-4}}}, 0.0,
+                         drive="velocity")  # fmt: skip
+    np.testing.assert_allclose(
+        straight.A, rayleigh.A, rtol=1e-9, atol=1e-9 * np.abs(rayleigh.A).max()
+    )
+    eom = equations_of(load_config(damped))
+    shape, force = eom.static_tip_load(0.3 * 0.725)
+    _e, _mass, damping, _k, _b = equations_of(
+        load_config({**damped, "loads": {"tip_force": force}})
+    ).operating_point(0.0, 0.0)
+    expected = 1e-4 * internal_tangent_material(eom.exact, shape)
+    np.testing.assert_allclose(
+        damping[1:, 1:], expected, rtol=1e-6, atol=1e-9 * np.abs(expected).max()
+    )
+    straight_tangent = 1e-4 * internal_tangent_material(eom.exact, np.zeros_like(shape))
+    assert not np.allclose(damping[1:, 1:], straight_tangent, rtol=1e-3)  # bent: another K_m

@@ -379,6 +379,12 @@ def internal_tangents(m: ExactMatrices, e: FloatArray, *, stresses: bool = True)
     return out
 
 
+def internal_tangent_material(m: ExactMatrices, e: FloatArray) -> FloatArray:
+    """The material part ``JᵀDJ`` of ``∂f/∂e`` (N, N) at one state ``e`` (N,): what
+    Kelvin–Voigt damping multiplies (:func:`material_damping_force`)."""
+    return internal_tangents(m, e[:, None], stresses=False)[0]
+
+
 def internal_tangent(m: ExactMatrices, e: FloatArray) -> FloatArray:
     """``∂f/∂e`` (N, N) at one state ``e`` (N,) (see :func:`internal_tangents`)."""
     return internal_tangents(m, e[:, None])[0]
@@ -712,7 +718,9 @@ class ExactEquations(RitzEquations):
         mass[1:, 1:] = self._elastic_mass
         damping = np.zeros((n + 1, n + 1))
         damping[1:, 1:] = 2.0 * rate * m.skew
-        if self._elastic_damping is not None:
+        if self._material > 0.0:  # Kelvin–Voigt about the deformed state: β K_m(e*)
+            damping[1:, 1:] += self._material * internal_tangent_material(m, e)
+        elif self._elastic_damping is not None:
             damping[1:, 1:] += self._elastic_damping
         damping[0, 1:] = 2.0 * rate * g
         damping[1:, 0] = -2.0 * rate * g
