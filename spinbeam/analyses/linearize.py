@@ -59,7 +59,7 @@ from spinbeam.core.registry import VARIANTS
 from spinbeam.core.signals import SIGNALS
 from spinbeam.core.version import __version__
 from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
-from spinbeam.discretisation.matrices import assemble
+from spinbeam.discretisation.matrices import RitzMatrices
 from spinbeam.discretisation.steady import spin_stiffness
 from spinbeam.inputs.case import Case
 from spinbeam.inputs.config import load_config
@@ -344,10 +344,9 @@ def _names(key: str, given: Sequence[str] | None, allowed: Sequence[str]) -> tup
     return tuple(out)
 
 
-def _input_vectors(case: Case) -> dict[str, FloatArray]:
+def _input_vectors(eom: Any) -> dict[str, FloatArray]:
     """Each input's generalised force on ``y = [θ; e]`` (for both drives here), from the
     equations' own declaration of a unit load (:meth:`RitzEquations.unit_load`)."""
-    eom: Any = equations_of(case)
     hub = np.zeros(eom.matrices.size + 1)
     hub[0] = 1.0
     out = {"hub_torque": hub, "hub_acceleration": hub}  # the latter prescribes θ̈: apart
@@ -410,7 +409,8 @@ def linearize(
         )
     input_names = _names("inputs", inputs, INPUTS[drive])
     output_names = _names("outputs", outputs, OUTPUTS[drive])
-    m = assemble(case.beam, case.hub, case.tip, case.model)
+    eom: Any = equations_of(case)  # its matrices, and its loads' declaration
+    m: RitzMatrices = eom.matrices
     stiffness = spin_stiffness(m, case.model.variant, spin_rate)
     damping = damping_matrix(case.damping, m.stiffness, m.mass)
     free_hub = drive == "torque"
@@ -453,7 +453,7 @@ def linearize(
     if damping is not None:
         c_y[1:, 1:] = damping
     c_modal = phi.T @ c_y @ phi
-    forces = _input_vectors(case)
+    forces = _input_vectors(eom)
     # modal forcing of each input (per unit input)
     b_modal = np.zeros((size, len(input_names)))
     for j, name in enumerate(input_names):
@@ -560,13 +560,12 @@ def _linearize_deformed(
         ) from None
     m = eom.exact
     d = e_star.size + 1
-    forces = {**_input_vectors(case), "tip_force": b_force}  # the deformed arm
+    forces = {**_input_vectors(eom), "tip_force": b_force}  # the deformed arm
     hub = forces["hub_torque"]
     rows: dict[str, FloatArray] = {"theta": hub}
     for name in ("tip_deflection", "tip_slope", "root_moment"):
         rows[name] = np.concatenate([[0.0], m.rows[name]])
     free_hub = case.model.drive == "torque"
-    k = d if free_hub else d - 1  # the velocity drive: θ̈ = a, the beam's rows solved
     if free_hub:
         inverse = np.linalg.inv(mass)
         a = np.zeros((2 * d, 2 * d))
@@ -593,7 +592,6 @@ def _linearize_deformed(
             else:
                 b[d + 1 :, j] = inverse @ forces[name][e_rows]
         acc_c, acc_d = a[d:], b[d:]
-    del k
     c = np.zeros((len(output_names), 2 * d))
     dd = np.zeros((len(output_names), len(input_names)))
     for i, name in enumerate(output_names):
