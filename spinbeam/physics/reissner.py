@@ -689,7 +689,7 @@ class ExactEquations(RitzEquations):
         return inertia * float(yd[0]) + float((m.coupling + m.skew @ e) @ ed)
 
     def operating_point(
-        self, spin_rate: float, angle: float | None = None
+        self, spin_rate: float, angle: float | None = None, *, loaded: bool = True
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """The exact equations linearised on ``y = [θ; e]`` about steady spin at
         ``spin_rate`` under the static loads (gravity at hub angle ``angle``; ``None``:
@@ -704,10 +704,12 @@ class ExactEquations(RitzEquations):
             The steady hub rate Ω (rad/s).
         angle
             The hub angle gravity acts at (rad), or ``None``.
+        loaded
+            ``False``: without the loads (the stretched beam alone, :meth:`about_spin`).
         """
         m = self.exact
         rate = float(spin_rate)
-        e = self.spin_equilibrium(rate, angle=angle, loaded=True)
+        e = self.spin_equilibrium(rate, angle=angle, loaded=loaded)
         n = e.size
         elastic = internal_tangent(m, e) - rate**2 * m.translational
         g = m.first_moment + m.translational @ e
@@ -726,7 +728,7 @@ class ExactEquations(RitzEquations):
         damping[1:, 0] = -2.0 * rate * g
         stiffness = np.zeros((n + 1, n + 1))
         stiffness[1:, 1:] = elastic
-        if self.loads is not None:  # − ∂Q/∂y of the loads (gravity only at an angle)
+        if self.loads is not None and loaded:  # − ∂Q/∂y of the loads (gravity at an angle)
             theta = np.array([0.0 if angle is None else float(angle)])
             d_tt, d_te, d_et = self._load_tangents(
                 np.zeros(1), theta, e[:, None], gravity=angle is not None
@@ -744,7 +746,8 @@ class ExactEquations(RitzEquations):
         the stretched equilibrium :meth:`spin_equilibrium` ``e*``, with the tangent
         stiffness ``∂f/∂e(e*) − Ω² M_t``, the Coriolis coupling ``2Ω S`` (gyroscopic, in
         the damping slot with ``[damping]``'s ``C_e``) and, for a free hub, the hub row of
-        the deformed inertia ``m(e*)``, ``b(e*)`` and its Coriolis terms ``±2Ω g(e*)``.
+        the deformed inertia ``m(e*)``, ``b(e*)`` and its Coriolis terms ``±2Ω g(e*)``:
+        :meth:`operating_point` without the loads.
         The frequencies are those the beam rings at after a maneuver that ends at Ω.
 
         Parameters
@@ -752,30 +755,15 @@ class ExactEquations(RitzEquations):
         spin_rate
             The steady hub rate Ω (rad/s).
         """
-        m = self.exact
         rate = float(spin_rate)
-        e = self.spin_equilibrium(rate)
-        elastic = internal_tangent(m, e) - rate**2 * m.translational
-        gyro: FloatArray | None = 2.0 * rate * m.skew if rate != 0.0 else None
-        if self._elastic_damping is not None:
-            gyro = self._elastic_damping if gyro is None else gyro + self._elastic_damping
+        _e, mass, damping, stiffness, _force = self.operating_point(rate, loaded=False)
+        elastic = stiffness[1:, 1:]
+        gyro = damping[1:, 1:] if np.any(damping[1:, 1:]) else None  # 2ΩS and C_e
         if not self.free_hub:
-            return SteadySpin(self._elastic_mass, gyro, elastic, rate, False, m, elastic)
-        n = e.size
-        stiffness = np.zeros((n + 1, n + 1))
-        stiffness[1:, 1:] = elastic
-        if gyro is None:  # at rest: the straight beam's linear model
-            return SteadySpin(self.mass, None, stiffness, rate, True, m, elastic)
-        g = m.first_moment + m.translational @ e
-        mass = self.mass.copy()
-        mass[0, 0] += 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
-        mass[0, 1:] += m.skew @ e
-        mass[1:, 0] += m.skew @ e
-        damping = np.zeros((n + 1, n + 1))
-        damping[1:, 1:] = gyro
-        damping[0, 1:] = 2.0 * rate * g
-        damping[1:, 0] = -2.0 * rate * g
-        return SteadySpin(mass, damping, stiffness, rate, True, m, elastic)
+            return SteadySpin(self._elastic_mass, gyro, elastic, rate, False, self.exact, elastic)
+        if gyro is None:  # at rest, undamped: the straight beam's linear model
+            return SteadySpin(self.mass, None, stiffness, rate, True, self.exact, elastic)
+        return SteadySpin(mass, damping, stiffness, rate, True, self.exact, elastic)
 
     def initial_shape(self) -> tuple[FloatArray, FloatArray]:
         """``[initial]``'s ``e`` and ``ė``: a ``tip_deflection`` is the exact static shape
