@@ -1,6 +1,6 @@
 """Regenerate the reference blocks embedded in the docs (between their markers): the key
-reference of docs/config.md, the summary values of docs/sweeps.md and the measured table of
-``simulation.accuracy`` in docs/numerics.md.
+reference of docs/config.md, the variants and signals of docs/model.md, the summary values of
+docs/sweeps.md and the measured table of ``simulation.accuracy`` in docs/numerics.md.
 
     python docs/config_reference.py
 
@@ -13,15 +13,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import spinbeam.physics.variants  # noqa: F401  (registers the variants)
+from spinbeam.core.signals import signal_table
 from spinbeam.inputs.accuracy import table_markdown
 from spinbeam.inputs.config import config_reference
 from spinbeam.outputs.io import write_text
 from spinbeam.outputs.summary import summary_table
+from spinbeam.physics.variants.base import variant_table
 
 BEGIN, END = "<!-- begin reference -->\n", "<!-- end reference -->"
 #: (page, its markers, what goes between them)
 BLOCKS = (
     ("config.md", (BEGIN, END), config_reference),
+    ("model.md", ("<!-- begin variants -->\n", "<!-- end variants -->"), variant_table),
+    ("model.md", ("<!-- begin signals -->\n", "<!-- end signals -->"), signal_table),
     ("sweeps.md", ("<!-- begin summaries -->\n", "<!-- end summaries -->"), summary_table),
     ("numerics.md", ("<!-- begin accuracy -->\n", "<!-- end accuracy -->"), table_markdown),
 )

@@ -8,7 +8,7 @@ import pytest
 
 import spinbeam
 from spinbeam import ConfigError, load_config
-from spinbeam.inputs.config import case_to_dict, config_reference
+from spinbeam.inputs.config import case_to_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -185,21 +185,26 @@ def test_callable_maneuver_in_a_dict_config():
     assert case.maneuver.torque(0.3, 1.0) == 1.0
 
 
-def test_config_reference_in_docs_is_current():
-    # docs/config.md embeds the generated reference: regenerate with
-    # `python docs/config_reference.py`.
-    text = (ROOT / "docs" / "config.md").read_text(encoding="utf-8")
-    begin, end = "<!-- begin reference -->\n", "<!-- end reference -->"
-    assert begin in text and end in text
+def _generated_blocks():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "config_reference", ROOT / "docs" / "config_reference.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.BLOCKS
+
+
+@pytest.mark.parametrize(
+    "page, markers, make", _generated_blocks(), ids=lambda v: v if isinstance(v, str) else ""
+)
+def test_generated_blocks_in_docs_are_current(page, markers, make):
+    # the key reference (config.md), the variants and signals (model.md), the summary values
+    # (sweeps.md) and the accuracy table (numerics.md) are made from the registries:
+    # regenerate with `python docs/config_reference.py`
+    begin, end = markers
+    text = (ROOT / "docs" / page).read_text(encoding="utf-8")
+    assert text.count(begin) == 1 and text.count(end) == 1
     embedded = text.split(begin, 1)[1].split(end, 1)[0]
-    assert embedded.strip() == config_reference().strip()
-
-
-def test_summary_table_in_docs_is_current():
-    # docs/sweeps.md embeds the table of the summary values' registry
-    from spinbeam.outputs.summary import summary_table
-
-    text = (ROOT / "docs" / "sweeps.md").read_text(encoding="utf-8")
-    begin, end = "<!-- begin summaries -->\n", "<!-- end summaries -->"
-    embedded = text.split(begin, 1)[1].split(end, 1)[0]
-    assert embedded.strip() == summary_table().strip()
+    assert embedded.strip() == make().strip()

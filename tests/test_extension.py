@@ -216,6 +216,12 @@ def test_the_config_reference_documents_a_plug_in(plugin):
     text = config_reference()
     assert '"reversed-legendre"' in text and '"half-stiffened"' in text
     assert '#### `profile = "plugin-bang-bang"`' in text
+    # and the generated tables of docs/model.md: the variants and the signals
+    from spinbeam.core.signals import signal_table
+    from spinbeam.physics.variants.base import variant_table
+
+    assert "| `half-stiffened` | K_σ − M_e |" in variant_table()
+    assert "| `tip_velocity` | m/s | tip velocity dw(L)/dt |" in signal_table()
 
 
 def test_registries_refuse_unknown_names_with_a_hint():

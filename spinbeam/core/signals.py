@@ -42,6 +42,7 @@ __all__ = [
     "cumulative",
     "register",
     "signal_names",
+    "signal_table",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -99,6 +100,16 @@ def register(signal: Signal) -> Signal:
 def signal_names() -> tuple[str, ...]:
     """Every registered signal name, in column order."""
     return tuple(SIGNALS)
+
+
+def signal_table() -> str:
+    """The Markdown table of :data:`SIGNALS` (name, unit, meaning) for the docs, in column
+    order, after the time column ``t`` (a signal without a description shows its label)."""
+    lines = ["| name | unit | meaning |", "|---|---|---|", "| `t` | s | output times |"]
+    for name, signal in SIGNALS.items():
+        meaning = (signal.description or signal.label).replace("|", "\\|")
+        lines.append(f"| `{name}` | {signal.unit} | {meaning} |")
+    return "\n".join(lines)
 
 
 def check_signal_names(names: Any, key: str) -> tuple[str, ...]:

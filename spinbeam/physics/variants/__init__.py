@@ -1,12 +1,9 @@
 """Model variants as objects: everything that distinguishes one variant lives in its class.
 
-==============  ===============================================================================
-``linear``      no θ̇² terms: the paper's "linear" model
-``softening``   spin softening only (``K_c = −M``): unstable above the first bending frequency
-``paper``       softening + geometric stiffening: the paper's "nonlinear" model (eqs. 29/30)
-``full``        ``paper`` + the deformation-dependent hub inertia; conserves energy exactly
-``exact``       geometrically exact (Simo–Reissner) beam: large deflection, no assumed tension
-==============  ===============================================================================
+The built-in variants are ``linear``, ``softening``, ``paper``, ``full`` and ``exact``; each
+declares its name, description, spin stiffness and use on its class, and
+:func:`~spinbeam.physics.variants.base.variant_table` makes the table of docs/model.md from
+those declarations.
 
 A variant is a :class:`Variant` instance registered in :data:`spinbeam.core.registry.VARIANTS`.
 It says which centrifugal matrix it uses, whether its hub equation carries the

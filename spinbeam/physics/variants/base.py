@@ -14,9 +14,24 @@ from spinbeam.physics.equations import RitzEquations
 if TYPE_CHECKING:
     from spinbeam.inputs.case import Case
 
-__all__ = ["Variant"]
+__all__ = ["Variant", "variant_table"]
 
 FloatArray = NDArray[np.float64]
+
+
+def variant_table() -> str:
+    """The Markdown table of the registered variants (name, ``K_c``, what it is, what it is
+    for) for the docs."""
+    from spinbeam.core.registry import VARIANTS
+
+    lines = [
+        "| `variant` | K_c (in-plane) | what it is | use it for |",
+        "|---|---|---|---|",
+    ]
+    for name, variant in VARIANTS.items():
+        cells = (variant.spin_stiffness, variant.description, variant.use_for)
+        lines.append(f"| `{name}` | " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
 
 
 class Variant:
@@ -31,6 +46,9 @@ class Variant:
         an error for one of them points to this variant.
     description
         One line for the docs and captions.
+    spin_stiffness, use_for
+        For the docs' table of variants: ``K_c`` in the in-plane equations (Markdown), and
+        what the variant is for.
     rate_terms
         The equations contain θ̇² terms (``K + θ̇² K_c`` with ``K_c ≠ 0``).
     hub_inertia
@@ -60,6 +78,8 @@ class Variant:
     name: ClassVar[str] = ""
     also_called: ClassVar[tuple[str, ...]] = ()
     description: ClassVar[str] = ""
+    spin_stiffness: ClassVar[str] = ""
+    use_for: ClassVar[str] = ""
     rate_terms: ClassVar[bool] = True
     hub_inertia: ClassVar[bool] = False
     stiffening: ClassVar[bool] = False

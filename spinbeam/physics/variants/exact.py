@@ -37,6 +37,11 @@ class Exact(Variant):
         "geometrically exact (Simo–Reissner) beam: large deflection, axial stretch, no "
         "assumed tension; conserves energy"
     )
+    spin_stiffness: ClassVar[str] = "(none assumed: the stiffening follows from the kinematics)"
+    use_for: ClassVar[str] = (
+        "slender beams and fast slews, beyond `simulation.small_deflection_limit` of tip "
+        "deflection; checking any of the others"
+    )
     conservative: ClassVar[bool] = True
     large_deflection: ClassVar[bool] = True
     modal: ClassVar[bool] = False

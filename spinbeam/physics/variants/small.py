@@ -19,6 +19,8 @@ class Linear(Variant):
     name: ClassVar[str] = "linear"
     also_called: ClassVar[tuple[str, ...]] = ("unstiffened",)
     description: ClassVar[str] = "no θ̇² terms: the paper's linear model"
+    spin_stiffness: ClassVar[str] = "0"
+    use_for: ClassVar[str] = "slow maneuvers; the classical hub–beam model"
     rate_terms: ClassVar[bool] = False
     conservative: ClassVar[bool] = True
 
@@ -32,6 +34,8 @@ class Softening(Variant):
         "spin softening without geometric stiffening (Kane et al. 1987): unstable above the "
         "first bending frequency"
     )
+    spin_stiffness: ClassVar[str] = "−M_e"
+    use_for: ClassVar[str] = "showing why stiffening matters"
 
     def centrifugal(self, matrices: RitzMatrices) -> FloatArray:
         return -matrices.softening
@@ -60,6 +64,8 @@ class Paper(Variant):
     description: ClassVar[str] = (
         "softening + geometric stiffening: the paper's nonlinear model (eqs. 29/30)"
     )
+    spin_stiffness: ClassVar[str] = "K_σ − M_e"
+    use_for: ClassVar[str] = "reproducing the paper; the default"
     stiffening: ClassVar[bool] = True
 
     def centrifugal(self, matrices: RitzMatrices) -> FloatArray:
@@ -71,6 +77,11 @@ class Full(Paper):
     also_called: ClassVar[tuple[str, ...]] = ()
     description: ClassVar[str] = (
         "paper + the deformation-dependent hub inertia; conserves energy exactly"
+    )
+    spin_stiffness: ClassVar[str] = "K_σ − M_e"
+    use_for: ClassVar[str] = (
+        "fast torque-driven maneuvers where energy must balance: its hub equation is "
+        "`(μ + eᵀAe)θ̈ + 2θ̇eᵀAė + cᵀë = M`, `A = −K_c`"
     )
     hub_inertia: ClassVar[bool] = True
     conservative: ClassVar[bool] = True
