@@ -13,13 +13,13 @@ import pytest
 
 import spinbeam
 from spinbeam.cli.base import COMMANDS
-from spinbeam.core.registry import FAMILIES, PROFILES, VARIANTS
+from spinbeam.core.registry import FAMILIES, LOAD_TYPES, PROFILES, VARIANTS
 from spinbeam.core.signals import SIGNALS
 from spinbeam.outputs.summary import SUMMARIES, summary_table
 
 PLUGIN = '''
-"""A plug-in: one family, one maneuver, one variant, one signal, one summary value and one
-command."""
+"""A plug-in: one family, one maneuver, one variant, one signal, one summary value, one
+command and one load type."""
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -130,6 +130,33 @@ def _run(args):
 
 COMMANDS.register("tip-at", Command("tip-at", "the tip deflection at one time", _arguments, _run))
 
+from spinbeam.core.registry import LOAD_TYPES
+from spinbeam.physics.loads import LoadType
+
+
+def _row(function, m, x):
+    """The row r with function(x, e) = r · e (deflection and axial displacement are linear)."""
+    return function(np.array([x]), np.eye(m.size))[:, 0]
+
+
+def _mid_force(m, case):
+    half = 0.5 * case.beam.length
+    return _row(m.deflection, m, half), case.hub.radius + half
+
+
+def _mid_arm(m, case):  # the exact beam: the force's point moves out by u(L/2)
+    return _row(m.axial, m, 0.5 * case.beam.length)
+
+
+LOAD_TYPES.register(
+    "mid_force",
+    LoadType("mid_force", "N", "transverse force at mid-span, along +w", _mid_force, _mid_arm),
+)
+LOAD_TYPES.register(
+    "mid_force_small", LoadType("mid_force_small", "N", "the same, small deflection only",
+                                _mid_force),
+)  # fmt: skip
+
 register_summary(
     SummaryValue(
         "peak_tip_velocity",
@@ -157,6 +184,8 @@ def plugin(tmp_path):
     SIGNALS.pop("tip_velocity", None)
     SUMMARIES.unregister("peak_tip_velocity")
     COMMANDS.unregister("tip-at")
+    LOAD_TYPES.unregister("mid_force")
+    LOAD_TYPES.unregister("mid_force_small")
     sys.modules.pop("myplugin", None)
     # a plug-in adds names: it must not have replaced (and the teardown removed) a built-in
     assert "bang-bang" in PROFILES.names()
@@ -254,3 +283,64 @@ def test_a_plug_in_command_runs_checks_its_options_and_is_listed(plugin, cli):
     assert bad.returncode == 2
     assert "argument --at: expected" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
     assert "tip-at" in cli("--help").stdout
+
+
+def _static_mid_force_deflection(case, force):
+    """w(L) of a clamped Timoshenko cantilever under a transverse force at a = L/2:
+    F a²(3L − a)/(6EI) + F a/(κGA)."""
+    b = case.beam
+    a = 0.5 * b.length
+    return force * a**2 * (3 * b.length - a) / (6 * b.bending_stiffness) + force * a / (
+        b.shear_stiffness
+    )
+
+
+def test_a_plug_in_load_type_forces_every_variant_and_is_a_linear_input(plugin, cli, tmp_path):
+    held = {
+        "preset": "paper-hL0.10",
+        "model": {"variant": "linear"},
+        "maneuver": {"profile": "constant", "rate": 0.0},
+        "damping": {"modal": 0.3},
+        "simulation": {"t_end": 0.3, "dt": 1e-4},
+    }
+    # a [loads] key from TOML through the CLI, to the saved result and back
+    config = tmp_path / "held.toml"
+    config.write_text(
+        'preset = "paper-hL0.10"\n[model]\nvariant = "linear"\n'
+        '[maneuver]\nprofile = "constant"\nrate = 0.0\n[damping]\nmodal = 0.3\n'
+        "[loads]\nmid_force = 10.0\n[simulation]\nt_end = 0.3\ndt = 2e-5\n"
+    )
+    out = tmp_path / "held.npz"
+    r = cli("simulate", "--config", config, "--out", out)
+    assert r.returncode == 0, r.stderr
+    result = spinbeam.load_result(out)
+    assert result.case.loads.extra[0][0] == "mid_force"
+    static = _static_mid_force_deflection(result.case, 10.0)
+    assert result.tip_deflection[-1] == pytest.approx(static, rel=1e-4)
+    # its work enters the energy balance: h − h(0) = work + load_work − dissipated (the
+    # rest is the output grid's quadrature of the step load's damped high modes: 7.8e-4 at
+    # dt = 1e-4, 5.9e-5 at 2e-5, 7.8e-6 at 1e-5)
+    balance = result.energy - result.energy[0] - result.work
+    balance = balance + result.dissipated_work - result.load_work
+    assert np.abs(balance).max() < 2e-4 * np.abs(result.load_work).max()
+    assert "mid force" in result.case.loads.describe()
+    # the geometrically exact beam takes it too (its kinematics declared): the same sag at
+    # this small load, the point moving out by u(L/2)
+    exact = spinbeam.run({**held, "model": {"variant": "exact"}, "loads": {"mid_force": 10.0}})
+    assert exact.tip_deflection[-1] == pytest.approx(static, rel=2e-3)
+    # a load type without exact kinematics is refused by 'exact' in one line
+    with pytest.raises(spinbeam.ConfigError, match=r"^loads\.mid_force_small: expected a load"):
+        spinbeam.run({**held, "model": {"variant": "exact"}, "loads": {"mid_force_small": 1.0}})
+    # a linear model offers it as an input with its unit; its static gain is the compliance
+    plant = spinbeam.linearize({**held, "model": {"drive": "velocity"}},
+                               outputs=["tip_deflection"])  # fmt: skip
+    assert "mid_force" in plant.input_names and plant.units["mid_force"] == "N"
+    column = plant.input_names.index("mid_force")
+    s = 1e-6j  # rad/s: static (the hub angle, a double integrator of θ̈, is not excited)
+    eye = np.eye(plant.A.shape[0])
+    gain = (plant.D + plant.C @ np.linalg.solve(s * eye - plant.A, plant.B))[0, column].real
+    assert gain == pytest.approx(static / 10.0, rel=1e-4)
+    # and the config reference documents the key
+    from spinbeam.inputs.config import config_reference
+
+    assert "mid_force" in config_reference()

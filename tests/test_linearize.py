@@ -300,7 +300,7 @@ def test_material_damping_linearises_about_the_deformed_state():
     )
     eom = equations_of(load_config(damped))
     shape, force = eom.static_tip_load(0.3 * 0.725)
-    _e, _mass, damping, _k, _b = equations_of(
+    _e, _mass, damping, _k = equations_of(
         load_config({**damped, "loads": {"tip_force": force}})
     ).operating_point(0.0, 0.0)
     expected = 1e-4 * internal_tangent_material(eom.exact, shape)

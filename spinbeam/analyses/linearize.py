@@ -46,7 +46,7 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -55,7 +55,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from spinbeam.core.errors import ConfigError
-from spinbeam.core.registry import VARIANTS
+from spinbeam.core.registry import LOAD_TYPES, VARIANTS
 from spinbeam.core.signals import SIGNALS
 from spinbeam.core.version import __version__
 from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
@@ -65,17 +65,50 @@ from spinbeam.inputs.case import Case
 from spinbeam.inputs.config import load_config
 from spinbeam.outputs.io import atomic_write
 from spinbeam.outputs.provenance import record, to_json
+from spinbeam.physics.loads import load_inputs
 from spinbeam.simulation.simulate import equations_of
 
 __all__ = ["INPUTS", "OUTPUTS", "LinearModel", "linearize"]
 
 FloatArray = NDArray[np.float64]
 
+_DRIVE_INPUTS = {"torque": "hub_torque", "velocity": "hub_acceleration"}
+_DRIVE_UNITS = {"hub_torque": "N m", "hub_acceleration": "rad/s^2"}
+
+
+class _Inputs(Mapping[str, tuple[str, ...]]):
+    """drive → its inputs: the drive's own, then the load types offered as inputs
+    (:func:`spinbeam.physics.loads.load_inputs`, a plug-in's included), read when asked."""
+
+    def __getitem__(self, drive: str) -> tuple[str, ...]:
+        return (_DRIVE_INPUTS[drive], *load_inputs())
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_DRIVE_INPUTS)
+
+    def __len__(self) -> int:
+        return len(_DRIVE_INPUTS)
+
+
+class _Units(Mapping[str, str]):
+    """input → unit: the drives' inputs, then every load type's (its declaration)."""
+
+    def __getitem__(self, name: str) -> str:
+        if name in _DRIVE_UNITS:
+            return _DRIVE_UNITS[name]
+        if name in LOAD_TYPES:
+            return str(LOAD_TYPES.get(name).unit)
+        raise KeyError(name)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter([*_DRIVE_UNITS, *LOAD_TYPES.names()])
+
+    def __len__(self) -> int:
+        return len(_DRIVE_UNITS) + len(LOAD_TYPES)
+
+
 #: The inputs of each drive.
-INPUTS = {
-    "torque": ("hub_torque", "tip_force", "tip_moment"),
-    "velocity": ("hub_acceleration", "tip_force", "tip_moment"),
-}
+INPUTS: Mapping[str, tuple[str, ...]] = _Inputs()
 #: The outputs of each drive (the simulator's signals that are linear in the state).
 OUTPUTS = {
     "torque": ("theta", "theta_dot", "tip_deflection", "tip_slope", "root_moment", "root_shear"),
@@ -91,12 +124,8 @@ OUTPUTS = {
 }
 #: Outputs that are positions (linear in y): they get the static correction under truncation.
 POSITIONS = ("theta", "tip_deflection", "tip_slope", "root_moment", "root_shear")
-UNITS = {
-    "hub_torque": "N m",
-    "hub_acceleration": "rad/s^2",
-    "tip_force": "N",
-    "tip_moment": "N m",
-}
+#: The unit of each input.
+UNITS: Mapping[str, str] = _Units()
 
 
 @dataclass(frozen=True, eq=False)
@@ -344,15 +373,14 @@ def _names(key: str, given: Sequence[str] | None, allowed: Sequence[str]) -> tup
     return tuple(out)
 
 
-def _input_vectors(eom: Any) -> dict[str, FloatArray]:
+def _input_vectors(eom: Any, e: FloatArray | None = None) -> dict[str, FloatArray]:
     """Each input's generalised force on ``y = [θ; e]`` (for both drives here), from the
-    equations' own declaration of a unit load (:meth:`RitzEquations.unit_load`)."""
+    load types' declarations (:meth:`RitzEquations.load_input`, about the state ``e``)."""
     hub = np.zeros(eom.matrices.size + 1)
     hub[0] = 1.0
     out = {"hub_torque": hub, "hub_acceleration": hub}  # the latter prescribes θ̈: apart
-    for name in ("tip_force", "tip_moment"):
-        vector, arm = eom.unit_load(name)
-        out[name] = np.concatenate([[arm], vector])
+    for name in load_inputs():
+        out[name] = eom.load_input(name, e)
     return out
 
 
@@ -553,14 +581,14 @@ def _linearize_deformed(
     eom: Any = equations_of(case)
     angle = case.initial.angle if case.initial is not None else 0.0
     try:
-        e_star, mass, damping, stiffness, b_force = eom.operating_point(spin_rate, angle)
+        e_star, mass, damping, stiffness = eom.operating_point(spin_rate, angle)
     except ValueError as exc:
         raise ConfigError(
             "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
         ) from None
     m = eom.exact
     d = e_star.size + 1
-    forces = {**_input_vectors(eom), "tip_force": b_force}  # the deformed arm
+    forces = _input_vectors(eom, e_star)  # the arms about the deformed beam
     hub = forces["hub_torque"]
     rows: dict[str, FloatArray] = {"theta": hub}
     for name in ("tip_deflection", "tip_slope", "root_moment"):

@@ -39,7 +39,7 @@ from typing import Any, Generic, TypeVar, overload
 
 from spinbeam.core.checks import check_choice
 
-__all__ = ["FAMILIES", "PROFILES", "VARIANTS", "Registry"]
+__all__ = ["FAMILIES", "LOAD_TYPES", "PROFILES", "VARIANTS", "Registry"]
 
 T = TypeVar("T")
 
@@ -110,5 +110,7 @@ class Registry(Generic[T]):
 FAMILIES: Registry[Any] = Registry("model.trial_functions", "trial-function family")
 #: Model variants: name → :class:`spinbeam.physics.variants.Variant` instance.
 VARIANTS: Registry[Any] = Registry("model.variant", "model variant")
+#: Timed loads: name → :class:`spinbeam.physics.loads.LoadType` (a ``[loads]`` key each).
+LOAD_TYPES: Registry[Any] = Registry("loads", "load type")
 #: Maneuver profiles: name → :class:`spinbeam.inputs.maneuvers.Maneuver` subclass.
 PROFILES: Registry[Any] = Registry("maneuver.profile", "maneuver profile")

@@ -20,6 +20,7 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -67,7 +68,7 @@ class Section:
     """
 
     section: ClassVar[str] = ""
-    config_extras: ClassVar[dict[str, Param]] = {}
+    config_extras: ClassVar[Mapping[str, Param]] = {}
     config_alternatives: ClassVar[tuple[tuple[str, ...], ...]] = ()
 
     @classmethod

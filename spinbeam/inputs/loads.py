@@ -13,6 +13,8 @@
   horizontal): a hub turning in a vertical plane (in-plane bending only; out-of-plane, give
   the weight as a distributed load, ``distributed = [−ρ A g]``).
 
+A plug-in load type (:mod:`spinbeam.physics.loads`) adds its own key, a function of time.
+
 Each of ``tip_force``, ``tip_moment`` and ``distributed_time`` is a function of time
 (:mod:`spinbeam.core.timefunctions`): a number, a table ``{times = [...], values = [...]}`` or a
 Python callable. Tables and numbers are integrated exactly.
@@ -30,16 +32,17 @@ array([2. , 1.5])
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
 from functools import partial
 from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from spinbeam.core.checks import check_numbers, documented, param, validate_fields
+from spinbeam.core.checks import Param, check_numbers, documented, param, validate_fields
 from spinbeam.core.errors import ConfigError
+from spinbeam.core.registry import LOAD_TYPES
 from spinbeam.core.timefunctions import EXPECTED, Constant, TimeFunction, TimeTable, time_function
 from spinbeam.inputs.case import Section
 
@@ -57,12 +60,42 @@ def _distribution(key: str, value: Any) -> tuple[float, ...] | Callable[[Any], A
     return out
 
 
+class _PluginKeys(Mapping[str, Param]):
+    """The ``[loads]`` keys of the plug-in load types (those that are not a field of
+    :class:`Loads`), read from :data:`~spinbeam.core.registry.LOAD_TYPES` when asked."""
+
+    def _names(self) -> list[str]:
+        return [name for name, load in LOAD_TYPES.items() if not load.builtin]
+
+    def __getitem__(self, name: str) -> Param:
+        load = LOAD_TYPES.get(name) if name in self._names() else None
+        if load is None:
+            raise KeyError(name)
+        return Param(
+            kind="custom",
+            parser=partial(time_function, unit=load.unit),
+            what=f"{EXPECTED} ({load.unit})",
+            unit=load.unit,
+            optional=True,
+            help=f"{load.help[:1].upper()}{load.help[1:]} (a plug-in load type): a number, a "
+            "table {times, values} or a Python function of t.",
+        )
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names())
+
+    def __len__(self) -> int:
+        return len(self._names())
+
+
 @documented
 @dataclass(frozen=True)
 class Loads(Section):
-    """External loads (see the module docstring); ``None`` fields are absent."""
+    """External loads (see the module docstring); ``None`` fields are absent. ``extra``
+    holds the plug-in load types' magnitudes, ``(name, g(t))`` in the order given."""
 
     section: ClassVar[str] = "loads"
+    config_extras: ClassVar[Mapping[str, Param]] = _PluginKeys()
 
     tip_force: TimeFunction | None = param(
         None,
@@ -111,8 +144,28 @@ class Loads(Section):
         help="Direction of gravity in the inertial frame, measured like θ from the beam at θ = 0.",
     )
 
+    extra: tuple[tuple[str, TimeFunction], ...] = field(default=())
+
     def __post_init__(self) -> None:
         validate_fields(self, "loads")
+        for name, _g in self.extra:
+            if name not in type(self).config_extras:
+                raise ConfigError(f"loads.{name}", "a registered plug-in load type", name)
+
+    @classmethod
+    def from_config(cls, values: dict[str, Any], context: dict[str, Any]) -> Loads:
+        """Build from checked config values: the plug-in load types' keys go to ``extra``.
+
+        Parameters
+        ----------
+        values
+            The section's checked config values, by key.
+        context
+            The sections built so far (unused).
+        """
+        plugin = cls.config_extras
+        extra = tuple((k, v) for k, v in values.items() if k in plugin and v is not None)
+        return cls(**{k: v for k, v in values.items() if k not in plugin}, extra=extra)
 
     @property
     def active(self) -> bool:
@@ -122,6 +175,7 @@ class Loads(Section):
             or self.tip_moment is not None
             or self.distributed is not None
             or self.gravity > 0.0
+            or bool(self.extra)
         )
 
     def distribution(self, x_over_length: ArrayLike) -> FloatArray:
@@ -156,7 +210,7 @@ class Loads(Section):
 
     def timed(self) -> list[tuple[str, TimeFunction]]:
         """The time-dependent loads present: ``(name, g)`` with name in tip_force,
-        tip_moment, distributed."""
+        tip_moment, distributed, then the plug-in load types'."""
         out = []
         if self.tip_force is not None:
             out.append(("tip_force", self.tip_force))
@@ -164,7 +218,7 @@ class Loads(Section):
             out.append(("tip_moment", self.tip_moment))
         if self.distributed is not None:
             out.append(("distributed", self.distributed_time))
-        return out
+        return out + list(self.extra)
 
     def describe(self) -> str:
         """One line for captions and reports."""
@@ -176,18 +230,21 @@ class Loads(Section):
                 return f"table of {len(g.times)} samples"
             return "function of t"
 
-        parts = []
-        for name, unit in (("tip_force", "N"), ("tip_moment", "N m")):
-            g = getattr(self, name)
-            if g is not None:
-                label = name.replace("_", " ")
-                parts.append(
-                    f"{label} {g.value:g} {unit}"
-                    if isinstance(g, Constant)
-                    else f"{label} ({text(g)})"
-                )
+        def one(name: str, unit: str, g: TimeFunction) -> str:
+            label = name.replace("_", " ")
+            return (
+                f"{label} {g.value:g} {unit}" if isinstance(g, Constant) else f"{label} ({text(g)})"
+            )
+
+        parts = [
+            one(name, unit, g)
+            for name, unit, g in (("tip_force", "N", self.tip_force),
+                                  ("tip_moment", "N m", self.tip_moment))
+            if g is not None
+        ]  # fmt: skip
         if self.distributed is not None:
             parts.append("distributed load")
+        parts += [one(name, LOAD_TYPES.get(name).unit, g) for name, g in self.extra]
         if self.gravity > 0.0:
             parts.append(f"gravity {self.gravity:g} m/s² at {self.gravity_direction:.4g} rad")
         return ", ".join(parts) or "no loads"
@@ -207,4 +264,6 @@ class Loads(Section):
         if self.gravity > 0.0:
             out["gravity"] = self.gravity
             out["gravity_direction"] = self.gravity_direction
+        for name, g in self.extra:
+            out[name] = g.to_config()
         return out

@@ -40,10 +40,12 @@ from numpy.typing import NDArray
 
 from spinbeam.core.errors import ConfigError
 from spinbeam.core.piecewise import BatchPiecewise, linear_combination
+from spinbeam.core.registry import LOAD_TYPES
 from spinbeam.core.signals import SignalSource
 from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
 from spinbeam.discretisation.matrices import RitzMatrices
 from spinbeam.discretisation.steady import SteadySpin, steady_spin
+from spinbeam.physics import loads as _load_types  # noqa: F401  (registers the built-in loads)
 from spinbeam.solvers.driver import Trajectory
 from spinbeam.solvers.linear import Oscillators, oscillators
 from spinbeam.solvers.problem import CompiledRemainder, KnownForcing, ModalProblem
@@ -432,29 +434,32 @@ class RitzEquations:
     # ------------------------------------------------------------------ loads
     def unit_load(self, name: str) -> tuple[FloatArray, float]:
         """The generalised force of a unit load ``name`` about the undeformed beam: its vector
-        on ``e`` and its moment arm about the hub axis (the hub row). ``tip_force`` (N) acts
-        on ``w(L)`` at the arm ``R + L``, ``tip_moment`` (N m) on ``ψ(L)`` (arm 1), and the
-        distributed load (``[loads]``' shape, per unit of its factor) on its ``∫ f W``; the arm
-        is 0 out of plane. The one place these are written: the equations' forcing and
-        :func:`spinbeam.linearize`'s inputs read it.
+        on ``e`` and its moment arm about the hub axis (the hub row), as the load type
+        declares it (:data:`spinbeam.core.registry.LOAD_TYPES`, :mod:`spinbeam.physics.loads`).
+        The equations' forcing and :func:`spinbeam.linearize`'s inputs read it.
 
         Parameters
         ----------
         name
-            ``"tip_force"``, ``"tip_moment"`` or ``"distributed"``.
+            A registered load type: ``"tip_force"``, ``"tip_moment"``, ``"distributed"`` or a
+            plug-in's.
         """
-        m = self.matrices
-        in_plane = self.case.model.bending == "in-plane"
-        if name == "tip_force":
-            vector = m.rows["tip_deflection"]
-            arm = (self.case.hub.radius + self.case.beam.length) if in_plane else 0.0
-        elif name == "tip_moment":
-            vector, arm = m.rows["tip_slope"], (1.0 if in_plane else 0.0)
-        else:
-            assert self.loads is not None
-            density = self.loads.load_density(m.quadrature_points(), self.case.beam.length)
-            vector, arm = m.distributed_load(density)
-        return np.asarray(vector, dtype=float).copy(), float(arm)
+        return LOAD_TYPES.get(name).generalised_force(self.matrices, self.case)
+
+    def load_input(self, name: str, e: FloatArray | None = None) -> FloatArray:
+        """A unit load's generalised force on ``y = [θ; e]`` (the hub row its moment about
+        the axis), for a linear model's input; the small-deflection beam's does not depend
+        on the deformation ``e``.
+
+        Parameters
+        ----------
+        name
+            A registered load type.
+        e
+            The elastic state about which the model is linearised (unused here).
+        """
+        vector, arm = self.unit_load(name)
+        return np.concatenate([[arm], vector])
 
     def _timed_loads(self) -> list[tuple[str, Any, FloatArray, float]]:
         """``(name, g(t), vector on e, moment arm about the hub axis)`` of each timed load."""

@@ -54,6 +54,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spinbeam.core.errors import ConfigError
+from spinbeam.core.registry import LOAD_TYPES
 from spinbeam.discretisation.eigen import Modes
 from spinbeam.discretisation.matrices import RitzMatrices, _gauss, assemble, field_maps
 from spinbeam.discretisation.steady import SteadySpin
@@ -507,22 +508,38 @@ class ExactEquations(RitzEquations):
 
     # ------------------------------------------------------------------ loads
     def _exact_load_terms(self) -> list[FloatArray]:
-        """Per timed load (in :meth:`_timed_loads`' order), the part of its moment about the
-        hub axis that the deformation adds: ``F u(L)`` for a tip force, ``∫ f u dx`` for a
-        distributed load, 0 for a tip moment (the loads keep their direction in the hub
-        frame, transverse to the undeformed beam, at the displaced points they act on)."""
-        m = self.exact
-        tip = np.asarray(m.rows["tip_axial_displacement"], dtype=float)
+        """Per timed load (in :meth:`_timed_loads`' order), the row with which the
+        deformation adds to its moment about the hub axis, as its load type declares it:
+        ``u(L)`` for a tip force, ``∫ f u dx`` for a distributed load, 0 for a tip moment
+        (the loads keep their direction in the hub frame, transverse to the undeformed beam,
+        at the displaced points they act on)."""
         out = []
         for name, _g, _vector, _arm in self._load_terms:
-            if name == "tip_force":
-                out.append(tip)
-            elif name == "tip_moment":
-                out.append(np.zeros(m.size))
-            else:
-                assert self.loads is not None
-                x = m.quadrature_points()
-                out.append(m.axial_load(self.loads.load_density(x, self.case.beam.length)))
+            load = LOAD_TYPES.get(name)
+            if load.deformed_arm is None:
+                raise ConfigError(
+                    f"loads.{name}",
+                    "a load the 'exact' variant can take (this load type declares no exact "
+                    "kinematics; use a small-deflection variant)",
+                )
+            out.append(np.array(load.deformed_arm(self.exact, self.case), dtype=float))
+        return out
+
+    def load_input(self, name: str, e: FloatArray | None = None) -> FloatArray:
+        """A unit load's generalised force on ``y = [θ; e]`` about the deformed state ``e``:
+        its moment arm grows by the load type's deformed arm ``r · e``.
+
+        Parameters
+        ----------
+        name
+            A registered load type.
+        e
+            The elastic state about which the model is linearised (``None``: straight).
+        """
+        out = super().load_input(name, e)
+        load = LOAD_TYPES.get(name)
+        if e is not None and load.deformed_arm is not None:
+            out[0] += float(np.asarray(load.deformed_arm(self.exact, self.case), float) @ e)
         return out
 
     def gravity_force(self, theta: FloatArray, e: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -690,13 +707,13 @@ class ExactEquations(RitzEquations):
 
     def operating_point(
         self, spin_rate: float, angle: float | None = None, *, loaded: bool = True
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """The exact equations linearised on ``y = [θ; e]`` about steady spin at
         ``spin_rate`` under the static loads (gravity at hub angle ``angle``; ``None``:
-        none): ``(e*, M, C, K, b_F)`` with ``M δÿ + C δẏ + K δy`` the change of the
-        residual's rows (the hub row without the applied torque) and the equilibrium
-        ``e*`` of :meth:`spin_equilibrium`. ``b_F`` is a unit tip force's generalised force
-        there (its hub row the arm ``R + L + u(L)``).
+        none): ``(e*, M, C, K)`` with ``M δÿ + C δẏ + K δy`` the change of the residual's
+        rows (the hub row without the applied torque) and the equilibrium ``e*`` of
+        :meth:`spin_equilibrium`. A unit load's generalised force there is
+        :meth:`load_input` at ``e*`` (a tip force's hub row the arm ``R + L + u(L)``).
 
         Parameters
         ----------
@@ -736,10 +753,7 @@ class ExactEquations(RitzEquations):
             stiffness[0, 0] -= float(d_tt[0])
             stiffness[0, 1:] -= d_te[0]
             stiffness[1:, 0] -= d_et[:, 0]
-        vector, arm = self.unit_load("tip_force")  # its arm grows by u(L) as the beam bends
-        tip_axial = np.asarray(m.rows["tip_axial_displacement"], dtype=float)
-        b_force = np.concatenate([[arm + float(tip_axial @ e)], vector])
-        return e, mass, damping, stiffness, b_force
+        return e, mass, damping, stiffness
 
     def about_spin(self, spin_rate: float) -> SteadySpin:
         """The exact equations linearised about steady spin at ``spin_rate`` (rad/s): about
@@ -756,7 +770,7 @@ class ExactEquations(RitzEquations):
             The steady hub rate Ω (rad/s).
         """
         rate = float(spin_rate)
-        _e, mass, damping, stiffness, _force = self.operating_point(rate, loaded=False)
+        _e, mass, damping, stiffness = self.operating_point(rate, loaded=False)
         elastic = stiffness[1:, 1:]
         gyro = damping[1:, 1:] if np.any(damping[1:, 1:]) else None  # 2ΩS and C_e
         if not self.free_hub:

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from spinbeam.core.registry import VARIANTS
 from spinbeam.discretisation.matrices import RitzMatrices, assemble
 from spinbeam.physics.equations import RitzEquations
 
@@ -22,8 +23,6 @@ FloatArray = NDArray[np.float64]
 def variant_table() -> str:
     """The Markdown table of the registered variants (name, ``K_c``, what it is, what it is
     for) for the docs."""
-    from spinbeam.core.registry import VARIANTS
-
     lines = [
         "| `variant` | K_c (in-plane) | what it is | use it for |",
         "|---|---|---|---|",
