@@ -1051,15 +1051,17 @@ class RitzRemainder:
                 return np.full(2, np.inf), np.zeros((1, 1))
             return np.ascontiguousarray(poly.breaks[0]), np.ascontiguousarray(poly.table[0])
 
+        from spinbeam.physics import _ritz_compiled  # optional (numba)
+
         n = self.kc.shape[1]
         cdiag = np.diag(self.cdamp[0]) if self.cdamp is not None else np.zeros(n)
-        return CompiledRemainder(
-            self.free_hub, has_rate, full,
-            np.ascontiguousarray(self.kc[0]), np.ascontiguousarray(self.ainv[0]),
-            np.ascontiguousarray(self.lam[:, 0]), np.ascontiguousarray(self.hub[:, 0]),
-            float(self.hub_norm[0]), np.ascontiguousarray(cdiag),
-            *table(self.rate_poly), *table(self.torque_poly),
+        real, ints = _ritz_compiled.pack(
+            free_hub=self.free_hub, has_rate=has_rate, full=full,
+            kc=self.kc[0], ainv=self.ainv[0], lam2=self.lam[:, 0], hub=self.hub[:, 0],
+            hub_norm=float(self.hub_norm[0]), cdiag=cdiag,
+            rate=table(self.rate_poly), torque=table(self.torque_poly),
         )  # fmt: skip
+        return CompiledRemainder(_ritz_compiled.remainder, real, ints)
 
     def _scalar(
         self, poly: BatchPiecewise | None, functions: list[Any], t: FloatArray, cases: IntArray

@@ -3,10 +3,15 @@
 They implement, for one case, exactly what the NumPy reference does (:mod:`.etd`,
 :mod:`.controller`, :mod:`.driver`): the ETDRK4 step with exact polynomial forcing and its
 embedded error estimate, the local error control on the step-size ladder, stops, the
-divergence monitor, and the dense output, with the remainder given in the form of
-:class:`~spinbeam.solvers.problem.CompiledRemainder` (built by the physics side, which
-decides whether its remainder has that form).
+divergence monitor, and the dense output. The remainder is the physics side's compiled
+function of signature :data:`REMAINDER`, called with its own data
+(:class:`~spinbeam.solvers.problem.CompiledRemainder`): nothing here knows what it computes.
 ``tests/test_kernel.py`` pins the two to agree.
+
+:func:`advance` takes its arguments packed (the oscillators, the forcing, the remainder, the
+settings, the step record); :func:`ready` compiles it once for :data:`ADVANCE` and loads it
+from numba's cache afterwards (a function argument must be typed as a first-class function
+for the kernel to be cached).
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ import math
 
 import numba
 import numpy as np
+from numba import types as nt
 
 _SMALL = 1.5
 _TERMS = 26
@@ -26,6 +32,34 @@ OK, DIVERGED, NONFINITE, STEP_LIMIT, GUARDED, FULL = 0, 1, 2, 3, 4, 9
 #: fused, so that LLVM vectorises them); no assumption about NaN or infinity, which the
 #: divergence checks rely on.
 _FAST = {"reassoc", "contract"}
+#: The same licence, for the physics side's compiled remainders.
+FAST_MATH = _FAST
+
+_F1, _F2, _F3 = nt.float64[::1], nt.float64[:, ::1], nt.float64[:, :, ::1]
+_I1 = nt.int64[::1]
+#: A compiled remainder: ``remainder(t, u, g, real, ints, work)`` writes the velocity part
+#: ``g`` (N,) of ``r = [0; g]`` at time ``t`` and state ``u`` (2N,), from its data ``real``
+#: and ``ints`` and a scratch array ``work``.
+REMAINDER = nt.void(nt.float64, _F1, _F1, _F1, _I1, _F1)
+#: :func:`advance`'s signature (its argument groups are described there).
+ADVANCE = nt.Tuple((nt.int64, nt.int64, nt.int64, nt.float64))(
+    nt.UniTuple(_F1, 4),  # modes: ω, ζ and the error weights (elastic, rigid)
+    _F1,  # u0
+    nt.Tuple((_F2, _F2, _F3, _I1)),  # forcing: vectors, breaks, tables, degrees
+    nt.FunctionType(REMAINDER),  # the remainder
+    nt.Tuple((_F1, _I1, _F1)),  # its data: real, ints, work
+    _F1,  # stops (the last is t_end)
+    nt.UniTuple(_F1, 2),  # the monitor and guard rows
+    _F1,  # settings (SETTINGS)
+    nt.Tuple((_F1, _F1, _F2, nt.boolean[::1], _F3, _F3)),  # record: t, h, u, staged, c, tay
+    _F1,  # resume
+    _F1,  # u_resume
+)
+#: The order of :func:`advance`'s ``settings``.
+SETTINGS = (
+    "zero_after", "limit", "guard_limit", "rtol", "floor", "max_steps", "h0", "hmax",
+    "longest", "share", "top",
+)  # fmt: skip
 
 
 @numba.njit(cache=True)
@@ -179,49 +213,6 @@ def _poly(breaks, table, t, order, out):
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _remainder(
-    t, u, g, n, free_hub, has_rate, full, kc, ainv, lam2, hub, hub_norm, cdiag, rb, rt, qb, qt, tmp1
-):
-    """The v-part of the remainder into g (the x-part is zero)."""
-    for k in range(n):
-        g[k] = 0.0
-    if not has_rate and not full:
-        return
-    if free_hub:
-        rate = 0.0
-        for k in range(n):
-            rate += hub[k] * u[n + k]
-    else:
-        _poly(rb, rt, t, 0, tmp1)
-        rate = tmp1[0]
-    r2 = rate * rate
-    if has_rate:
-        for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += kc[i, j] * u[j]
-            g[i] = -r2 * acc
-    if full and free_hub:
-        s = 0.0
-        q = 0.0
-        for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += ainv[i, j] * u[j]
-            s += u[i] * acc
-            q += u[n + i] * acc
-        _poly(qb, qt, t, 0, tmp1)
-        torque = tmp1[0]
-        num = 0.0
-        for k in range(n):
-            total = g[k] + (torque - 2.0 * rate * q) * hub[k]
-            num += hub[k] * (total - lam2[k] * u[k] - cdiag[k] * u[n + k])
-        accel = num / (1.0 + s * hub_norm)
-        for k in range(n):
-            g[k] -= (2.0 * rate * q + s * accel) * hub[k]
-
-
-@numba.njit(cache=True, fastmath=_FAST)
 def _norms(d, wel, wrig):
     el = 0.0
     rig = 0.0
@@ -280,52 +271,7 @@ def _lookup(cache_h, cache_n, h):
 
 
 @numba.njit(cache=True)
-def advance(
-    omega,
-    zeta,
-    wel,
-    wrig,
-    u0,
-    fvec,
-    pbreaks,
-    ptable,
-    pdeg,
-    free_hub,
-    has_rate,
-    full,
-    kc,
-    ainv,
-    lam2,
-    hub,
-    hub_norm,
-    cdiag,
-    rb,
-    rt,
-    qb,
-    qt,
-    zero_after,
-    stops,
-    mon,
-    limit,
-    guard,
-    guard_limit,
-    rtol,
-    floor,
-    max_steps,
-    h0,
-    hmax,
-    longest,
-    share,
-    top,
-    rec_t,
-    rec_h,
-    rec_u,
-    rec_staged,
-    rec_c,
-    rec_tay,
-    resume,
-    u_resume,
-):
+def advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record, resume, u_resume):
     """Integrate one case from 0 through ``stops`` (the last is t_end); record every
     accepted step. Returns (status, steps, rejected, t reached).
 
@@ -336,6 +282,14 @@ def advance(
     the rows so far, it goes on exactly as if the record had been large enough. ``resume``
     all zeros is a fresh start. A run that stops early (non-finite, past the divergence
     limit, or guarded) leaves the state where it stopped in ``u_resume``."""
+    omega, zeta, wel, wrig = modes
+    fvec, pbreaks, ptable, pdeg = forcing
+    rreal, rints, rwork = rdata
+    mon, guard = rows
+    rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay = record
+    zero_after, limit, guard_limit = settings[0], settings[1], settings[2]
+    rtol, floor, max_steps, h0 = settings[3], settings[4], int(settings[5]), settings[6]
+    hmax, longest, share, top = settings[7], settings[8], settings[9], int(settings[10])
     n = omega.size
     d = 2 * n
     nf = fvec.shape[0]
@@ -440,72 +394,15 @@ def advance(
             _apply(half, 0, w2, c2, u, half_u, 1.0)
             _apply_forcing(fhalf, tay, pdeg, hh, half_u, forcing_sum)
             # the stages (the remainder acts on the velocities only: r = [0; g])
-            _remainder(
-                t,
-                u,
-                gu,
-                n,
-                free_hub,
-                has_rate,
-                full,
-                kc,
-                ainv,
-                lam2,
-                hub,
-                hub_norm,
-                cdiag,
-                rb,
-                rt,
-                qb,
-                qt,
-                tmp1,
-            )
+            remainder(t, u, gu, rreal, rints, rwork)
             for i in range(d):
                 a[i] = half_u[i]
             _apply_v(half, 1, c2, gu, a, hh)
-            _remainder(
-                tm,
-                a,
-                ga,
-                n,
-                free_hub,
-                has_rate,
-                full,
-                kc,
-                ainv,
-                lam2,
-                hub,
-                hub_norm,
-                cdiag,
-                rb,
-                rt,
-                qb,
-                qt,
-                tmp1,
-            )
+            remainder(tm, a, ga, rreal, rints, rwork)
             for i in range(d):
                 b[i] = half_u[i]
             _apply_v(half, 1, c2, ga, b, hh)
-            _remainder(
-                tm,
-                b,
-                gb,
-                n,
-                free_hub,
-                has_rate,
-                full,
-                kc,
-                ainv,
-                lam2,
-                hub,
-                hub_norm,
-                cdiag,
-                rb,
-                rt,
-                qb,
-                qt,
-                tmp1,
-            )
+            remainder(tm, b, gb, rreal, rints, rwork)
             for f in range(nf):
                 _poly(pbreaks[f], ptable[f], tm, pdeg[f], tmp1)
                 for m in range(pdeg[f] + 1):
@@ -517,26 +414,7 @@ def advance(
             _apply(half, 0, w2, c2, a, c, 1.0)
             _apply_forcing(fhalf, tay_mid, pdeg, hh, c, forcing_sum)
             _apply_v(half, 1, c2, g, c, hh)
-            _remainder(
-                t + size,
-                c,
-                gc,
-                n,
-                free_hub,
-                has_rate,
-                full,
-                kc,
-                ainv,
-                lam2,
-                hub,
-                hub_norm,
-                cdiag,
-                rb,
-                rt,
-                qb,
-                qt,
-                tmp1,
-            )
+            remainder(t + size, c, gc, rreal, rints, rwork)
             # u⁺ = E(h)u + Q + h[(φ₁ − 3φ₂ + 4φ₃) r_u + (2φ₂ − 4φ₃)(r_a + r_b) + (4φ₃ − φ₂) r_c]
             # error = h[(4φ₃ − 2φ₂)(r_u + r_c) + (2φ₂ − 4φ₃)(r_a + r_b)]
             for k in range(n):
@@ -643,6 +521,26 @@ def advance(
                 h = proposed
             elif factor < 1.0:
                 h = min(h, proposed)
+
+
+_ADVANCE = advance  # the dispatcher itself (a test may wrap the module's name)
+
+
+def ready() -> None:
+    """Compile :func:`advance` for :data:`ADVANCE` (or load it from numba's cache), once;
+    further types are refused rather than compiled, so that a remainder function is always
+    passed as a first-class function, which keeps the kernel cacheable."""
+    if not _ADVANCE.signatures:
+        _ADVANCE.compile(ADVANCE)
+        _ADVANCE.disable_compile()
+
+
+@numba.njit(cache=True)  # typed as REMAINDER when advance calls it
+def zero_remainder(t, u, g, real, ints, work):
+    """The remainder of a problem without one (never called: such problems take exact
+    steps)."""
+    for k in range(g.size):
+        g[k] = 0.0
 
 
 @numba.njit(cache=True)

@@ -167,8 +167,14 @@ def integrate_compiled(
     else:
         nf_used = nf
     r = problem.remainder
-    form = CompiledRemainder.none(n) if r is None else r.compiled()
+    form = CompiledRemainder.none() if r is None else r.compiled()
     assert form is not None, "integrate_compiled needs supports(problem)"
+    function = k.zero_remainder if form.function is None else form.function
+    rdata = (
+        np.ascontiguousarray(form.real, dtype=float),
+        np.ascontiguousarray(form.ints, dtype=np.int64),
+        np.zeros(max(int(form.work), 1)),
+    )
     stops = [*sorted({float(x) for x in problem.stops[0] if 0.0 < x < t_end}), t_end]
     stop_array = np.asarray(stops)
     zero_after = float(problem.zero_after[0]) if problem.zero_after is not None else math.inf
@@ -206,14 +212,34 @@ def integrate_compiled(
     resume = np.zeros(9)
     u_resume = np.empty(2 * n)
     start_u = u0
+    values = {
+        "zero_after": zero_after, "limit": limit, "guard_limit": guard_limit, "rtol": rtol,
+        "floor": floor, "max_steps": max_steps, "h0": h0, "hmax": hmax, "longest": longest,
+        "share": NEGLIGIBLE_REMAINDER, "top": top,
+    }  # fmt: skip
+    settings = np.array([float(values[name]) for name in k.SETTINGS])
+    modes = (omega, zeta, wel, wrig)
+    forcing = (
+        np.ascontiguousarray(fvec), np.ascontiguousarray(pbreaks),
+        np.ascontiguousarray(ptable), np.ascontiguousarray(pdeg, dtype=np.int64),
+    )  # fmt: skip
+    k.ready()
     advance: Any = k.advance
     while True:
+        record = (rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay)
         code, steps, rejected, t_reached = advance(
-            omega, zeta, wel, wrig, start_u, fvec, pbreaks, ptable, pdeg, *form.arguments(),
-            zero_after, stop_array, mon, limit, guard, guard_limit, rtol, floor, max_steps, h0,
-            hmax, longest, NEGLIGIBLE_REMAINDER, top, rec_t, rec_h, rec_u, rec_staged, rec_c,
-            rec_tay, resume, u_resume,
-        )  # fmt: skip
+            modes,
+            start_u,
+            forcing,
+            function,
+            rdata,
+            stop_array,
+            (mon, guard),
+            settings,
+            record,
+            resume,
+            u_resume,
+        )
         if code != k.FULL:
             break
         capacity *= 4

@@ -34,51 +34,31 @@ IntArray = NDArray[np.intp]
 
 @dataclass(frozen=True, eq=False)
 class CompiledRemainder:
-    """A one-case remainder in the form the compiled kernel evaluates
-    (:mod:`spinbeam.solvers._compiled`): ``r = [0; g]`` with
+    """A one-case remainder ``r = [0; g(t, u)]`` in the compiled kernel's form: a numba
+    function of signature :data:`spinbeam.solvers._compiled.REMAINDER`,
+    ``function(t, u, g, real, ints, work)``, and the data it reads. The physics side writes
+    the function and lays out its data (e.g. :mod:`spinbeam.physics._ritz_compiled`); the
+    solver layer only passes them on.
 
-        g = −(θ̇² K_c x) − (hub coupling)
-
-    given by its matrices and scalar tables, whatever physics produced them. The physics
-    side builds it (:meth:`Remainder.compiled`); the solver layer only reads it.
-
-    ``free_hub``: the hub acceleration follows from a torque (hub row ``hub``, its norm
-    ``hub_norm``); ``has_rate``: the θ̇² terms act (``kc``, the modal ``K_c``); ``full``: the
-    deformation-dependent hub inertia (``ainv``); ``lam2`` the modal ω², ``cdiag`` the modal
-    damping's diagonal; ``rate_*``/``torque_*`` the piecewise-polynomial θ̇(t) (velocity
-    drive) and M(t) (torque drive) as break and coefficient tables (``inf`` breaks: none).
+    Attributes
+    ----------
+    function
+        The compiled remainder (``None``: no remainder).
+    real, ints
+        Its data: float64 and int64 arrays, laid out as ``function`` reads them.
+    work
+        The length of the scratch array it is given.
     """
 
-    free_hub: bool
-    has_rate: bool
-    full: bool
-    kc: FloatArray
-    ainv: FloatArray
-    lam2: FloatArray
-    hub: FloatArray
-    hub_norm: float
-    cdiag: FloatArray
-    rate_breaks: FloatArray
-    rate_table: FloatArray
-    torque_breaks: FloatArray
-    torque_table: FloatArray
+    function: Any
+    real: FloatArray
+    ints: NDArray[np.int64]
+    work: int = 1
 
     @classmethod
-    def none(cls, n: int) -> CompiledRemainder:
-        """The form of "no remainder" for ``n`` modes."""
-        zero = np.zeros(n)
-        square = np.zeros((n, n))
-        no_breaks, no_table = np.full(2, np.inf), np.zeros((1, 1))
-        return cls(False, False, False, square, square, zero, zero, 0.0, zero,
-                   no_breaks, no_table, no_breaks, no_table)  # fmt: skip
-
-    def arguments(self) -> tuple[Any, ...]:
-        """The kernel's remainder arguments, in its order."""
-        return (
-            self.free_hub, self.has_rate, self.full, self.kc, self.ainv, self.lam2, self.hub,
-            self.hub_norm, self.cdiag, self.rate_breaks, self.rate_table, self.torque_breaks,
-            self.torque_table,
-        )  # fmt: skip
+    def none(cls) -> CompiledRemainder:
+        """The form of "no remainder"."""
+        return cls(None, np.zeros(1), np.zeros(1, dtype=np.int64))
 
 
 class Remainder(Protocol):
