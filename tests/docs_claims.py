@@ -192,6 +192,24 @@ def _southwell():
     return float(southwell("paper-hL0.10", count=1)[0])
 
 
+@claim("southwell-exact", "printed")
+def _southwell_exact():
+    import numpy as np
+
+    from spinbeam.analyses.modal import campbell
+
+    return float(campbell("paper-hL0.10", np.array([0.0]), count=1, variant="exact").derivatives[0])
+
+
+@claim("exact-coriolis-drop", "printed")
+def _coriolis_drop():
+    from spinbeam.analyses.modal import natural_frequencies
+
+    exact = natural_frequencies("paper-hL0.10", 200.0, count=1, variant="exact")
+    paper = natural_frequencies("paper-hL0.10", 200.0, count=1)
+    return 1.0 - float(exact.frequencies[0]) / float(paper.frequencies[0])  # a fraction
+
+
 # ---------------------------------------------------------------- laws of the variants
 def _jacobi_imbalance(variant: str) -> float:
     """h − h(0) − ∫ M θ̇ dt relative to the work, the worst drive (tests/test_simulate.py)."""
@@ -451,6 +469,8 @@ DEFINED: dict[str, dict[str, str]] = {
     "docs/model.md": {
         "0.15": "the span of the energy-balance test run (an input; the limit is checked)",
         "1 %": "the level the warning is set at",
+        "0.1": "h/L of the paper's beam (an input)",
+        "200": "the spin rate of the comparison (an input)",
     },
     "docs/control.md": {
         # the tolerances of the tests the text names next to them

@@ -146,3 +146,67 @@ def test_tidy_csv_and_dataframe(tmp_path):
     assert len(lines) == 1 + 3 * 3 and lines[1] == "0.0,0,0.0,0.0,rigid,True,0.0"
     frame = fan.to_dataframe()
     assert set(frame["mode"]) == {0, 1, 2}
+
+
+# --------------------------------------------- the exact beam about its stretched state
+def test_the_exact_beam_at_rest_has_the_straight_beams_bending_modes_and_its_axial_ones():
+    paper = natural_frequencies("paper-hL0.10", 0.0, count=3)
+    exact = natural_frequencies("paper-hL0.10", 0.0, variant="exact")
+    bending = [k for k, kind in enumerate(exact.kinds) if kind == "elastic"][:3]
+    np.testing.assert_allclose(exact.frequencies[bending], paper.frequencies, rtol=1e-9)
+    assert "axial" in exact.kinds  # the exact beam's third field
+    w, _psi = exact.shapes()
+    assert np.allclose(np.abs(w[bending]).max(axis=1), 1.0)
+
+
+@pytest.mark.parametrize("free_hub", [False, True])
+def test_exact_modes_at_spin_are_its_linearisation_about_the_stretched_equilibrium(free_hub):
+    # the same linear model as `linearize` (Coriolis coupling of the axial and bending
+    # motion included), which no small-deflection variant has: the first clamped mode sits
+    # 0.2 % below paper's at 200 rad/s (the free hub's 0.07 % above)
+    config = {"preset": "paper-hL0.10", "model": {"variant": "exact"}}
+    drive = "torque" if free_hub else "velocity"
+    model = spinbeam.linearize(config, spin_rate=200.0, drive=drive)
+    poles = np.linalg.eigvals(model.A)
+    expected = np.sort(np.abs(poles[poles.imag > 1e-6]))[:4]
+    exact = natural_frequencies(config, 200.0, free_hub=free_hub)
+    elastic = exact.frequencies[np.array(exact.kinds) != "rigid"][:4]
+    np.testing.assert_allclose(elastic, expected, rtol=1e-9)
+    paper = natural_frequencies("paper-hL0.10", 200.0, count=1, free_hub=free_hub)
+    change = elastic[0] / paper.frequencies[-1] - 1.0
+    assert change == pytest.approx(7e-4 if free_hub else -2.0e-3, abs=2e-4)
+
+
+def test_a_steadily_spinning_exact_beam_rings_at_its_modal_frequency_not_papers():
+    from spinbeam.core.spectral import dominant_frequency
+
+    spin = {"preset": "paper-hL0.10", "model": {"variant": "exact", "terms": 8}}
+    run = spinbeam.run(
+        {
+            **spin,
+            "model": {"variant": "exact", "terms": 8, "drive": "velocity"},
+            "maneuver": {"profile": "constant", "rate": 200.0},
+            "initial": {"modal_amplitudes": [0.002]},
+            "simulation": {"t_end": 0.2, "dt": 2e-5},
+        }
+    )
+    ringing = dominant_frequency(run.t, run.tip_deflection)
+    exact = float(natural_frequencies(spin, 200.0, count=1).frequencies[0])
+    paper = float(natural_frequencies(spin, 200.0, count=1, variant="paper").frequencies[0])
+    # measured: 310.206 rad/s rung, 310.228 exact's first mode, 310.838 paper's
+    assert abs(ringing - exact) < 0.1 * abs(paper - exact)
+
+
+def test_an_exact_campbell_diagram_tracks_its_branches_below_papers():
+    rates = np.linspace(0.0, 300.0, 7)
+    paper = campbell("paper-hL0.10", rates, count=2)
+    exact = campbell("paper-hL0.10", rates, count=2, variant="exact")
+    assert exact.mac.min() > 0.99
+    assert np.all(exact.frequencies[1:, 0] < paper.frequencies[1:, 0])
+    np.testing.assert_allclose(exact.frequencies[0], paper.frequencies[0], rtol=1e-9)
+    # the Southwell coefficient dω²/dΩ² of the first branch: the difference quotient at
+    # the first rate against the frequencies at 30 rad/s
+    at = natural_frequencies("paper-hL0.10", 30.0, count=1, variant="exact").eigenvalues[0]
+    slope = (at - exact.eigenvalues[0, 0]) / 30.0**2
+    assert exact.derivatives[0] == pytest.approx(slope, rel=2e-3)
+    assert exact.derivatives[0] < 0.97 * paper.derivatives[0]

@@ -53,6 +53,7 @@ from spinbeam.discretisation.eigen import (
     damping_matrix,
     free_hub_modes,
     generalized_modes,
+    gyroscopic_modes,
 )
 from spinbeam.discretisation.matrices import RitzMatrices, assemble
 from spinbeam.discretisation.steady import spin_stiffness
@@ -111,6 +112,42 @@ def _system(m: RitzMatrices, variant: str, spin_rate: float, free_hub: bool) -> 
     if free_hub:
         return free_hub_modes(stiffness, m.mass, m.coupling, m.rigid_inertia)
     return generalized_modes(stiffness, m.mass)
+
+
+def _deformed(
+    case: Case, spin_rate: float, free_hub: bool
+) -> tuple[RitzMatrices, Modes, NDArray[np.complex128] | None]:
+    """A large-deflection variant linearised about its own steady spin (the geometrically
+    exact beam about its stretched equilibrium, :meth:`about_spin`): its matrices, its
+    undamped modes with the Coriolis coupling (the skew part of the velocity matrix) and,
+    with ``[damping]``, each mode's eigenvalue with the damping too."""
+    variant = VARIANTS.get(case.model.variant)
+    eom = variant.equations(case.with_model(drive="torque" if free_hub else "velocity"))
+    system = eom.about_spin(spin_rate)
+    d = system.mass.shape[0]
+    velocity = np.zeros((d, d)) if system.damping is None else system.damping
+    gyroscopic = 0.5 * (velocity - velocity.T)
+    modes, _ = gyroscopic_modes(system.stiffness, system.mass, gyroscopic, free_hub=free_hub)
+    damped = None
+    if case.damping is not None:
+        _, damped = gyroscopic_modes(system.stiffness, system.mass, velocity, free_hub=free_hub)
+    return system.matrices, modes, damped
+
+
+def _kinds(modes: Modes, m: RitzMatrices, free_hub: bool) -> tuple[str, ...]:
+    """``rigid``, ``elastic`` or (coordinates ``a…``: the exact beam's axial block holds
+    most of its kinetic energy) ``axial``, per mode."""
+    axial = np.array([name.startswith("a") for name in m.coordinate_names])
+    if free_hub:
+        axial = np.concatenate([[False], axial])
+    out = []
+    for k, rigid in enumerate(modes.rigid):
+        v = modes.vectors[:, k]
+        share = (
+            float(v[axial] @ (modes.mass[np.ix_(axial, axial)] @ v[axial])) if axial.any() else 0.0
+        )
+        out.append("rigid" if rigid else ("axial" if share > 0.5 else "elastic"))
+    return tuple(out)
 
 
 def _warn_rounding(modes: Modes, case: Case) -> None:
@@ -384,7 +421,7 @@ def _rows(
         out.append(
             {
                 "spin_rate": float(spin_rate),
-                "mode": k - first_elastic + 1 if kind == "elastic" else 0,
+                "mode": k - first_elastic + 1 if kind != "rigid" else 0,
                 "frequency_rad_s": float(f),
                 "frequency_hz": float(f) / (2 * math.pi),
                 "kind": kind,
@@ -428,13 +465,17 @@ def natural_frequencies(
     spin_rate = _check_rate(spin_rate)
     count = _check_count(count)
     case = _case(config, model)
-    m = assemble(case.beam, case.hub, case.tip, case.model)
-    modes = _system(m, case.model.variant, spin_rate, free_hub)
-    _warn_rounding(modes, case)
+    if VARIANTS.get(case.model.variant).large_deflection:
+        m, modes, clam = _deformed(case, spin_rate, free_hub)
+        zeta = None if clam is None else -np.real(clam) / np.maximum(np.abs(clam), 1e-300)
+    else:
+        m = assemble(case.beam, case.hub, case.tip, case.model)
+        modes = _system(m, case.model.variant, spin_rate, free_hub)
+        _warn_rounding(modes, case)
+        c = damping_matrix(case.damping, m.stiffness, m.mass)
+        zeta, clam = damped_spectrum(modes, c, free_hub) if c is not None else (None, None)
     lam, vec = modes.eigenvalues, modes.vectors
-    kinds = tuple("rigid" if r else "elastic" for r in modes.rigid)
-    c = damping_matrix(case.damping, m.stiffness, m.mass)
-    zeta, clam = damped_spectrum(modes, c, free_hub) if c is not None else (None, None)
+    kinds = _kinds(modes, m, free_hub)
     if count is not None:
         keep = count + (1 if free_hub else 0)
         lam, vec, kinds = lam[:keep], vec[:, :keep], kinds[:keep]
@@ -681,27 +722,45 @@ def campbell(
     if rates.size > 1 and np.any(np.diff(rates) <= 0.0):
         raise ConfigError("spin_rates", "strictly increasing spin rates", spin_rates)
     case = _case(config, model)
-    m = assemble(case.beam, case.hub, case.tip, case.model)
     variant = case.model.variant
-    first = _system(m, variant, float(rates[0]), free_hub)
-    _warn_rounding(first, case)
+    deformed = VARIANTS.get(variant).large_deflection
+
+    def system(rate: float) -> Modes:
+        return (
+            _deformed(case, rate, free_hub)[1] if deformed else _system(m, variant, rate, free_hub)
+        )
+
+    if deformed:  # about the stretched equilibrium at each rate, the Coriolis terms included
+        m = _deformed(case, float(rates[0]), free_hub)[0]
+    else:
+        m = assemble(case.beam, case.hub, case.tip, case.model)
+    first = system(float(rates[0]))
+    if not deformed:
+        _warn_rounding(first, case)
     size = first.eigenvalues.size
     lam = np.empty((rates.size, size))
     mac = np.ones((rates.size, size))
     lam[0] = first.eigenvalues
     tracked = first.vectors
-    kinds = tuple("rigid" if r else "elastic" for r in first.rigid)
-    kc = VARIANTS.get(variant).centrifugal(m)
-    kc_full = np.pad(kc, ((1, 0), (1, 0))) if free_hub else kc
-    derivatives = np.einsum("ij,ij->j", tracked, kc_full @ tracked)
-    for i in range(1, rates.size):
-        modes = _system(m, variant, float(rates[i]), free_hub)
-        score = _mac(tracked, modes.vectors, first.mass)
+    kinds = _kinds(first, m, free_hub)
+
+    def matched(modes: Modes, previous: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        score = _mac(previous, modes.vectors, first.mass)
         rows, cols = linear_sum_assignment(-score)
         order = cols[np.argsort(rows)]
-        lam[i] = modes.eigenvalues[order]
-        mac[i] = score[np.arange(size), order]
-        tracked = modes.vectors[:, order]
+        return modes.eigenvalues[order], score[np.arange(size), order], modes.vectors[:, order]
+
+    if deformed:  # dω²/dΩ² at the first rate, by a difference over a small step in Ω²
+        positive = first.eigenvalues[first.eigenvalues > 0.0]
+        step = 1e-2 * math.sqrt(float(positive.min())) if positive.size else 1.0  # rad/s
+        near = math.sqrt(float(rates[0]) ** 2 + step**2)
+        derivatives = (matched(system(near), tracked)[0] - first.eigenvalues) / step**2
+    else:
+        kc = VARIANTS.get(variant).centrifugal(m)
+        kc_full = np.pad(kc, ((1, 0), (1, 0))) if free_hub else kc
+        derivatives = np.einsum("ij,ij->j", tracked, kc_full @ tracked)
+    for i in range(1, rates.size):
+        lam[i], mac[i], tracked = matched(system(float(rates[i])), tracked)
     keep = size if count is None else count + (1 if free_hub else 0)
     return CampbellResult(
         spin_rates=rates,

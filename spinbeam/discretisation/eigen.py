@@ -16,6 +16,7 @@ measured against the exact frequency equation, within a factor of 3 from S = 35 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from typing import Any
@@ -34,6 +35,7 @@ __all__ = [
     "damping_matrix",
     "free_hub_modes",
     "generalized_modes",
+    "gyroscopic_modes",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -168,6 +170,71 @@ def free_hub_modes(
         mass=full_mass,
         inner=elastic,
     )
+
+
+def gyroscopic_modes(
+    stiffness: FloatArray, mass: FloatArray, damping: FloatArray, *, free_hub: bool = False
+) -> tuple[Modes, NDArray[np.complex128]]:
+    """Modes of ``M ÿ + D ẏ + K y = 0`` with a velocity coupling ``D`` (gyroscopic, skew: the
+    Coriolis terms; or with damping), from its first-order form.
+
+    Each mode is one eigenvalue ``λ`` of a pair: the one with ``Im λ > 0`` for an oscillating
+    mode, the positive root of a divergent one; of a pair of real negative roots
+    (overdamped), the slower. Its ``ω²`` is ``Re(−λ²)`` (``|λ|²`` when ``D`` is gyroscopic,
+    negative for a divergent mode) and its vector is the displacement part of the complex
+    eigenvector turned so that its largest entry is real, its real part, ``M``-normalised
+    (the shape at the instant of largest deflection; exact for a real mode). With
+    ``free_hub`` the first coordinate is a free hub's angle (its rows of ``K`` zero): the
+    rigid mode comes first, exactly, with ``ω² = 0``.
+
+    Parameters
+    ----------
+    stiffness, mass, damping
+        ``K``, ``M`` (symmetric, positive definite) and ``D``, on ``y``.
+    free_hub
+        ``y = [θ; e]`` with a free hub.
+
+    Returns
+    -------
+    modes, eigenvalues
+        The modes (lowest first; no rounding estimate) and each one's ``λ``.
+    """
+    d = mass.shape[0]
+    a = np.zeros((2 * d, 2 * d))
+    a[:d, d:] = np.eye(d)
+    solved = np.linalg.solve(mass, np.hstack([stiffness, damping]))
+    a[d:, :d] = -solved[:, :d]
+    a[d:, d:] = -solved[:, d:]
+    offset = 1 if free_hub else 0
+    keep = np.arange(offset, 2 * d)  # a free hub's angle drives nothing: drop it
+    lam, vec = np.linalg.eig(a[np.ix_(keep, keep)])
+    order = np.argsort(np.abs(lam), kind="stable")[offset:]  # and its rate's zero root
+    lam, vec = lam[order], vec[:, order]
+    size = np.abs(lam)
+    upper = np.imag(lam) > 1e-10 * size
+    real = np.abs(np.imag(lam)) <= 1e-10 * size
+    count = d - offset
+    chosen = list(np.flatnonzero(upper))
+    roots = np.flatnonzero(real)
+    roots = roots[np.argsort(-np.real(lam[roots]), kind="stable")]
+    chosen += list(roots[: max(count - len(chosen), 0)])
+    chosen = sorted(chosen[:count], key=lambda i: (size[i], i))
+    lam, vec = lam[chosen], vec[:, chosen]
+    if free_hub:  # the angle of each mode from its rate: θ = θ̇ / λ
+        shapes = np.vstack([vec[d - 1] / lam, vec[: d - 1]])
+    else:
+        shapes = vec[:d]
+    pivot = shapes[np.argmax(np.abs(shapes), axis=0), np.arange(shapes.shape[1])]
+    shapes = np.real(shapes * (np.conj(pivot) / np.abs(pivot)))
+    shapes /= np.sqrt(np.einsum("ik,ij,jk->k", shapes, mass, shapes))
+    omega2 = np.real(-(lam**2))
+    if free_hub:
+        rigid = np.zeros((d, 1))
+        rigid[0, 0] = 1.0 / math.sqrt(mass[0, 0])
+        shapes = np.hstack([rigid, shapes])
+        omega2 = np.concatenate([[0.0], omega2])
+        lam = np.concatenate([[0.0 + 0.0j], lam])
+    return Modes(eigenvalues=omega2, vectors=shapes, mass=mass), lam.astype(complex)
 
 
 def damping_matrix(damping: Any, stiffness: FloatArray, mass: FloatArray) -> FloatArray | None:

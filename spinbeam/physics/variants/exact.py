@@ -26,9 +26,9 @@ __all__ = ["Exact"]
 class Exact(Variant):
     """Large deflection: exact kinematics in the hub frame, axial and shear strains.
 
-    No tension is assumed: the stiffening follows from the kinematics. Linearised about the
-    straight beam at spin rate Ω it reduces, to first order in ``(Ω/ω_axial)²``, to the
-    ``paper`` variant's ``K + Ω²(K_σ − M_e)``, which is what modal analysis uses.
+    No tension is assumed: the stiffening follows from the kinematics. Modal analysis and
+    ``linearize`` linearise it about its stretched equilibrium at the spin rate, with the
+    Coriolis coupling of axial and bending motion (``about_spin``).
     """
 
     name: ClassVar[str] = "exact"
