@@ -210,3 +210,21 @@ def test_an_exact_campbell_diagram_tracks_its_branches_below_papers():
     slope = (at - exact.eigenvalues[0, 0]) / 30.0**2
     assert exact.derivatives[0] == pytest.approx(slope, rel=2e-3)
     assert exact.derivatives[0] < 0.97 * paper.derivatives[0]
+
+
+def test_exact_modes_about_a_large_static_load_are_linearizes_and_gravity_needs_rest():
+    # a tip force holding the slender arm at 0.4 L: the modes about that equilibrium (its
+    # released run rings at the first, tests/test_linearize.py), not the straight beam's
+    from spinbeam.simulation.simulate import equations_of
+
+    slender = {"preset": "paper-hL0.10", "beam": {"height": 0.00725},
+               "model": {"variant": "exact", "terms": 8}}  # fmt: skip
+    _shape, force = equations_of(spinbeam.load_config(slender)).static_tip_load(0.4 * 0.725)
+    loaded = {**slender, "loads": {"tip_force": force}}
+    modes = natural_frequencies(loaded, 0.0, count=2)
+    model = spinbeam.linearize(loaded, 0.0, drive="velocity")
+    np.testing.assert_allclose(modes.frequencies, model.frequencies()[1:3], rtol=1e-7)
+    assert modes.frequencies[0] > 1.1 * natural_frequencies(slender, 0.0, count=1).frequencies[0]
+    heavy = {**slender, "loads": {"gravity": 9.81}}
+    with pytest.raises(ConfigError, match=r"^spin_rate: expected 0 with gravity"):
+        natural_frequencies(heavy, 10.0)

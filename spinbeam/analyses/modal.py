@@ -118,12 +118,27 @@ def _deformed(
     case: Case, spin_rate: float, free_hub: bool
 ) -> tuple[RitzMatrices, Modes, NDArray[np.complex128] | None]:
     """A large-deflection variant linearised about its own steady spin (the geometrically
-    exact beam about its stretched equilibrium, :meth:`about_spin`): its matrices, its
+    exact beam about its stretched equilibrium, :meth:`about_spin`, under the static
+    ``[loads]`` and gravity at the initial hub angle when the case has them): its matrices, its
     undamped modes with the Coriolis coupling (the skew part of the velocity matrix) and,
     with ``[damping]``, each mode's eigenvalue with the damping too."""
     variant = VARIANTS.get(case.model.variant)
     eom = variant.equations(case.with_model(drive="torque" if free_hub else "velocity"))
-    system = eom.about_spin(spin_rate)
+    loads = case.loads if case.loads is not None and case.loads.active else None
+    if loads is not None and loads.gravity and spin_rate != 0.0:
+        raise ConfigError(
+            "spin_rate",
+            "0 with gravity (gravity turns in the hub frame of a spinning beam, which then has "
+            "no static equilibrium to linearise about)",
+            spin_rate,
+        )
+    angle = case.initial.angle if case.initial is not None else 0.0
+    try:
+        system = eom.about_spin(spin_rate, loaded=loads is not None, angle=angle)
+    except ValueError as exc:
+        raise ConfigError(
+            "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
+        ) from None
     d = system.mass.shape[0]
     velocity = np.zeros((d, d)) if system.damping is None else system.damping
     gyroscopic = 0.5 * (velocity - velocity.T)

@@ -755,22 +755,28 @@ class ExactEquations(RitzEquations):
             stiffness[1:, 0] -= d_et[:, 0]
         return e, mass, damping, stiffness
 
-    def about_spin(self, spin_rate: float) -> SteadySpin:
+    def about_spin(
+        self, spin_rate: float, *, loaded: bool = False, angle: float | None = None
+    ) -> SteadySpin:
         """The exact equations linearised about steady spin at ``spin_rate`` (rad/s): about
         the stretched equilibrium :meth:`spin_equilibrium` ``e*``, with the tangent
         stiffness ``∂f/∂e(e*) − Ω² M_t``, the Coriolis coupling ``2Ω S`` (gyroscopic, in
         the damping slot with ``[damping]``'s ``C_e``) and, for a free hub, the hub row of
         the deformed inertia ``m(e*)``, ``b(e*)`` and its Coriolis terms ``±2Ω g(e*)``:
-        :meth:`operating_point` without the loads.
+        :meth:`operating_point`, without the loads unless ``loaded``.
         The frequencies are those the beam rings at after a maneuver that ends at Ω.
 
         Parameters
         ----------
         spin_rate
             The steady hub rate Ω (rad/s).
+        loaded
+            About the equilibrium under the static loads too (their values at t = 0).
+        angle
+            With ``loaded``: the hub angle gravity acts at (rad; ``None``: no gravity).
         """
         rate = float(spin_rate)
-        _e, mass, damping, stiffness = self.operating_point(rate, loaded=False)
+        _e, mass, damping, stiffness = self.operating_point(rate, angle, loaded=loaded)
         elastic = stiffness[1:, 1:]
         gyro = damping[1:, 1:] if np.any(damping[1:, 1:]) else None  # 2ΩS and C_e
         if not self.free_hub:
