@@ -483,7 +483,7 @@ class RitzEquations:
         vector = vector + tip.mass * m.rows["tip_deflection"]
         first += tip.mass * (self.case.hub.radius + beam.length)
         kg = None
-        if getattr(self.variant, "stiffening", False):
+        if self.variant.stiffening:
             x = m.quadrature_points()
             kg = m.axial_matrix(beam.mass_per_length * (beam.length - x) + tip.mass)
         return {
