@@ -340,6 +340,11 @@ def test_a_plug_in_load_type_forces_every_variant_and_is_a_linear_input(plugin, 
     eye = np.eye(plant.A.shape[0])
     gain = (plant.D + plant.C @ np.linalg.solve(s * eye - plant.A, plant.B))[0, column].real
     assert gain == pytest.approx(static / 10.0, rel=1e-4)
+    # a name no load type has is refused, even from Python
+    from spinbeam.inputs.loads import Loads
+
+    with pytest.raises(spinbeam.ConfigError, match=r"^loads\.bogus: expected a registered plug"):
+        Loads(extra=(("bogus", 1.0),))
     # and the config reference documents the key
     from spinbeam.inputs.config import config_reference
 

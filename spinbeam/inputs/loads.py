@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import partial
 from typing import Any, ClassVar
 
@@ -58,6 +58,17 @@ def _distribution(key: str, value: Any) -> tuple[float, ...] | Callable[[Any], A
     if not out:
         raise ConfigError(key, "at least one polynomial coefficient (N/m)", value)
     return out
+
+
+def _extra(key: str, value: Any) -> tuple[tuple[str, TimeFunction], ...]:
+    """``(name, g(t))`` pairs of registered plug-in load types, each ``g`` a time function."""
+    out = []
+    for name, g in value:
+        if name not in _PLUGIN_KEYS:
+            raise ConfigError(f"loads.{name}", "a registered plug-in load type", name)
+        unit = LOAD_TYPES.get(name).unit
+        out.append((str(name), time_function(f"loads.{name}", g, unit=unit)))
+    return tuple(out)
 
 
 class _PluginKeys(Mapping[str, Param]):
@@ -88,6 +99,9 @@ class _PluginKeys(Mapping[str, Param]):
         return len(self._names())
 
 
+_PLUGIN_KEYS = _PluginKeys()
+
+
 @documented
 @dataclass(frozen=True)
 class Loads(Section):
@@ -95,7 +109,7 @@ class Loads(Section):
     holds the plug-in load types' magnitudes, ``(name, g(t))`` in the order given."""
 
     section: ClassVar[str] = "loads"
-    config_extras: ClassVar[Mapping[str, Param]] = _PluginKeys()
+    config_extras: ClassVar[Mapping[str, Param]] = _PLUGIN_KEYS
 
     tip_force: TimeFunction | None = param(
         None,
@@ -144,13 +158,16 @@ class Loads(Section):
         help="Direction of gravity in the inertial frame, measured like θ from the beam at θ = 0.",
     )
 
-    extra: tuple[tuple[str, TimeFunction], ...] = field(default=())
+    extra: tuple[tuple[str, TimeFunction], ...] = param(
+        (),
+        kind="custom",
+        config=False,
+        parser=lambda key, value: _extra(key, value),
+        help="The plug-in load types' magnitudes, (name, g(t)) pairs (their [loads] keys).",
+    )
 
     def __post_init__(self) -> None:
         validate_fields(self, "loads")
-        for name, _g in self.extra:
-            if name not in type(self).config_extras:
-                raise ConfigError(f"loads.{name}", "a registered plug-in load type", name)
 
     @classmethod
     def from_config(cls, values: dict[str, Any], context: dict[str, Any]) -> Loads:
