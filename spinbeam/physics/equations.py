@@ -32,20 +32,19 @@ obeys ``dh/dt = M θ̇ − ėᵀC_e ė`` exactly for the conservative variants.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
 from spinbeam.core.errors import ConfigError
-from spinbeam.core.piecewise import BatchPiecewise, linear_combination
-from spinbeam.core.registry import LOAD_TYPES
+from spinbeam.core.piecewise import BatchPiecewise
 from spinbeam.core.signals import SignalSource
 from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
 from spinbeam.discretisation.matrices import RitzMatrices
 from spinbeam.discretisation.steady import SteadySpin, steady_spin
-from spinbeam.physics import loads as _load_types  # noqa: F401  (registers the built-in loads)
+from spinbeam.physics.forcing import ExternalForcing
 from spinbeam.solvers.driver import Trajectory
 from spinbeam.solvers.linear import Oscillators, oscillators
 from spinbeam.solvers.problem import CompiledRemainder, KnownForcing, ModalProblem
@@ -172,6 +171,9 @@ class RitzEquations:
         The case (for the drive, the maneuver and the options).
     """
 
+    #: what writes the loads, gravity and the hub torque (the exact beam has its own)
+    forcing_type: ClassVar[type[ExternalForcing]] = ExternalForcing
+
     def __init__(self, matrices: RitzMatrices, variant: Any, case: Case) -> None:
         maneuver = case.maneuver
         drive = case.model.drive
@@ -190,7 +192,7 @@ class RitzEquations:
         self.offset = 1 if self.free_hub else 0
         self.initial = case.initial
         self.loads = case.loads if case.loads is not None and case.loads.active else None
-        self.control = case.control
+        self.control = case.control  # the forcing's: what the linear model must know of them
         damping = matrices.damping
         if damping is None and case.damping is not None:
             damping = damping_matrix(case.damping, matrices.stiffness, matrices.mass)
@@ -226,22 +228,12 @@ class RitzEquations:
         self._hub_compliance = float(self._inverse[0, 0])
         self._accel_poly = maneuver.acceleration_polynomial()
         self._rate_poly = maneuver.rate_polynomial()
-        # under a feedback law the maneuver is the reference: no open-loop torque is applied
-        self._pd = self.control is not None and self.control.linear
-        if self._pd:
-            self._torque_poly = self._pd_polynomial()
-        elif self.control is not None:
-            self._torque_poly = None
-        else:
-            self._torque_poly = maneuver.torque_polynomial(self.mu)
         if self.initial is not None:
             self.initial.check(drive, matrices.size)
-        #: the feedback law acts (partly) through the remainder: a callable, or a saturation
-        self._control_state = self.control is not None and (
-            not self._pd or self.control.saturation is not None
-        )
-        self._load_terms = self._timed_loads()
-        self._gravity = self._gravity_terms()
+        self.forcing = self.forcing_type(
+            matrices, variant, case, free_hub=self.free_hub, mu=self.mu,
+            kinematics=self._kinematics,
+        )  # fmt: skip
         #: cases with loads, a feedback law or non-classical damping run one at a time, and
         #: so do those of a variant with its own stepper
         self.stackable = variant.modal and not (
@@ -262,7 +254,7 @@ class RitzEquations:
         cached = self.__dict__.get("_modes")
         if cached is None:
             m = self.matrices
-            if self._pd:  # the PD law's k_p holds the hub: no rigid mode
+            if self.forcing.pd:  # the PD law's k_p holds the hub: no rigid mode
                 cached = generalized_modes(self.stiffness, self.mass)
             elif self.free_hub:
                 cached = free_hub_modes(m.stiffness, m.mass, m.coupling, self.mu)
@@ -301,7 +293,7 @@ class RitzEquations:
         (what those depend on; the maneuver, loads and simulation settings may differ)."""
         if other.matrices is not self.matrices or other.drive != self.drive:
             raise ValueError("share_model: the equations of another model")
-        if self._pd or other._pd:  # the PD law's k_p is part of the linear model
+        if self.forcing.pd or other.forcing.pd:  # the PD law's k_p is part of the linear model
             return
         self._modes = other.modes()
         self._critical_rate = other.critical_rate()
@@ -405,11 +397,11 @@ class RitzEquations:
 
     def remainder_vanishes_after(self) -> float:
         """The time from which the remainder is identically zero (``inf``: never)."""
-        if self._gravity is not None or self._control_state:
+        if self.forcing.gravity is not None or self.forcing.control_state:
             return np.inf  # state-dependent forcing
-        if any(g.polynomial() is None for _n, g, _v, _a in self._load_terms):
+        if any(g.polynomial() is None for _n, g, _v, _a in self.forcing.load_terms):
             return np.inf  # a load sampled inside the steps
-        polynomial = (self._torque_poly if self.free_hub else self._accel_poly) is not None
+        polynomial = (self.forcing.torque_poly if self.free_hub else self._accel_poly) is not None
         end = self.maneuver.active_until
         if self.centrifugal is None and not self.hub_inertia:
             if polynomial:
@@ -431,181 +423,40 @@ class RitzEquations:
             self._kinematics_cache = (t, value)
         return value
 
-    # ------------------------------------------------------------------ loads
+    # ------------------------------------------------------------------ forcing
     def unit_load(self, name: str) -> tuple[FloatArray, float]:
         """The generalised force of a unit load ``name`` about the undeformed beam: its vector
-        on ``e`` and its moment arm about the hub axis (the hub row), as the load type
-        declares it (:data:`spinbeam.core.registry.LOAD_TYPES`, :mod:`spinbeam.physics.loads`).
-        The equations' forcing and :func:`spinbeam.linearize`'s inputs read it.
+        on ``e`` and its moment arm about the hub axis (:meth:`ExternalForcing.unit_load`).
 
         Parameters
         ----------
         name
-            A registered load type: ``"tip_force"``, ``"tip_moment"``, ``"distributed"`` or a
-            plug-in's.
+            A registered load type.
         """
-        return LOAD_TYPES.get(name).generalised_force(self.matrices, self.case)
+        return self.forcing.unit_load(name)
 
     def load_input(self, name: str, e: FloatArray | None = None) -> FloatArray:
-        """A unit load's generalised force on ``y = [θ; e]`` (the hub row its moment about
-        the axis), for a linear model's input; the small-deflection beam's does not depend
-        on the deformation ``e``.
+        """A unit load's generalised force on ``y = [θ; e]`` about the state ``e``, for a
+        linear model's input (:meth:`ExternalForcing.load_input`).
 
         Parameters
         ----------
         name
             A registered load type.
         e
-            The elastic state about which the model is linearised (unused here).
+            The elastic state about which the model is linearised.
         """
-        vector, arm = self.unit_load(name)
-        return np.concatenate([[arm], vector])
-
-    def _timed_loads(self) -> list[tuple[str, Any, FloatArray, float]]:
-        """``(name, g(t), vector on e, moment arm about the hub axis)`` of each timed load."""
-        if self.loads is None:
-            return []
-        return [(name, g, *self.unit_load(name)) for name, g in self.loads.timed()]
-
-    def load_vector(self, vector: FloatArray, arm: float) -> FloatArray:
-        """A load's generalised force on ``y`` (the hub row is the moment about the axis)."""
-        return np.concatenate([[arm], vector]) if self.free_hub else vector
-
-    def _gravity_terms(self) -> dict[str, Any] | None:
-        """Gravity's data: potential ``V = −g [S cos(θ−β) + sin(β−θ) gᵀe]`` (plus, for the
-        variants with geometric stiffening, ``½ g cos(θ−β) eᵀK_g e``): the first moment of
-        mass ``S``, the vector ``g = ∫ρAΦ_w + m_tΦ_w(L)`` and ``K_g = ∫(ρA(L−x)+m_t)Φ_w′Φ_w′ᵀ``."""
-        loads = self.loads
-        if loads is None or loads.gravity <= 0.0:
-            return None
-        m, beam, tip = self.matrices, self.case.beam, self.case.tip
-        vector, first = m.distributed_load(beam.mass_per_length)
-        vector = vector + tip.mass * m.rows["tip_deflection"]
-        first += tip.mass * (self.case.hub.radius + beam.length)
-        kg = None
-        if self.variant.stiffening:
-            x = m.quadrature_points()
-            kg = m.axial_matrix(beam.mass_per_length * (beam.length - x) + tip.mass)
-        return {
-            "g": loads.gravity,
-            "direction": loads.gravity_direction,
-            "vector": vector,
-            "first": first,
-            "kg": kg,
-        }
-
-    def gravity_force(self, theta: FloatArray, e: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Gravity's generalised force ``(Q_θ (P,), Q_e (N, P))`` at hub angles ``theta``."""
-        grav = self._gravity
-        assert grav is not None
-        g, vector = grav["g"], grav["vector"]
-        phase = theta - grav["direction"]
-        sn, cs = np.sin(phase), np.cos(phase)
-        q_e = -g * np.outer(vector, sn)
-        q_theta = -g * (grav["first"] * sn + cs * (vector @ e))
-        if grav["kg"] is not None:
-            ke = grav["kg"] @ e
-            q_e = q_e - (g * cs) * ke
-            q_theta = q_theta + 0.5 * g * sn * np.sum(e * ke, axis=0)
-        return q_theta, q_e
-
-    def _theta(self, t: FloatArray) -> FloatArray:
-        """The prescribed hub angle (velocity drive), ``initial.angle`` included."""
-        offset = self.initial.angle if self.initial is not None else 0.0
-        return np.asarray(self._kinematics(t)[0], dtype=float) + offset
-
-    def control_torque(
-        self, t: FloatArray, y: FloatArray, yd: FloatArray, *, saturate: bool = True
-    ) -> FloatArray:
-        """The feedback law's hub torque for states as columns (torque drive)."""
-        assert self.control is not None
-        return self.control.torque(
-            t, y[0], yd[0], self.elastic(y), self.elastic(yd), self.matrices.rows,
-            self.maneuver, self.mu, saturate=saturate,
-        )  # fmt: skip
-
-    def _pd_polynomial(self) -> Any:
-        """The PD law's known forcing ``k_p θ_ref + k_d θ̇_ref (+ μ θ̈_ref)`` as one piecewise
-        polynomial over the run, or ``None`` if the reference has no polynomial form."""
-        control, m = self.control, self.maneuver
-        assert control is not None
-        rate, accel = m.rate_polynomial(), m.acceleration_polynomial()
-        if rate is None or accel is None:
-            return None
-        end = max(self.case.simulation.t_end, 1e-12)
-        terms = [(control.kp, rate.antiderivative(end)), (control.kd, rate)]
-        if control.feedforward:
-            terms.append((self.mu, accel))
-        return linear_combination(terms, end)
-
-    def hub_forcing(self, t: FloatArray) -> FloatArray:
-        """The known hub forcing at times ``t``: the open-loop torque, the PD law's reference
-        terms, or 0 under a callable law."""
-        if self._pd:
-            assert self.control is not None
-            if self._torque_poly is not None:
-                return np.asarray(self._torque_poly(t), dtype=float)
-            return self.control.reference_forcing(t, self.maneuver, self.mu)
-        if self.control is not None:
-            return np.zeros(t.shape)
-        return np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
-
-    def hub_forcing_at(self, t: float) -> float:
-        """:meth:`hub_forcing` at one time."""
-        if self.control is None:
-            return self.maneuver.torque_at(t, self.mu)
-        return float(self.hub_forcing(np.array([t]))[0])
-
-    def state_force(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
-        """The state-dependent external forcing on ``y`` (gravity, the feedback torque), as
-        columns; ``None`` if there is none."""
-        if self._gravity is None and not self._control_state:
-            return None
-        f = np.zeros(y.shape)
-        if self._gravity is not None:
-            theta = y[0] if self.free_hub else self._theta(t)
-            q_theta, q_e = self.gravity_force(theta, self.elastic(y))
-            f[self.offset :] += q_e
-            if self.free_hub:
-                f[0] += q_theta
-        if self._pd:  # only the saturation is not in the linear part
-            assert self.control is not None
-            raw = self.control_torque(t, y, yd, saturate=False)
-            f[0] += self.control.saturate(raw) - raw
-        elif self.control is not None:
-            f[0] += self.control_torque(t, y, yd)
-        return f
-
-    def timed_force(self, t: FloatArray) -> FloatArray | None:
-        """The timed loads' generalised force on ``y`` at times ``t`` (columns)."""
-        if not self._load_terms:
-            return None
-        f = np.zeros((self.size, t.size))
-        for _name, g, vector, arm in self._load_terms:
-            f += np.outer(self.load_vector(vector, arm), g(t))
-        return f
-
-    def load_moment(self, t: FloatArray, theta: FloatArray, e: FloatArray) -> FloatArray:
-        """The loads' moment about the hub axis (N m): what the hub torque must also balance
-        under the velocity drive, and the hub row of the load power."""
-        out = np.zeros(t.shape)
-        for _name, g, _vector, arm in self._load_terms:
-            out += arm * g(t)
-        if self._gravity is not None:
-            out += self.gravity_force(theta, e)[0]
-        return out
+        return self.forcing.load_input(name, e)
 
     def load_power(self, ctx: Context) -> FloatArray | None:
-        """The power of the external loads (W), ``None`` without loads."""
-        if self.loads is None:
-            return None
-        power = np.zeros(ctx.t.shape)
-        for _name, g, vector, arm in self._load_terms:
-            power = power + g(ctx.t) * (arm * ctx.theta_dot + vector @ ctx.e_dot)
-        if self._gravity is not None:
-            q_theta, q_e = self.gravity_force(ctx.theta, ctx.e)
-            power = power + q_theta * ctx.theta_dot + np.sum(q_e * ctx.e_dot, axis=0)
-        return power
+        """The power of the external loads (W), ``None`` without loads.
+
+        Parameters
+        ----------
+        ctx
+            The outputs' context (times, hub motion, coordinates).
+        """
+        return self.forcing.load_power(ctx)
 
     def dissipation_power(self, ctx: Context) -> FloatArray | None:
         """``ėᵀC_e ė`` (W), ``None`` when undamped."""
@@ -628,8 +479,8 @@ class RitzEquations:
             else np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
         )
         e = self.elastic(y2)
-        external = self.timed_force(t_arr)
-        state = self.state_force(t_arr, y2, yd2)
+        external = self.forcing.timed_force(t_arr)
+        state = self.forcing.state_force(t_arr, y2, yd2)
         if state is not None:
             external = state if external is None else external + state
         if not self.free_hub:
@@ -641,7 +492,7 @@ class RitzEquations:
                 f = f + external
             return f[:, 0] if single else f
         rate = yd2[0]
-        torque = self.hub_forcing(t_arr)
+        torque = self.forcing.hub_forcing(t_arr)
         elastic = (
             -(rate**2) * (self.centrifugal @ e)
             if self.centrifugal is not None
@@ -731,7 +582,7 @@ class RitzEquations:
         self, t: FloatArray, y: FloatArray, yd: FloatArray, rho: FloatArray
     ) -> FloatArray:
         """``ρᵀ(f − K₀ y − C₀ ẏ)`` of a free hub's equations (``ρ`` a row of ``M₀⁻¹``)."""
-        out = rho[0] * self.hub_forcing(t) - (rho @ self.stiffness) @ y
+        out = rho[0] * self.forcing.hub_forcing(t) - (rho @ self.stiffness) @ y
         if self.centrifugal is not None:
             out -= yd[0] ** 2 * ((rho[1:] @ self.centrifugal) @ y[1:])
         if self.damping is not None:
@@ -774,7 +625,7 @@ class RitzEquations:
             if self.control is not None:
                 y = np.vstack([ctx.theta[None, :], ctx.e])
                 yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
-                return self.control_torque(ctx.t, y, yd)
+                return self.forcing.control_torque(ctx.t, y, yd)
             return np.asarray(self.maneuver.torque(ctx.t, self.mu), dtype=float)
         torque = self.mu * ctx.theta_ddot + self._coupling_acceleration(ctx)
         if self.hub_inertia and self.centrifugal is not None:
@@ -783,14 +634,14 @@ class RitzEquations:
             q = np.sum(ctx.e_dot * ae, axis=0)
             torque = torque + s * ctx.theta_ddot + 2.0 * ctx.theta_dot * q
         if self.loads is not None:
-            torque = torque - self.load_moment(ctx.t, ctx.theta, ctx.e)
+            torque = torque - self.forcing.load_moment(ctx.t, ctx.theta, ctx.e)
         return np.asarray(torque)
 
     def energy(self, ctx: Context) -> FloatArray:
         """The Jacobi integral ``h`` (J) of the module docstring, per output time."""
         m = self.matrices
         e, ed, rate = ctx.e, ctx.e_dot, ctx.theta_dot
-        if ctx.modal is not None and not self._pd:
+        if ctx.modal is not None and not self.forcing.pd:
             # in the modes (without the PD law's k_p) ẏᵀM₀ẏ = |ẋ|² and yᵀK₀y = Σ ω² x²;
             # under the velocity drive the hub's rate adds its own kinetic terms
             x, xd = ctx.modal
@@ -862,8 +713,8 @@ class RitzEquations:
         if self.free_hub:
             vector = np.zeros(self.size)
             vector[0] = 1.0
-            poly = self._torque_poly
-            scalar = self.hub_forcing_at
+            poly = self.forcing.torque_poly
+            scalar = self.forcing.hub_forcing_at
         else:
             vector = -self.matrices.coupling
             poly = self._accel_poly
@@ -877,15 +728,15 @@ class RitzEquations:
             return osc.inverse @ out if osc.inverse is not None else out
 
         forcing = []
-        if self.control is None or self._pd:  # a callable law lives in the remainder
+        if self.control is None or self.forcing.pd:  # a callable law lives in the remainder
             forcing.append(KnownForcing.single(modal(vector), poly, scalar))
         stops = tuple(self.maneuver.breakpoints)
         if poly is not None:
             stops = stops + tuple(poly.breaks)
-        for _name, g, load, arm in self._load_terms:
+        for _name, g, load, arm in self.forcing.load_terms:
             polynomial = g.polynomial()
             forcing.append(
-                KnownForcing.single(modal(self.load_vector(load, arm)), polynomial, g.at)
+                KnownForcing.single(modal(self.forcing.load_vector(load, arm)), polynomial, g.at)
             )
             stops = stops + tuple(g.breakpoints)
             if polynomial is not None:
@@ -973,9 +824,9 @@ class RitzRemainder:
         damping = None if eom.damping is None else phi.T @ eom.damping @ phi
         maneuver = eom.maneuver
         rate_poly = eom._rate_poly
-        torque_poly = eom._torque_poly
-        state = eom._gravity is not None or eom._control_state
-        torque_functions = [eom.hub_forcing_at]
+        torque_poly = eom.forcing.torque_poly
+        state = eom.forcing.gravity is not None or eom.forcing.control_state
+        torque_functions = [eom.forcing.hub_forcing_at]
         return cls(
             free_hub=eom.free_hub,
             kc=kc[None],
@@ -992,7 +843,7 @@ class RitzRemainder:
             rate_functions=[lambda t, m=maneuver: m.at(t)[1]],
             torque_poly=None if torque_poly is None else BatchPiecewise.stack([torque_poly]),
             torque_functions=torque_functions,
-            external=eom.state_force if state else None,
+            external=eom.forcing.state_force if state else None,
             phi=phi if state else None,
         )
 

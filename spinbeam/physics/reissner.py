@@ -47,8 +47,9 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -59,6 +60,7 @@ from spinbeam.discretisation.eigen import Modes
 from spinbeam.discretisation.matrices import RitzMatrices, _gauss, assemble, field_maps
 from spinbeam.discretisation.steady import SteadySpin
 from spinbeam.physics.equations import RitzEquations
+from spinbeam.physics.forcing import ExternalForcing
 from spinbeam.solvers import kernel
 from spinbeam.solvers.driver import Trajectory, integrate_states
 from spinbeam.solvers.implicit import CollocationStepper
@@ -411,6 +413,171 @@ def _dot(x: FloatArray, y: FloatArray) -> FloatArray:
     return np.asarray(np.einsum("ij,ij->j", x, y))
 
 
+class ExactForcing(ExternalForcing):
+    """The loads and gravity on the geometrically exact beam: each load keeps its direction
+    in the hub frame, transverse to the undeformed beam, at the displaced point it acts on
+    (its arm about the hub axis grows by the load type's ``deformed_arm``), and gravity acts
+    on every point at its displaced position (:class:`ExternalForcing` otherwise).
+
+    Parameters
+    ----------
+    matrices
+        The exact beam's :class:`ExactMatrices`.
+    variant, case, free_hub, mu, kinematics
+        As for :class:`~spinbeam.physics.forcing.ExternalForcing`.
+    """
+
+    def __init__(
+        self,
+        matrices: ExactMatrices,
+        variant: Any,
+        case: Case,
+        *,
+        free_hub: bool,
+        mu: float,
+        kinematics: Callable[[Any], tuple[FloatArray, FloatArray, FloatArray]],
+    ) -> None:
+        super().__init__(matrices, variant, case, free_hub=free_hub, mu=mu, kinematics=kinematics)
+        self.exact = matrices
+        self.exact_loads = self._exact_load_terms()
+        if self.gravity is not None:  # the axial weight vector: ∫ρA u dx + m_t u(L) per e
+            self.gravity["axial"] = matrices.axial_load(case.beam.mass_per_length) + (
+                case.tip.mass * np.asarray(matrices.rows["tip_axial_displacement"], dtype=float)
+            )
+
+    def _exact_load_terms(self) -> list[FloatArray]:
+        """Per timed load (in :attr:`load_terms`' order), the row with which the
+        deformation adds to its moment about the hub axis, as its load type declares it:
+        ``u(L)`` for a tip force, ``∫ f u dx`` for a distributed load, 0 for a tip moment
+        (the loads keep their direction in the hub frame, transverse to the undeformed beam,
+        at the displaced points they act on)."""
+        out = []
+        for name, _g, _vector, _arm in self.load_terms:
+            load = LOAD_TYPES.get(name)
+            if load.deformed_arm is None:
+                raise ConfigError(
+                    f"loads.{name}",
+                    "a load the 'exact' variant can take (this load type declares no exact "
+                    "kinematics; use a small-deflection variant)",
+                )
+            out.append(np.array(load.deformed_arm(self.exact, self.case), dtype=float))
+        return out
+
+    def load_input(self, name: str, e: FloatArray | None = None) -> FloatArray:
+        """A unit load's generalised force on ``y = [θ; e]`` about the deformed state ``e``:
+        its moment arm grows by the load type's deformed arm ``r · e``.
+
+        Parameters
+        ----------
+        name
+            A registered load type.
+        e
+            The elastic state about which the model is linearised (``None``: straight).
+        """
+        out = super().load_input(name, e)
+        load = LOAD_TYPES.get(name)
+        if e is not None and load.deformed_arm is not None:
+            out[0] += float(np.asarray(load.deformed_arm(self.exact, self.case), float) @ e)
+        return out
+
+    def gravity_force(self, theta: FloatArray, e: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Gravity's generalised force ``(Q_θ, Q_e)`` with the exact kinematics: the weight of
+        every point at its displaced position ``(R + x + u, w)`` in the hub frame,
+        ``Q_e = g [cos(θ−β) a − sin(θ−β) v]``, ``Q_θ = −g [sin(θ−β)(S + a·e) + cos(θ−β) v·e]``
+        (``v``, ``a`` the transverse and axial weight vectors, ``S`` the first moment of mass).
+
+        Parameters
+        ----------
+        theta
+            Hub angles (rad), one per column of ``e``.
+        e
+            Coordinates, one column per angle.
+        """
+        grav = self.gravity
+        assert grav is not None
+        g, vector, axial = grav["g"], grav["vector"], grav["axial"]
+        phase = theta - grav["direction"]
+        sn, cs = np.sin(phase), np.cos(phase)
+        q_e = g * (np.outer(axial, cs) - np.outer(vector, sn))
+        q_theta = -g * (sn * (grav["first"] + axial @ e) + cs * (vector @ e))
+        return q_theta, q_e
+
+    def load_force(
+        self, t: FloatArray, theta: FloatArray, e: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """All the loads' generalised force ``(Q_θ (P,), Q_e (N, P))``, exact kinematics."""
+        q_theta = np.zeros(t.shape)
+        q_e = np.zeros(e.shape)
+        for (_name, g, vector, arm), extra in zip(self.load_terms, self.exact_loads, strict=True):
+            value = np.asarray(g(t), dtype=float)
+            q_e += np.outer(vector, value)
+            q_theta += value * (arm + extra @ e)
+        if self.gravity is not None:
+            gq_theta, gq_e = self.gravity_force(theta, e)
+            q_theta, q_e = q_theta + gq_theta, q_e + gq_e
+        return q_theta, q_e
+
+    def load_moment(self, t: FloatArray, theta: FloatArray, e: FloatArray) -> FloatArray:
+        """The loads' moment about the hub axis (N m), the deformation's arm included.
+
+        Parameters
+        ----------
+        t
+            Times (s).
+        theta
+            Hub angles (rad) at ``t``.
+        e
+            Coordinates, one column per time.
+        """
+        return self.load_force(np.asarray(t, dtype=float), theta, e)[0]
+
+    def load_power(self, ctx: Context) -> FloatArray | None:
+        """The loads' power ``Q_θ θ̇ + Q_e·ė`` (W), ``None`` without loads.
+
+        Parameters
+        ----------
+        ctx
+            The outputs' context (times, hub motion, coordinates).
+        """
+        if self.loads is None:
+            return None
+        q_theta, q_e = self.load_force(ctx.t, ctx.theta, ctx.e)
+        return np.asarray(q_theta * ctx.theta_dot + np.sum(q_e * ctx.e_dot, axis=0))
+
+    def load_tangents(
+        self, t: FloatArray, theta: FloatArray, e: FloatArray, gravity: bool = True
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``∂Q_θ/∂θ`` (P,), ``∂Q_θ/∂e`` (P, N) and ``∂Q_e/∂θ`` (N, P) of :meth:`load_force`
+        (``Q_e`` does not depend on ``e``)."""
+        d_tt = np.zeros(t.shape)
+        d_te = np.zeros((t.size, e.shape[0]))
+        d_et = np.zeros(e.shape)
+        for (_name, g, _vector, _arm), extra in zip(self.load_terms, self.exact_loads, strict=True):
+            d_te += np.outer(np.asarray(g(t), dtype=float), extra)
+        grav = self.gravity
+        if grav is not None and gravity:
+            g, vector, axial = grav["g"], grav["vector"], grav["axial"]
+            phase = theta - grav["direction"]
+            sn, cs = np.sin(phase), np.cos(phase)
+            d_tt += -g * (cs * (grav["first"] + axial @ e) - sn * (vector @ e))
+            d_te += -g * (np.outer(sn, axial) + np.outer(cs, vector))
+            d_et += -g * (np.outer(axial, sn) + np.outer(vector, cs))
+        return d_tt, d_te, d_et
+
+    def static_load(self, angle: float | None) -> FloatArray:
+        """``Q_e`` of ``[loads]`` at t = 0 (the loads keep their direction in the hub frame, so
+        it does not depend on ``e``), with gravity at hub angle ``angle`` (rad) or without
+        it (``None``: gravity turns in the hub frame of a spinning beam, which then has no
+        static equilibrium under it)."""
+        n = self.matrices.size
+        q = np.zeros(n)
+        for _name, g, vector, _arm in self.load_terms:
+            q += float(np.asarray(g(np.zeros(1)), dtype=float)[0]) * vector
+        if self.gravity is not None and angle is not None:
+            q += self.gravity_force(np.array([float(angle)]), np.zeros((n, 1)))[1][:, 0]
+        return q
+
+
 class ExactEquations(RitzEquations):
     """The equations of one case with the geometrically exact beam (module docstring).
 
@@ -419,6 +586,9 @@ class ExactEquations(RitzEquations):
     everything else exactly: :meth:`force` in the linear model's form, :meth:`residual` and
     :meth:`tangents` for the implicit stepper (:meth:`integrate`).
     """
+
+    forcing_type: ClassVar[type[ExternalForcing]] = ExactForcing
+    forcing: ExactForcing
 
     def __init__(self, matrices: ExactMatrices, variant: Any, case: Case) -> None:
         super().__init__(matrices, variant, case)
@@ -437,11 +607,6 @@ class ExactEquations(RitzEquations):
         # damping.material: Kelvin–Voigt in the beam's own strain rates (integration); the
         # linearisations (about_spin) keep its value at the straight beam, β K, above
         self._material = 0.0 if case.damping is None else float(case.damping.material)
-        self._exact_loads = self._exact_load_terms()
-        if self._gravity is not None:  # the axial weight vector: ∫ρA u dx + m_t u(L) per e
-            self._gravity["axial"] = matrices.axial_load(case.beam.mass_per_length) + (
-                case.tip.mass * np.asarray(matrices.rows["tip_axial_displacement"], dtype=float)
-            )
         self._kernels: Any = _compiled_kernels()
         if self._kernels is not None:
             qd = matrices.quadrature
@@ -506,141 +671,6 @@ class ExactEquations(RitzEquations):
                 )
         return e, force
 
-    # ------------------------------------------------------------------ loads
-    def _exact_load_terms(self) -> list[FloatArray]:
-        """Per timed load (in :meth:`_timed_loads`' order), the row with which the
-        deformation adds to its moment about the hub axis, as its load type declares it:
-        ``u(L)`` for a tip force, ``∫ f u dx`` for a distributed load, 0 for a tip moment
-        (the loads keep their direction in the hub frame, transverse to the undeformed beam,
-        at the displaced points they act on)."""
-        out = []
-        for name, _g, _vector, _arm in self._load_terms:
-            load = LOAD_TYPES.get(name)
-            if load.deformed_arm is None:
-                raise ConfigError(
-                    f"loads.{name}",
-                    "a load the 'exact' variant can take (this load type declares no exact "
-                    "kinematics; use a small-deflection variant)",
-                )
-            out.append(np.array(load.deformed_arm(self.exact, self.case), dtype=float))
-        return out
-
-    def load_input(self, name: str, e: FloatArray | None = None) -> FloatArray:
-        """A unit load's generalised force on ``y = [θ; e]`` about the deformed state ``e``:
-        its moment arm grows by the load type's deformed arm ``r · e``.
-
-        Parameters
-        ----------
-        name
-            A registered load type.
-        e
-            The elastic state about which the model is linearised (``None``: straight).
-        """
-        out = super().load_input(name, e)
-        load = LOAD_TYPES.get(name)
-        if e is not None and load.deformed_arm is not None:
-            out[0] += float(np.asarray(load.deformed_arm(self.exact, self.case), float) @ e)
-        return out
-
-    def gravity_force(self, theta: FloatArray, e: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Gravity's generalised force ``(Q_θ, Q_e)`` with the exact kinematics: the weight of
-        every point at its displaced position ``(R + x + u, w)`` in the hub frame,
-        ``Q_e = g [cos(θ−β) a − sin(θ−β) v]``, ``Q_θ = −g [sin(θ−β)(S + a·e) + cos(θ−β) v·e]``
-        (``v``, ``a`` the transverse and axial weight vectors, ``S`` the first moment of mass).
-
-        Parameters
-        ----------
-        theta
-            Hub angles (rad), one per column of ``e``.
-        e
-            Coordinates, one column per angle.
-        """
-        grav = self._gravity
-        assert grav is not None
-        g, vector, axial = grav["g"], grav["vector"], grav["axial"]
-        phase = theta - grav["direction"]
-        sn, cs = np.sin(phase), np.cos(phase)
-        q_e = g * (np.outer(axial, cs) - np.outer(vector, sn))
-        q_theta = -g * (sn * (grav["first"] + axial @ e) + cs * (vector @ e))
-        return q_theta, q_e
-
-    def _load_force(
-        self, t: FloatArray, theta: FloatArray, e: FloatArray
-    ) -> tuple[FloatArray, FloatArray]:
-        """All the loads' generalised force ``(Q_θ (P,), Q_e (N, P))``, exact kinematics."""
-        q_theta = np.zeros(t.shape)
-        q_e = np.zeros(e.shape)
-        for (_name, g, vector, arm), extra in zip(self._load_terms, self._exact_loads, strict=True):
-            value = np.asarray(g(t), dtype=float)
-            q_e += np.outer(vector, value)
-            q_theta += value * (arm + extra @ e)
-        if self._gravity is not None:
-            gq_theta, gq_e = self.gravity_force(theta, e)
-            q_theta, q_e = q_theta + gq_theta, q_e + gq_e
-        return q_theta, q_e
-
-    def load_moment(self, t: FloatArray, theta: FloatArray, e: FloatArray) -> FloatArray:
-        """The loads' moment about the hub axis (N m), the deformation's arm included.
-
-        Parameters
-        ----------
-        t
-            Times (s).
-        theta
-            Hub angles (rad) at ``t``.
-        e
-            Coordinates, one column per time.
-        """
-        return self._load_force(np.asarray(t, dtype=float), theta, e)[0]
-
-    def load_power(self, ctx: Context) -> FloatArray | None:
-        """The loads' power ``Q_θ θ̇ + Q_e·ė`` (W), ``None`` without loads.
-
-        Parameters
-        ----------
-        ctx
-            The outputs' context (times, hub motion, coordinates).
-        """
-        if self.loads is None:
-            return None
-        q_theta, q_e = self._load_force(ctx.t, ctx.theta, ctx.e)
-        return np.asarray(q_theta * ctx.theta_dot + np.sum(q_e * ctx.e_dot, axis=0))
-
-    def _load_tangents(
-        self, t: FloatArray, theta: FloatArray, e: FloatArray, gravity: bool = True
-    ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``∂Q_θ/∂θ`` (P,), ``∂Q_θ/∂e`` (P, N) and ``∂Q_e/∂θ`` (N, P) of :meth:`_load_force`
-        (``Q_e`` does not depend on ``e``)."""
-        d_tt = np.zeros(t.shape)
-        d_te = np.zeros((t.size, e.shape[0]))
-        d_et = np.zeros(e.shape)
-        for (_name, g, _vector, _arm), extra in zip(
-            self._load_terms, self._exact_loads, strict=True
-        ):
-            d_te += np.outer(np.asarray(g(t), dtype=float), extra)
-        grav = self._gravity
-        if grav is not None and gravity:
-            g, vector, axial = grav["g"], grav["vector"], grav["axial"]
-            phase = theta - grav["direction"]
-            sn, cs = np.sin(phase), np.cos(phase)
-            d_tt += -g * (cs * (grav["first"] + axial @ e) - sn * (vector @ e))
-            d_te += -g * (np.outer(sn, axial) + np.outer(cs, vector))
-            d_et += -g * (np.outer(axial, sn) + np.outer(vector, cs))
-        return d_tt, d_te, d_et
-
-    def static_load(self, angle: float | None) -> FloatArray:
-        """``Q_e`` of ``[loads]`` at t = 0 (the loads keep their direction in the hub frame, so
-        it does not depend on ``e``), with gravity at hub angle ``angle`` (rad) or without
-        it (``None``: gravity turns in the hub frame of a spinning beam, which then has no
-        static equilibrium under it)."""
-        n = self._elastic_stiffness.shape[0]
-        q = np.zeros(n)
-        for _name, g, vector, _arm in self._load_terms:
-            q += float(np.asarray(g(np.zeros(1)), dtype=float)[0]) * vector
-        if self._gravity is not None and angle is not None:
-            q += self.gravity_force(np.array([float(angle)]), np.zeros((n, 1)))[1][:, 0]
-        return q
-
     def spin_equilibrium(
         self, spin_rate: float, steps: int = 8, *, angle: float | None = None, loaded: bool = False
     ) -> FloatArray:
@@ -668,7 +698,7 @@ class ExactEquations(RitzEquations):
         stiffness = self._elastic_stiffness
         n = stiffness.shape[0]
         e = np.zeros(n)
-        load = self.static_load(angle) if loaded else np.zeros(n)
+        load = self.forcing.static_load(angle) if loaded else np.zeros(n)
         if spin_rate == 0.0 and not np.any(load):
             return e
         scale = float(np.max(np.abs(stiffness @ np.ones(n)))) + 1e-300
@@ -747,7 +777,7 @@ class ExactEquations(RitzEquations):
         stiffness[1:, 1:] = elastic
         if self.loads is not None and loaded:  # − ∂Q/∂y of the loads (gravity at an angle)
             theta = np.array([0.0 if angle is None else float(angle)])
-            d_tt, d_te, d_et = self._load_tangents(
+            d_tt, d_te, d_et = self.forcing.load_tangents(
                 np.zeros(1), theta, e[:, None], gravity=angle is not None
             )
             stiffness[0, 0] -= float(d_tt[0])
@@ -842,13 +872,13 @@ class ExactEquations(RitzEquations):
         if self.free_hub:
             rate = yd2[0]
             torque = self._applied_torque(t_arr, y2, yd2)
-            if self._pd:  # the linear part K₀, C₀ holds the PD law's −k_p θ − k_d θ̇
+            if self.forcing.pd:  # the linear part K₀, C₀ holds the PD law's −k_p θ − k_d θ̇
                 assert self.control is not None
                 torque = torque + self.control.kp * y2[0] + self.control.kd * yd2[0]
             elastic += -2.0 * rate * (m.skew @ ed) + rate**2 * g
             f = np.vstack([(torque - 2.0 * rate * _dot(g, ed))[None, :], elastic])
             if self.loads is not None:
-                q_theta, q_e = self._load_force(t_arr, y2[0], e)
+                q_theta, q_e = self.forcing.load_force(t_arr, y2[0], e)
                 f[0] += q_theta
                 f[1:] += q_e
             ydd, delta, s = self._solve_hub(f, y2, yd2)
@@ -859,14 +889,14 @@ class ExactEquations(RitzEquations):
             f = elastic - np.outer(m.coupling, accel)
             f += -(m.skew @ e) * accel - 2.0 * rate * (m.skew @ ed) + rate**2 * g
             if self.loads is not None:
-                f = f + self._load_force(t_arr, self._theta(t_arr), e)[1]
+                f = f + self.forcing.load_force(t_arr, self.forcing.prescribed_angle(t_arr), e)[1]
         return f[:, 0] if single else f
 
     def _applied_torque(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
         """The hub torque of a free hub at states given as columns: the feedback law's, or
         the maneuver's open-loop torque."""
         if self.control is not None:
-            return np.asarray(self.control_torque(t, y, yd), dtype=float)
+            return np.asarray(self.forcing.control_torque(t, y, yd), dtype=float)
         return np.asarray(self.maneuver.torque(t, self.mu), dtype=float)
 
     def _control_tangents(
@@ -876,6 +906,7 @@ class ExactEquations(RitzEquations):
         for the PD law (below its saturation), central differences for a callable law (its
         dependence on the beam's coordinates is left to Newton's iteration)."""
         assert self.control is not None
+        torque = self.forcing.control_torque
         out = []
         for which, array in ((0, y), (1, yd)):
             step = 1e-6 * np.maximum(np.abs(array[0]), 1e-3)
@@ -883,9 +914,9 @@ class ExactEquations(RitzEquations):
             hi[0] += step
             lo[0] -= step
             if which == 0:
-                up, down = self.control_torque(t, hi, yd), self.control_torque(t, lo, yd)
+                up, down = torque(t, hi, yd), torque(t, lo, yd)
             else:
-                up, down = self.control_torque(t, y, hi), self.control_torque(t, y, lo)
+                up, down = torque(t, y, hi), torque(t, y, lo)
             out.append((np.asarray(up) - np.asarray(down)) / (2.0 * step))
         return out[0], out[1]
 
@@ -909,7 +940,7 @@ class ExactEquations(RitzEquations):
         g = m.first_moment[:, None] + m.translational @ e
         torque = mass * ctx.theta_ddot + _dot(b, ctx.e_ddot) + 2.0 * ctx.theta_dot * _dot(g, ed)
         if self.loads is not None:  # what the loads' moment does not supply
-            torque = torque - self.load_moment(ctx.t, ctx.theta, e)
+            torque = torque - self.forcing.load_moment(ctx.t, ctx.theta, e)
         return np.asarray(torque)
 
     def energy(self, ctx: Context) -> FloatArray:
@@ -1015,8 +1046,10 @@ class ExactEquations(RitzEquations):
             elastic = elastic + self._elastic_damping @ ed
         q_theta = None
         if self.loads is not None:
-            theta = y[0] if self.free_hub else self._theta(np.asarray(t, dtype=float))
-            q_theta, q_e = self._load_force(np.asarray(t, dtype=float), theta, e)
+            theta = (
+                y[0] if self.free_hub else self.forcing.prescribed_angle(np.asarray(t, dtype=float))
+            )
+            q_theta, q_e = self.forcing.load_force(np.asarray(t, dtype=float), theta, e)
             elastic = elastic - q_e
         if not self.free_hub:
             return elastic
@@ -1062,7 +1095,7 @@ class ExactEquations(RitzEquations):
             k_t[:, 0, 0] -= d_theta
             c_t[:, 0, 0] -= d_rate
         if self.loads is not None:  # the residual's − Q_θ and − Q_e
-            d_tt, d_te, d_et = self._load_tangents(np.asarray(t, dtype=float), y[0], e)
+            d_tt, d_te, d_et = self.forcing.load_tangents(np.asarray(t, dtype=float), y[0], e)
             k_t[:, 0, 0] -= d_tt
             k_t[:, 0, 1:] -= d_te
             k_t[:, 1:, 0] -= d_et.T
