@@ -393,9 +393,7 @@ class ModelOptions(Section):
         kind="choice",
         choices=VARIANTS.names,
         aliases=VARIANTS.aliases,
-        help="`linear`: no θ̇² terms; `softening`: spin softening only; `paper`: softening + "
-        "geometric stiffening (the paper's eqs. 29/30); `full`: `paper` + deformation-"
-        "dependent hub inertia.",
+        help=lambda: "; ".join(f"`{n}`: {v.description}" for n, v in VARIANTS.items()) + ".",
     )
     drive: str = param(
         "velocity",
