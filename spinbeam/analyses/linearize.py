@@ -571,18 +571,13 @@ def _linearize_deformed(
             "no modal truncation for variant 'exact' (its model is in the beam's coordinates)",
             modes,
         )
-    if case.loads is not None and case.loads.gravity and spin_rate != 0.0:
-        raise ConfigError(
-            "spin_rate",
-            "0 with gravity (gravity turns in the hub frame of a spinning beam, which then has "
-            "no static equilibrium to linearise about)",
-            spin_rate,
-        )
     eom: Any = equations_of(case)
     angle = case.initial.angle if case.initial is not None else 0.0
     try:
         e_star, mass, damping, stiffness = eom.operating_point(spin_rate, angle)
-    except ValueError as exc:
+    except ConfigError:
+        raise
+    except ValueError as exc:  # no equilibrium: Newton did not converge
         raise ConfigError(
             "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
         ) from None

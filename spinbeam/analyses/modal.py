@@ -125,17 +125,12 @@ def _deformed(
     variant = VARIANTS.get(case.model.variant)
     eom = variant.equations(case.with_model(drive="torque" if free_hub else "velocity"))
     loads = case.loads if case.loads is not None and case.loads.active else None
-    if loads is not None and loads.gravity and spin_rate != 0.0:
-        raise ConfigError(
-            "spin_rate",
-            "0 with gravity (gravity turns in the hub frame of a spinning beam, which then has "
-            "no static equilibrium to linearise about)",
-            spin_rate,
-        )
     angle = case.initial.angle if case.initial is not None else 0.0
     try:
         system = eom.about_spin(spin_rate, loaded=loads is not None, angle=angle)
-    except ValueError as exc:
+    except ConfigError:
+        raise
+    except ValueError as exc:  # no equilibrium: Newton did not converge
         raise ConfigError(
             "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
         ) from None

@@ -740,7 +740,8 @@ class ExactEquations(RitzEquations):
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """The exact equations linearised on ``y = [θ; e]`` about steady spin at
         ``spin_rate`` under the static loads (gravity at hub angle ``angle``; ``None``:
-        none): ``(e*, M, C, K)`` with ``M δÿ + C δẏ + K δy`` the change of the residual's
+        none; with gravity only at rest, else a ConfigError): ``(e*, M, C, K)`` with
+        ``M δÿ + C δẏ + K δy`` the change of the residual's
         rows (the hub row without the applied torque) and the equilibrium ``e*`` of
         :meth:`spin_equilibrium`. A unit load's generalised force there is
         :meth:`load_input` at ``e*`` (a tip force's hub row the arm ``R + L + u(L)``).
@@ -756,6 +757,13 @@ class ExactEquations(RitzEquations):
         """
         m = self.exact
         rate = float(spin_rate)
+        if loaded and self.forcing.gravity is not None and angle is not None and rate != 0.0:
+            raise ConfigError(
+                "spin_rate",
+                "0 with gravity (gravity turns in the hub frame of a spinning beam, which then "
+                "has no static equilibrium to linearise about)",
+                spin_rate,
+            )
         e = self.spin_equilibrium(rate, angle=angle, loaded=loaded)
         n = e.size
         elastic = internal_tangent(m, e) - rate**2 * m.translational
