@@ -377,3 +377,27 @@ def test_bad_design_keys_name_the_key(study, message):
     with pytest.raises(ConfigError) as info:
         load_study({"base": "paper-hL0.05", **study})
     assert message in str(info.value)
+
+
+def _square(x):
+    return x * x
+
+
+def test_a_dask_run_keeps_a_bounded_window_of_tasks_in_flight():
+    # a million-case study must not hold a million futures (and their results) in the main
+    # process or the cluster: at most twice the cluster's threads are submitted at a time,
+    # and each result is released once handed over
+    from spinbeam.studies.engine import Engine
+
+    seen, in_flight = {}, []
+    with Engine(2, "local") as engine:
+        client = engine._client
+        window = max(4, 2 * sum(client.nthreads().values()))
+
+        def done(key, result):
+            seen[key] = result
+            in_flight.append(len(client.futures))
+
+        engine.run(_square, [(k, (k,)) for k in range(40)], done)
+    assert seen == {k: k * k for k in range(40)}
+    assert max(in_flight) <= window

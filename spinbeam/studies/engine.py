@@ -18,6 +18,7 @@ many workers.
 from __future__ import annotations
 
 import functools
+import itertools
 import multiprocessing
 import os
 import signal
@@ -143,10 +144,19 @@ class Engine:
         fn: Callable[..., Any],
         jobs: list[tuple[Any, tuple[Any, ...]]],
         done: Callable[[Any, Any], None],
+        *,
+        common: tuple[Any, ...] = (),
     ) -> None:
-        """Run ``fn(*args)`` for each ``(key, args)`` and call ``done(key, result)``."""
+        """Run ``fn(*common, *args)`` for each ``(key, args)`` and call ``done(key, result)``
+        (``common``, the arguments every job shares, goes to a dask cluster once)."""
         if not jobs:
             return
+        if common:
+            if self._client is not None:  # sent to every worker once, not with every task
+                shared = tuple(self._client.scatter(list(common), broadcast=True, hash=False))
+                jobs = [(key, (*shared, *args)) for key, args in jobs]
+            else:
+                jobs = [(key, (*common, *args)) for key, args in jobs]
         if self._client is not None:
             _run_dask(self._client, fn, jobs, done)
         elif self.workers == 0:
@@ -173,7 +183,7 @@ def map_batches(
 
 def run_tasks(payload: dict[str, Any], chunks: list[Chunk], done: Done, *, engine: Engine) -> None:
     """Run the study ``chunks`` on ``engine``; ``done(chunk, result)`` as each ends."""
-    engine.run(compute_chunk, [(chunk, (payload, chunk)) for chunk in chunks], done)
+    engine.run(compute_chunk, [(chunk, (chunk,)) for chunk in chunks], done, common=(payload,))
 
 
 def _init_worker(parent: int) -> None:
@@ -357,7 +367,7 @@ def _connect(scheduler: str, workers: int) -> tuple[Any, Any]:
                 processes=True,
                 host="127.0.0.1",
                 dashboard_address=None,
-                silence_logs=40,
+                silence_logs=50,  # the workers' heartbeats at shutdown are no errors
             )
         # not the process's default scheduler: dask computations of the caller (xarray's
         # lazy arrays) must not go to a cluster that is closed when the sweep ends
@@ -401,13 +411,30 @@ def _connect(scheduler: str, workers: int) -> tuple[Any, Any]:
 
 
 def _run_dask(client: Any, fn: Any, jobs: list[Any], done: Any) -> None:
+    """The jobs on a dask cluster, a bounded window of them in flight (twice the cluster's
+    threads, at least 4): each result is handed to ``done`` and released before the next
+    job is submitted, so that neither this process nor the cluster holds more than the
+    window, whatever the study's size."""
     from dask.distributed import as_completed  # optional
 
+    threads = sum(client.nthreads().values()) or 1
+    window = max(4, 2 * threads)
+    queue = iter(jobs)
     with client.as_current():  # this client for this block only, not the process's default
-        futures = {client.submit(fn, *args, pure=False): key for key, args in jobs}
+        futures: dict[Any, Any] = {}
+        for key, args in itertools.islice(queue, window):
+            futures[client.submit(fn, *args, pure=False)] = key
+        running = as_completed(list(futures))
         try:
-            for future in as_completed(futures):
-                done(futures[future], future.result())
+            for future in running:
+                key = futures.pop(future)
+                result = future.result()
+                future.release()
+                done(key, result)
+                for nxt, args in itertools.islice(queue, 1):
+                    submitted = client.submit(fn, *args, pure=False)
+                    futures[submitted] = nxt
+                    running.add(submitted)
         except BaseException:
             for future in futures:
                 _quietly(future.cancel)
