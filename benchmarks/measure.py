@@ -2,7 +2,8 @@
 
     python benchmarks/measure.py                  # single cases, the paper job, compilation
     python benchmarks/measure.py --all            # also the default map, a 10 000-case
-                                                  # sweep, its memory and the test suite
+                                                  # sweep, its memory, a 10^5-case study on
+                                                  # dask and the test suite
 
 Every timing the README and the docs give comes from here: this script writes
 ``benchmarks/results.json`` (the numbers), ``benchmarks/results.md`` (the table the docs link
@@ -137,6 +138,24 @@ def memory() -> dict[str, Any]:
     return {"peak_mib": peak, "history_mb": 400}
 
 
+def scale() -> dict[str, Any]:
+    """benchmarks/bench_scale.py: a 10^5-case summaries-only study on a dask LocalCluster
+    (and a 2 × 10^4 one for the memory's growth), projected to 10^6 cases."""
+    out = subprocess.run(
+        [sys.executable, str(HERE / "bench_scale.py")], capture_output=True, text=True, check=True
+    ).stdout
+    found = re.search(
+        r"(\d+) cases on (\d+) dask workers in (\d+) s; the main process peaked at (\d+) MiB "
+        r"\((\d+) cases: (\d+) MiB, (\d+) bytes more a case\); projected for (\d+) cases: "
+        r"(\d+) s and (\d+) MiB",
+        out,
+    )
+    assert found is not None, out
+    names = ("cases", "workers", "seconds", "peak_mib", "small_cases", "small_mib",
+             "bytes_per_case", "projected_cases", "projected_s", "projected_mib")  # fmt: skip
+    return {name: float(value) for name, value in zip(names, found.groups(), strict=True)}
+
+
 def suite() -> dict[str, Any]:
     """The README's test command (without the install), on this checkout."""
     start = time.perf_counter()
@@ -221,6 +240,14 @@ def table(data: dict[str, Any]) -> str:
         v = data["memory"]["values"]
         row("the main process of a 10 000-case sweep with a 5001-sample history (400 MB)",
             f"{v['peak_mib']:.0f} MiB resident at its peak", "memory")  # fmt: skip
+    if "scale" in data:
+        v = data["scale"]["values"]
+        row(f"a {v['cases']:.0f}-case summaries-only study on a dask LocalCluster "
+            f"({v['workers']:.0f} workers; benchmarks/bench_scale.py)",
+            f"{v['seconds']:.0f} s; the main process peaked at {v['peak_mib']:.0f} MiB "
+            f"({v['small_cases']:.0f} cases: {v['small_mib']:.0f} MiB); projected for "
+            f"{v['projected_cases']:.0f} cases: {v['projected_s'] / 60:.0f} min, "
+            f"{v['projected_mib']:.0f} MiB", "scale")  # fmt: skip
     if "suite" in data:
         v = data["suite"]["values"]
         row("the test suite (`python -m pytest`, without the install)",
@@ -273,7 +300,10 @@ def main() -> None:
     parser.add_argument("--only", nargs="*", default=None, help="just these measurements")
     args = parser.parse_args()
     quick = {"single": single_cases, "compilation": compilation, "paper": paper_job}
-    slow = {"map": default_map, "sweep": sweep_10000, "memory": memory, "suite": suite}
+    slow = {
+        "map": default_map, "sweep": sweep_10000, "memory": memory, "scale": scale,
+        "suite": suite,
+    }  # fmt: skip
     chosen = {**quick, **(slow if args.all else {})}
     if args.only:
         chosen = {k: v for k, v in {**quick, **slow}.items() if k in args.only}
