@@ -228,3 +228,19 @@ def test_exact_modes_about_a_large_static_load_are_linearizes_and_gravity_needs_
     heavy = {**slender, "loads": {"gravity": 9.81}}
     with pytest.raises(ConfigError, match=r"^spin_rate: expected 0 with gravity"):
         natural_frequencies(heavy, 10.0)
+
+
+def test_spinbeam_modes_of_the_exact_variant_from_the_command_line(cli, tmp_path):
+    import csv
+
+    out = tmp_path / "modes.csv"
+    r = cli("modes", "--preset", "paper-hL0.10", "--variant", "exact", "--spin-rate", "200",
+            "--out", out)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(out.open()))
+    expected = natural_frequencies("paper-hL0.10", 200.0, variant="exact")
+    assert [row["kind"] for row in rows] == list(expected.kinds[: len(rows)])
+    first = float(rows[0]["frequency_rad_s"])
+    assert first == pytest.approx(float(expected.frequencies[0]), rel=1e-12)
+    assert "axial" in {row["kind"] for row in rows}
+    assert "310.228" in r.stdout  # the exact beam's first mode at 200 rad/s, not paper's
