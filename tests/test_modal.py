@@ -244,3 +244,14 @@ def test_spinbeam_modes_of_the_exact_variant_from_the_command_line(cli, tmp_path
     assert first == pytest.approx(float(expected.frequencies[0]), rel=1e-12)
     assert "axial" in {row["kind"] for row in rows}
     assert "310.228" in r.stdout  # the exact beam's first mode at 200 rad/s, not paper's
+
+
+def test_a_spin_the_exact_beam_cannot_hold_is_one_line_for_modes_and_linearize():
+    # 10^6 rad/s: Newton finds no stretched equilibrium (the operating point says so once,
+    # for both analyses)
+    config = {"preset": "paper-hL0.10", "model": {"variant": "exact"}}
+    expected = r"^spin_rate: expected a steady spin the beam can hold, got '1000000.0 \(no"
+    with pytest.raises(ConfigError, match=expected):
+        natural_frequencies(config, 1e6, count=1)
+    with pytest.raises(ConfigError, match=expected):
+        spinbeam.linearize(config, spin_rate=1e6)

@@ -573,14 +573,7 @@ def _linearize_deformed(
         )
     eom: Any = equations_of(case)
     angle = case.initial.angle if case.initial is not None else 0.0
-    try:
-        e_star, mass, damping, stiffness = eom.operating_point(spin_rate, angle)
-    except ConfigError:
-        raise
-    except ValueError as exc:  # no equilibrium: Newton did not converge
-        raise ConfigError(
-            "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
-        ) from None
+    e_star, mass, damping, stiffness = eom.operating_point(spin_rate, angle)
     m = eom.exact
     d = e_star.size + 1
     forces = _input_vectors(eom, e_star)  # the arms about the deformed beam

@@ -126,14 +126,7 @@ def _deformed(
     eom = variant.equations(case.with_model(drive="torque" if free_hub else "velocity"))
     loads = case.loads if case.loads is not None and case.loads.active else None
     angle = case.initial.angle if case.initial is not None else 0.0
-    try:
-        system = eom.about_spin(spin_rate, loaded=loads is not None, angle=angle)
-    except ConfigError:
-        raise
-    except ValueError as exc:  # no equilibrium: Newton did not converge
-        raise ConfigError(
-            "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
-        ) from None
+    system = eom.about_spin(spin_rate, loaded=loads is not None, angle=angle)
     d = system.mass.shape[0]
     velocity = np.zeros((d, d)) if system.damping is None else system.damping
     gyroscopic = 0.5 * (velocity - velocity.T)

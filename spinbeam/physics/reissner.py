@@ -740,7 +740,8 @@ class ExactEquations(RitzEquations):
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """The exact equations linearised on ``y = [θ; e]`` about steady spin at
         ``spin_rate`` under the static loads (gravity at hub angle ``angle``; ``None``:
-        none; with gravity only at rest, else a ConfigError): ``(e*, M, C, K)`` with
+        none; with gravity only at rest; a ConfigError naming ``spin_rate`` where the beam has
+        no such equilibrium): ``(e*, M, C, K)`` with
         ``M δÿ + C δẏ + K δy`` the change of the residual's
         rows (the hub row without the applied torque) and the equilibrium ``e*`` of
         :meth:`spin_equilibrium`. A unit load's generalised force there is
@@ -764,7 +765,12 @@ class ExactEquations(RitzEquations):
                 "has no static equilibrium to linearise about)",
                 spin_rate,
             )
-        e = self.spin_equilibrium(rate, angle=angle, loaded=loaded)
+        try:
+            e = self.spin_equilibrium(rate, angle=angle, loaded=loaded)
+        except ValueError as exc:  # Newton found no equilibrium: a rate or load too large
+            raise ConfigError(
+                "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
+            ) from None
         n = e.size
         elastic = internal_tangent(m, e) - rate**2 * m.translational
         g = m.first_moment + m.translational @ e
