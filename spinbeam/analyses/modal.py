@@ -114,16 +114,21 @@ def _system(m: RitzMatrices, variant: str, spin_rate: float, free_hub: bool) -> 
     return generalized_modes(stiffness, m.mass)
 
 
+def _deformed_equations(case: Case, free_hub: bool) -> Any:
+    """The equations of a large-deflection variant with the hub free or held (built once
+    per analysis: the exact beam's take a quarter of a second)."""
+    variant = VARIANTS.get(case.model.variant)
+    return variant.equations(case.with_model(drive="torque" if free_hub else "velocity"))
+
+
 def _deformed(
-    case: Case, spin_rate: float, free_hub: bool
+    eom: Any, case: Case, spin_rate: float, free_hub: bool, *, damped: bool = False
 ) -> tuple[RitzMatrices, Modes, NDArray[np.complex128] | None]:
     """A large-deflection variant linearised about its own steady spin (the geometrically
     exact beam about its stretched equilibrium, :meth:`about_spin`, under the static
     ``[loads]`` and gravity at the initial hub angle when the case has them): its matrices, its
     undamped modes with the Coriolis coupling (the skew part of the velocity matrix) and,
-    with ``[damping]``, each mode's eigenvalue with the damping too."""
-    variant = VARIANTS.get(case.model.variant)
-    eom = variant.equations(case.with_model(drive="torque" if free_hub else "velocity"))
+    with ``damped`` and ``[damping]``, each mode's eigenvalue with the damping too."""
     loads = case.loads if case.loads is not None and case.loads.active else None
     angle = case.initial.angle if case.initial is not None else 0.0
     system = eom.about_spin(spin_rate, loaded=loads is not None, angle=angle)
@@ -131,10 +136,12 @@ def _deformed(
     velocity = np.zeros((d, d)) if system.damping is None else system.damping
     gyroscopic = 0.5 * (velocity - velocity.T)
     modes, _ = gyroscopic_modes(system.stiffness, system.mass, gyroscopic, free_hub=free_hub)
-    damped = None
-    if case.damping is not None:
-        _, damped = gyroscopic_modes(system.stiffness, system.mass, velocity, free_hub=free_hub)
-    return system.matrices, modes, damped
+    eigenvalues = None
+    if damped and case.damping is not None:
+        _, eigenvalues = gyroscopic_modes(
+            system.stiffness, system.mass, velocity, free_hub=free_hub
+        )
+    return system.matrices, modes, eigenvalues
 
 
 def _kinds(modes: Modes, m: RitzMatrices, free_hub: bool) -> tuple[str, ...]:
@@ -469,7 +476,8 @@ def natural_frequencies(
     count = _check_count(count)
     case = _case(config, model)
     if VARIANTS.get(case.model.variant).large_deflection:
-        m, modes, clam = _deformed(case, spin_rate, free_hub)
+        eom = _deformed_equations(case, free_hub)
+        m, modes, clam = _deformed(eom, case, spin_rate, free_hub, damped=True)
         zeta = None if clam is None else -np.real(clam) / np.maximum(np.abs(clam), 1e-300)
     else:
         m = assemble(case.beam, case.hub, case.tip, case.model)
@@ -728,16 +736,20 @@ def campbell(
     variant = case.model.variant
     deformed = VARIANTS.get(variant).large_deflection
 
-    def system(rate: float) -> Modes:
-        return (
-            _deformed(case, rate, free_hub)[1] if deformed else _system(m, variant, rate, free_hub)
-        )
-
     if deformed:  # about the stretched equilibrium at each rate, the Coriolis terms included
-        m = _deformed(case, float(rates[0]), free_hub)[0]
+        eom = _deformed_equations(case, free_hub)
+        m, first, _ = _deformed(eom, case, float(rates[0]), free_hub)
     else:
         m = assemble(case.beam, case.hub, case.tip, case.model)
-    first = system(float(rates[0]))
+        first = _system(m, variant, float(rates[0]), free_hub)
+
+    def system(rate: float) -> Modes:
+        return (
+            _deformed(eom, case, rate, free_hub)[1]
+            if deformed
+            else _system(m, variant, rate, free_hub)
+        )
+
     if not deformed:
         _warn_rounding(first, case)
     size = first.eigenvalues.size
