@@ -47,7 +47,6 @@ Examples
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -423,21 +422,13 @@ class ExactForcing(ExternalForcing):
     ----------
     matrices
         The exact beam's :class:`ExactMatrices`.
-    variant, case, free_hub, mu, kinematics
-        As for :class:`~spinbeam.physics.forcing.ExternalForcing`.
+    variant, case, **options
+        As for :class:`~spinbeam.physics.forcing.ExternalForcing` (``free_hub``, ``mu``,
+        ``kinematics``).
     """
 
-    def __init__(
-        self,
-        matrices: ExactMatrices,
-        variant: Any,
-        case: Case,
-        *,
-        free_hub: bool,
-        mu: float,
-        kinematics: Callable[[Any], tuple[FloatArray, FloatArray, FloatArray]],
-    ) -> None:
-        super().__init__(matrices, variant, case, free_hub=free_hub, mu=mu, kinematics=kinematics)
+    def __init__(self, matrices: ExactMatrices, variant: Any, case: Case, **options: Any) -> None:
+        super().__init__(matrices, variant, case, **options)
         self.exact = matrices
         self.exact_loads = self._exact_load_terms()
         if self.gravity is not None:  # the axial weight vector: ∫ρA u dx + m_t u(L) per e
