@@ -255,3 +255,16 @@ def test_a_spin_the_exact_beam_cannot_hold_is_one_line_for_modes_and_linearize()
         natural_frequencies(config, 1e6, count=1)
     with pytest.raises(ConfigError, match=expected):
         spinbeam.linearize(config, spin_rate=1e6)
+
+
+@pytest.mark.parametrize("free_hub", [False, True])
+def test_damped_exact_modes_at_rest_are_papers(free_hub):
+    # [damping] on the exact beam's modes: at rest its linearisation is the straight beam's,
+    # so frequencies and damping ratios are paper's (the rigid mode's ratio 0, as there)
+    damped = {"preset": "paper-hL0.10", "damping": {"modal": 0.02}}
+    paper = natural_frequencies(damped, 0.0, count=2, free_hub=free_hub)
+    exact = natural_frequencies({**damped, "model": {"variant": "exact"}}, 0.0, count=2,
+                                free_hub=free_hub)  # fmt: skip
+    np.testing.assert_allclose(exact.frequencies, paper.frequencies, rtol=1e-9)
+    np.testing.assert_allclose(exact.damping_ratios, paper.damping_ratios, rtol=1e-7, atol=1e-12)
+    assert not np.signbit(exact.damping_ratios).any()

@@ -478,7 +478,10 @@ def natural_frequencies(
     if VARIANTS.get(case.model.variant).large_deflection:
         eom = _deformed_equations(case, free_hub)
         m, modes, clam = _deformed(eom, case, spin_rate, free_hub, damped=True)
-        zeta = None if clam is None else -np.real(clam) / np.maximum(np.abs(clam), 1e-300)
+        zeta = None
+        if clam is not None:  # ζ = −Re λ/|λ|; 0 for the rigid mode (λ = 0), as damped_spectrum
+            size = np.abs(clam)
+            zeta = np.where(size > 0.0, -np.real(clam) / np.where(size > 0.0, size, 1.0), 0.0)
     else:
         m = assemble(case.beam, case.hub, case.tip, case.model)
         modes = _system(m, case.model.variant, spin_rate, free_hub)
