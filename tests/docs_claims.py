@@ -74,6 +74,14 @@ def _limit():
     return SimulationOptions().small_deflection_limit
 
 
+@claim("operating-at-rest", "equals")
+def _at_rest():
+    """The share of the run's largest hub rate below which a hub under gravity is at rest."""
+    from spinbeam.analyses.operating import AT_REST
+
+    return AT_REST
+
+
 @claim("default-rtol", "equals")
 def _rtol():
     from spinbeam.inputs.case import SimulationOptions

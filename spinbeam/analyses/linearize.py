@@ -45,7 +45,7 @@ Examples
 
 from __future__ import annotations
 
-import math
+import json
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from spinbeam.analyses.operating import OperatingPoint, operating_case
 from spinbeam.core.errors import ConfigError
 from spinbeam.core.registry import LOAD_TYPES, VARIANTS
 from spinbeam.core.signals import SIGNALS
@@ -62,9 +63,9 @@ from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes,
 from spinbeam.discretisation.matrices import RitzMatrices
 from spinbeam.discretisation.steady import spin_stiffness
 from spinbeam.inputs.case import Case
-from spinbeam.inputs.config import load_config
 from spinbeam.outputs.io import atomic_write
 from spinbeam.outputs.provenance import record, to_json
+from spinbeam.outputs.results import SimulationResult
 from spinbeam.physics.loads import load_inputs
 from spinbeam.simulation.simulate import equations_of
 
@@ -152,6 +153,10 @@ class LinearModel:
     physical
         ``True`` when the states are the coordinates ``[θ; e]`` and their rates (the
         geometrically exact variant, about its deformed equilibrium).
+    operating_point
+        The steady state linearised about (:class:`~spinbeam.analyses.operating.OperatingPoint`:
+        spin rate, hub angle, time of the loads, source); ``None``: steady spin at
+        ``spin_rate``.
     """
 
     A: FloatArray
@@ -171,6 +176,8 @@ class LinearModel:
     #: the states are the physical coordinates ``[θ; e; θ̇; ė]`` (the geometrically exact
     #: variant, linearised about its deformed equilibrium), not modal ones
     physical: bool = False
+    #: the steady state linearised about (spin rate, hub angle, time of the loads, source)
+    operating_point: OperatingPoint | None = field(repr=False, default=None)
 
     def state(
         self,
@@ -212,6 +219,11 @@ class LinearModel:
             yd[1:] = np.asarray(e_dot, dtype=float)
         project = self.vectors.T @ self.mass
         return np.concatenate([project @ y, project @ yd])
+
+    @property
+    def point(self) -> OperatingPoint:
+        """:attr:`operating_point`, or steady spin at :attr:`spin_rate` when not given."""
+        return self.operating_point or OperatingPoint(self.spin_rate)
 
     @property
     def state_units(self) -> tuple[str, ...]:
@@ -300,6 +312,7 @@ class LinearModel:
             "spin_rate": np.array(self.spin_rate),
             "drive": np.array(self.drive),
             "variant": np.array(self.variant),
+            "operating_point": np.array(json.dumps(self.point.as_dict())),
             "spinbeam_version": np.array(__version__),
             "provenance": np.array(
                 to_json(record(self.case, what="spinbeam linearised plant", modes=self.modes))
@@ -348,12 +361,6 @@ class LinearModel:
         )
 
 
-def _case(config: str | Path | Mapping[str, Any] | Case, overrides: dict[str, Any]) -> Case:
-    if isinstance(config, Case):
-        return config.with_model(**overrides) if overrides else config
-    return load_config(config, overrides={"model": overrides} if overrides else None)
-
-
 def _names(key: str, given: Sequence[str] | None, allowed: Sequence[str]) -> tuple[str, ...]:
     if given is None:
         return tuple(allowed)
@@ -385,23 +392,30 @@ def _input_vectors(eom: Any, e: FloatArray | None = None) -> dict[str, FloatArra
 
 
 def linearize(
-    config: str | Path | Mapping[str, Any] | Case,
-    spin_rate: float = 0.0,
+    config: str | Path | Mapping[str, Any] | Case | SimulationResult,
+    spin_rate: float | None = None,
     *,
+    time: float | None = None,
     drive: str | None = None,
     inputs: Sequence[str] | str | None = None,
     outputs: Sequence[str] | str | None = None,
     modes: int | None = None,
     **model: Any,
 ) -> LinearModel:
-    """The state-space model of a case about steady spin at ``spin_rate`` (rad/s).
+    """The state-space model of a case about steady spin at ``spin_rate`` (rad/s), or
+    about the state a run passes through at ``time``.
 
     Parameters
     ----------
     config
-        A :class:`~spinbeam.Case`, a preset name, a TOML path or a config dict.
+        A :class:`~spinbeam.Case`, a preset name, a TOML path or a config dict; or a run's
+        :class:`~spinbeam.SimulationResult`, with ``time``.
     spin_rate
-        Ω (rad/s) of the steady spin linearised about.
+        Ω (rad/s) of the steady spin linearised about (default 0; not with a run).
+    time
+        With a run: the time (s) of its state to linearise about: the steady state the run
+        passes through there (its spin rate, hub angle and loads;
+        :mod:`spinbeam.analyses.operating`). Recorded as :attr:`LinearModel.operating_point`.
     drive
         ``"torque"`` (input ``hub_torque``; the hub is free) or ``"velocity"`` (input
         ``hub_acceleration``); default: the config's ``model.drive``.
@@ -414,14 +428,10 @@ def linearize(
     **model
         Overrides of ``[model]`` keys (``variant="linear"``, ``terms=8``, ...).
     """
-    if isinstance(spin_rate, bool) or not isinstance(spin_rate, int | float | np.floating):
-        raise ConfigError("spin_rate", "a finite spin rate (rad/s)", spin_rate)
-    if not math.isfinite(float(spin_rate)):
-        raise ConfigError("spin_rate", "a finite spin rate (rad/s)", spin_rate)
-    spin_rate = float(spin_rate)
     if drive is not None:
         model = {**model, "drive": drive}
-    case = _case(config, model)
+    case, point = operating_case(config, spin_rate, time, model)
+    spin_rate = point.spin_rate
     drive = case.model.drive
     if not VARIANTS.get(case.model.variant).linearisable:
         raise ConfigError(
@@ -433,7 +443,7 @@ def linearize(
         allowed = tuple(n for n in OUTPUTS[drive] if n not in EXACT_NONLINEAR)
         output_names = _names("outputs", outputs, allowed)
         return _linearize_deformed(
-            case, spin_rate, _names("inputs", inputs, INPUTS[drive]), output_names, modes
+            case, point, _names("inputs", inputs, INPUTS[drive]), output_names, modes
         )
     input_names = _names("inputs", inputs, INPUTS[drive])
     output_names = _names("outputs", outputs, OUTPUTS[drive])
@@ -548,6 +558,7 @@ def linearize(
         variant=case.model.variant,
         modes=kept,
         case=case,
+        operating_point=point,
     )
 
 
@@ -557,14 +568,15 @@ EXACT_NONLINEAR = ("root_shear",)
 
 def _linearize_deformed(
     case: Case,
-    spin_rate: float,
+    point: OperatingPoint,
     input_names: tuple[str, ...],
     output_names: tuple[str, ...],
     modes: int | None,
 ) -> LinearModel:
-    """The geometrically exact beam linearised about its equilibrium at steady spin under
-    the static loads (``[loads]`` at t = 0; gravity at the initial hub angle, at rest only):
-    the state-space model in the coordinates ``[θ; e]`` and their rates (module docstring)."""
+    """The geometrically exact beam linearised about its equilibrium at the operating point
+    ``point``: steady spin under the static loads (``[loads]`` at the point's time; gravity at
+    its hub angle, at rest only): the state-space model in the coordinates ``[θ; e]`` and
+    their rates (module docstring)."""
     if modes is not None:
         raise ConfigError(
             "modes",
@@ -572,8 +584,10 @@ def _linearize_deformed(
             modes,
         )
     eom: Any = equations_of(case)
-    angle = case.initial.angle if case.initial is not None else 0.0
-    e_star, mass, damping, stiffness = eom.operating_point(spin_rate, angle)
+    spin_rate = point.spin_rate
+    e_star, mass, damping, stiffness = eom.operating_point(
+        spin_rate, point.hub_angle(case), time=point.time
+    )
     m = eom.exact
     d = e_star.size + 1
     forces = _input_vectors(eom, e_star)  # the arms about the deformed beam
@@ -639,4 +653,5 @@ def _linearize_deformed(
         modes=d - 1,
         case=case,
         physical=True,
+        operating_point=point,
     )

@@ -45,6 +45,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 
+from spinbeam.analyses.operating import OperatingPoint, case_of, operating_case
 from spinbeam.core.errors import AccuracyWarning, ConfigError
 from spinbeam.core.registry import VARIANTS
 from spinbeam.discretisation.eigen import (
@@ -58,10 +59,10 @@ from spinbeam.discretisation.eigen import (
 from spinbeam.discretisation.matrices import RitzMatrices, assemble
 from spinbeam.discretisation.steady import spin_stiffness
 from spinbeam.inputs.case import Case
-from spinbeam.inputs.config import load_config
 from spinbeam.outputs.io import write_table
 from spinbeam.outputs.plotting import plot_campbell, plot_shapes
 from spinbeam.outputs.provenance import record, to_json
+from spinbeam.outputs.results import SimulationResult
 from spinbeam.solvers.linear import oscillators
 
 if TYPE_CHECKING:
@@ -79,15 +80,6 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 HUBS = ("clamped", "free")
-
-
-def _case(config: str | Path | Mapping[str, Any] | Case, model: Mapping[str, Any]) -> Case:
-    if isinstance(config, Case):
-        case = config.with_model(**model) if model else config
-    else:
-        case = load_config(config, overrides={"model": dict(model)} if model else None)
-    VARIANTS.get(case.model.variant).check_model(case.model)
-    return case
 
 
 def _legacy(free_hub: bool, legacy: dict[str, Any]) -> tuple[bool, dict[str, Any]]:
@@ -122,16 +114,18 @@ def _deformed_equations(case: Case, free_hub: bool) -> Any:
 
 
 def _deformed(
-    eom: Any, case: Case, spin_rate: float, free_hub: bool, *, damped: bool = False
+    eom: Any, case: Case, point: OperatingPoint, free_hub: bool, *, damped: bool = False
 ) -> tuple[RitzMatrices, Modes, NDArray[np.complex128] | None]:
-    """A large-deflection variant linearised about its own steady spin (the geometrically
-    exact beam about its stretched equilibrium, :meth:`about_spin`, under the static
-    ``[loads]`` and gravity at the initial hub angle when the case has them): its matrices, its
-    undamped modes with the Coriolis coupling (the skew part of the velocity matrix) and,
-    with ``damped`` and ``[damping]``, each mode's eigenvalue with the damping too."""
+    """A large-deflection variant linearised about its own steady state at ``point`` (the
+    geometrically exact beam about its stretched equilibrium, :meth:`about_spin`, under the
+    static ``[loads]`` at the point's time and gravity at its hub angle when the case has
+    them): its matrices, its undamped modes with the Coriolis coupling (the skew part of the
+    velocity matrix) and, with ``damped`` and ``[damping]``, each mode's eigenvalue with the
+    damping too."""
     loads = case.loads if case.loads is not None and case.loads.active else None
-    angle = case.initial.angle if case.initial is not None else 0.0
-    system = eom.about_spin(spin_rate, loaded=loads is not None, angle=angle)
+    system = eom.about_spin(
+        point.spin_rate, loaded=loads is not None, angle=point.hub_angle(case), time=point.time
+    )
     d = system.mass.shape[0]
     velocity = np.zeros((d, d)) if system.damping is None else system.damping
     gyroscopic = 0.5 * (velocity - velocity.T)
@@ -166,14 +160,6 @@ def _warn_rounding(modes: Modes, case: Case) -> None:
     note = check_rounding(modes, b.length * math.sqrt(b.area / b.area_moment), case.model.shear)
     if note:
         warnings.warn(note, AccuracyWarning, stacklevel=3)
-
-
-def _check_rate(spin_rate: Any, key: str = "spin_rate") -> float:
-    if isinstance(spin_rate, bool) or not isinstance(spin_rate, int | float | np.floating):
-        raise ConfigError(key, "a finite spin rate (rad/s)", spin_rate)
-    if not math.isfinite(float(spin_rate)):
-        raise ConfigError(key, "a finite spin rate (rad/s)", spin_rate)
-    return float(spin_rate)
 
 
 def _check_count(count: Any) -> int | None:
@@ -278,6 +264,8 @@ class ModalResult(_Spectrum):
         undamped.
     case
         The case the modes are of (``None`` for matrices given directly).
+    operating_point
+        The steady state the modes are about (``None``: steady spin at ``spin_rate``).
     """
 
     spin_rate: float
@@ -290,6 +278,12 @@ class ModalResult(_Spectrum):
     damping_ratios: FloatArray | None = None
     complex_eigenvalues: NDArray[np.complex128] | None = None
     case: Case | None = field(default=None, repr=False)
+    operating_point: OperatingPoint | None = field(default=None, repr=False)
+
+    @property
+    def point(self) -> OperatingPoint:
+        """:attr:`operating_point`, or steady spin at :attr:`spin_rate` when not given."""
+        return self.operating_point or OperatingPoint(self.spin_rate)
 
     def _summary_lines(self) -> list[str]:
         hub = "free" if self.free_hub else "clamped"
@@ -297,6 +291,8 @@ class ModalResult(_Spectrum):
             f"Ω = {self.spin_rate:g} rad/s, variant {self.variant}, hub {hub}: "
             f"{len(self.kinds)} modes"
         )
+        if self.point.source != "steady spin":
+            head += f" (about the {self.point.source})"
         lines = [head]
         first = 1 if self.free_hub else 0
         for k, (w, kind) in enumerate(zip(self.frequencies[:6], self.kinds, strict=False)):
@@ -443,27 +439,35 @@ def _rows(
 
 
 def natural_frequencies(
-    config: str | Path | Mapping[str, Any] | Case,
-    spin_rate: float = 0.0,
+    config: str | Path | Mapping[str, Any] | Case | SimulationResult,
+    spin_rate: float | None = None,
     *,
     free_hub: bool = False,
     count: int | None = None,
+    time: float | None = None,
     **model: Any,
 ) -> ModalResult:
-    """Natural frequencies and mode shapes at spin rate ``spin_rate`` (rad/s).
+    """Natural frequencies and mode shapes at spin rate ``spin_rate`` (rad/s), or about the
+    state a run passes through at ``time``.
 
     Parameters
     ----------
     config
-        A case, a TOML path or a config dict (no maneuver needed).
+        A case, a TOML path or a config dict (no maneuver needed); or a run's
+        :class:`~spinbeam.SimulationResult`, with ``time``.
     spin_rate
-        Spin rate Ω (rad/s). (``omega=`` is accepted as a deprecated alias.)
+        Spin rate Ω (rad/s; default 0; not with a run). (``omega=`` is accepted as a
+        deprecated alias.)
     free_hub
         ``False``: hub held at constant rate; ``True``: hub free (a rigid-body mode first).
         (``hub="clamped"|"free"`` is accepted as a deprecated alias.)
     count
         Number of modes (elastic ones; with the hub free the rigid mode comes first in
         addition). Default: all.
+    time
+        With a run: the time (s) of its state: the steady state the run passes through there
+        (its spin rate; for the exact variant also its hub angle and loads;
+        :mod:`spinbeam.analyses.operating`). Recorded as :attr:`ModalResult.operating_point`.
     **model
         Overrides of ``[model]`` keys, e.g. ``bending="out-of-plane"``, ``shear=False``,
         ``terms=16``, ``variant="softening"``.
@@ -472,12 +476,12 @@ def natural_frequencies(
         warnings.warn("omega= is deprecated; use spin_rate=", DeprecationWarning, stacklevel=2)
         spin_rate = model.pop("omega")
     free_hub, model = _legacy(free_hub, model)
-    spin_rate = _check_rate(spin_rate)
     count = _check_count(count)
-    case = _case(config, model)
+    case, point = operating_case(config, spin_rate, time, model)
+    spin_rate = point.spin_rate
     if VARIANTS.get(case.model.variant).large_deflection:
         eom = _deformed_equations(case, free_hub)
-        m, modes, clam = _deformed(eom, case, spin_rate, free_hub, damped=True)
+        m, modes, clam = _deformed(eom, case, point, free_hub, damped=True)
         zeta = None
         if clam is not None:  # ζ = −Re λ/|λ|; 0 for the rigid mode (λ = 0), as damped_spectrum
             size = np.abs(clam)
@@ -506,6 +510,7 @@ def natural_frequencies(
         damping_ratios=zeta,
         complex_eigenvalues=clam,
         case=case,
+        operating_point=point,
     )
 
 
@@ -735,20 +740,20 @@ def campbell(
         raise ConfigError("spin_rates", "one or more finite spin rates (rad/s)", spin_rates)
     if rates.size > 1 and np.any(np.diff(rates) <= 0.0):
         raise ConfigError("spin_rates", "strictly increasing spin rates", spin_rates)
-    case = _case(config, model)
+    case = case_of(config, model)
     variant = case.model.variant
     deformed = VARIANTS.get(variant).large_deflection
 
     if deformed:  # about the stretched equilibrium at each rate, the Coriolis terms included
         eom = _deformed_equations(case, free_hub)
-        m, first, _ = _deformed(eom, case, float(rates[0]), free_hub)
+        m, first, _ = _deformed(eom, case, OperatingPoint(float(rates[0])), free_hub)
     else:
         m = assemble(case.beam, case.hub, case.tip, case.model)
         first = _system(m, variant, float(rates[0]), free_hub)
 
     def system(rate: float) -> Modes:
         return (
-            _deformed(eom, case, rate, free_hub)[1]
+            _deformed(eom, case, OperatingPoint(rate), free_hub)[1]
             if deformed
             else _system(m, variant, rate, free_hub)
         )

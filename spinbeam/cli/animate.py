@@ -6,7 +6,6 @@ import argparse
 import warnings
 
 from spinbeam.cli.base import (
-    CASE_OPTIONS,
     COMMANDS,
     COUNT,
     POSITIVE,
@@ -14,12 +13,12 @@ from spinbeam.cli.base import (
     RunFiles,
     add_case_options,
     load_case,
+    load_run,
     param_type,
     signal_list,
 )
-from spinbeam.core.errors import ConfigError, SpinbeamWarning
+from spinbeam.core.errors import SpinbeamWarning
 from spinbeam.outputs.animation import animate, check_animation_output, magnification
-from spinbeam.outputs.results import load_result
 from spinbeam.simulation.simulate import simulate
 
 
@@ -55,14 +54,7 @@ def run(args: argparse.Namespace) -> int:
     assert out is not None
     signals = signal_list(args.signals) if args.signals else ["theta", "tip_deflection"]
     if args.result is not None:
-        given = [o.flag for o in CASE_OPTIONS if getattr(args, o.dest, None) is not None]
-        if given:
-            raise ConfigError(given[0], "no case option with --result (the run is the file's)")
-        files.read("the result file", args.result)
-        files.check()
-        result = load_result(args.result)
-        if result.case is None:
-            raise ConfigError("--result", "a result whose case can be rebuilt", args.result)
+        result = load_run(args, files)
     else:
         case = load_case(args)
         files.case(args, case)

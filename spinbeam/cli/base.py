@@ -17,10 +17,11 @@ output could not be written after the work, 130 interrupted, 143 terminated.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import itertools
 import math
 import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NoReturn
@@ -32,6 +33,7 @@ from spinbeam.core.signals import check_signal_names
 from spinbeam.inputs.case import Case, ModelOptions, SimulationOptions
 from spinbeam.inputs.config import input_files, load_config
 from spinbeam.outputs.io import Output, check_clashes, check_output, check_replaceable
+from spinbeam.outputs.results import SimulationResult, load_result
 
 __all__ = [
     "CASE_OPTIONS",
@@ -308,6 +310,50 @@ def load_case(args: argparse.Namespace) -> Case:
     """The case of ``--config`` or ``--preset`` with the case options applied."""
     source: Any = args.config if args.config is not None else {"preset": args.preset}
     return load_config(source, overrides=overrides(args), key="--config")
+
+
+def add_state_option(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--time T``: with ``--result``, the time of the run's state ``what``."""
+    parser.add_argument(
+        "--time",
+        type=param_type(FINITE, "--time"),
+        metavar="S",
+        help=f"with --result: the time of the run's state {what} (s; the nearest output row)",
+    )
+
+
+def load_run(args: argparse.Namespace, files: RunFiles) -> SimulationResult:
+    """The run saved in ``--result`` (no case option with it: the run is the file's), read
+    after ``files`` are checked."""
+    given = [o.flag for o in CASE_OPTIONS if getattr(args, o.dest, None) is not None]
+    if given:
+        raise ConfigError(given[0], "no case option with --result (the run is the file's)")
+    files.read("the result file", args.result)
+    files.check()
+    result = load_result(args.result)
+    if result.case is None:
+        raise ConfigError("--result", "a result whose case can be rebuilt", args.result)
+    return result
+
+
+def state_time(args: argparse.Namespace) -> float | None:
+    """``--time``, which needs ``--result`` (and ``--result`` needs it)."""
+    if args.result is None and args.time is not None:
+        raise ConfigError("--time", "--result FILE.npz too (the run whose state it picks)")
+    if args.result is not None and args.time is None:
+        raise ConfigError("--time", "the time of the --result run's state (s)")
+    return args.time
+
+
+@contextlib.contextmanager
+def flag_errors(names: Mapping[str, str]) -> Iterator[None]:
+    """Re-raise a ConfigError of an API argument (a key of ``names``) under its flag."""
+    try:
+        yield
+    except ConfigError as error:
+        if error.key not in names:
+            raise
+        raise ConfigError(names[error.key], error.expected, error.got) from None
 
 
 # ---------------------------------------------------------------------------- files

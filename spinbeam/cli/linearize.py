@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 import numpy as np
 
-from spinbeam.analyses.linearize import INPUTS, OUTPUTS, linearize
+from spinbeam.analyses.linearize import INPUTS, OUTPUTS, LinearModel, linearize
 from spinbeam.cli.base import (
     COMMANDS,
     COUNT,
@@ -14,21 +15,30 @@ from spinbeam.cli.base import (
     Command,
     RunFiles,
     add_case_options,
+    add_state_option,
+    flag_errors,
     load_case,
+    load_run,
     param_type,
     renamed,
+    state_time,
 )
+from spinbeam.core.errors import ConfigError
+
+#: the API's argument names as this command's flags, in its errors
+FLAGS = {"spin_rate": "--spin-rate", "time": "--time", "modes": "--truncate"}
 
 
 def arguments(sub: argparse.ArgumentParser) -> None:
-    add_case_options(sub, time=False)
+    add_case_options(sub, time=False, result=True)
     sub.add_argument(
         "--spin-rate",
         type=param_type(FINITE, "--spin-rate"),
-        default=0.0,
+        default=None,
         metavar="RATE",
-        help="the steady spin rate Ω (rad/s) linearised about (default 0)",
+        help="the steady spin rate Ω (rad/s) linearised about (default 0; not with --result)",
     )
+    add_state_option(sub, "to linearise about")
     inputs = sorted({name for names in INPUTS.values() for name in names})
     outputs = list(dict.fromkeys(name for names in OUTPUTS.values() for name in names))
     sub.add_argument(
@@ -58,24 +68,39 @@ def run(args: argparse.Namespace) -> int:
     files = RunFiles()
     out = files.file("--out", args.out, (".npz", ".mat"))
     assert out is not None
-    case = load_case(args)
-    files.case(args, case)
-    files.check()
-    model = linearize(
-        case, args.spin_rate, inputs=args.inputs, outputs=args.outputs, modes=args.truncate
-    )
+    time = state_time(args)
+    source: Any
+    if args.result is not None:
+        if args.spin_rate is not None:
+            raise ConfigError("--spin-rate", "no spin rate with --result (its state gives it)")
+        source = load_run(args, files)
+        case = source.case
+    else:
+        case = source = load_case(args)
+        files.case(args, case)
+        files.check()
+    with flag_errors(FLAGS):
+        model = linearize(
+            source, args.spin_rate, time=time, inputs=args.inputs, outputs=args.outputs,
+            modes=args.truncate,
+        )  # fmt: skip
     model.save(out)
     if not args.quiet:
         poles = model.poles()
         slowest = float(np.min(np.abs(poles[np.abs(poles) > 0]))) if np.any(poles) else 0.0
         print(
             f"{case.name or 'case'}: {model.drive} drive, variant {model.variant}, Ω = "
-            f"{model.spin_rate:g} rad/s: {model.A.shape[0]} states ({model.modes} elastic "
-            f"modes), inputs {', '.join(model.input_names)}, outputs "
+            f"{model.spin_rate:g} rad/s{_about(model)}: {model.A.shape[0]} states "
+            f"({model.modes} elastic modes), inputs {', '.join(model.input_names)}, outputs "
             f"{', '.join(model.output_names)}; slowest nonzero pole {slowest:.6g} rad/s"
         )
         print(f"  wrote {out}")
     return 0
+
+
+def _about(model: LinearModel) -> str:
+    point = model.point
+    return "" if point.source == "steady spin" else f" (about the {point.source})"
 
 
 COMMAND = COMMANDS.register(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -16,12 +17,17 @@ from spinbeam.cli.base import (
     Command,
     RunFiles,
     add_case_options,
+    add_state_option,
+    flag_errors,
     load_case,
+    load_run,
     param_type,
     rates_type,
     renamed,
     require_output,
+    state_time,
 )
+from spinbeam.core.errors import ConfigError
 from spinbeam.inputs.case import Case
 from spinbeam.outputs.plotting import RATE_UNITS, figure, save_figure
 
@@ -29,15 +35,16 @@ IMAGES = (".png", ".pdf", ".svg")
 
 
 def arguments(sub: argparse.ArgumentParser) -> None:
-    add_case_options(sub, time=False)
+    add_case_options(sub, time=False, result=True)
     sub.add_argument(
         "--spin-rate",
         dest="spin_rate",
         type=rates_type,
-        required=True,
         metavar="START:STOP:COUNT",
-        help=f"spin rates Ω (rad/s): START:STOP:COUNT (at most {MAX_RATES}) or a comma list",
+        help=f"spin rates Ω (rad/s): START:STOP:COUNT (at most {MAX_RATES}) or a comma list "
+        "(with --config or --preset)",
     )
+    add_state_option(sub, "whose modes are wanted (with --out or --shapes)")
     renamed(sub, "--omega", "--spin-rate", "the spin rate Ω; omega names natural frequencies")
     sub.add_argument(
         "--count",
@@ -76,6 +83,15 @@ def run(args: argparse.Namespace) -> int:
     out = files.file("--out", args.out, (".csv",), sidecar=True)
     plot = files.file("--plot", args.plot, IMAGES)
     shapes = files.file("--shapes", args.shapes, IMAGES)
+    time = state_time(args)
+    if args.result is not None:
+        if args.spin_rate is not None:
+            raise ConfigError("--spin-rate", "no spin rate with --result (its state gives it)")
+        if plot is not None:
+            raise ConfigError("--plot", "--spin-rate (a Campbell diagram; with --result one state)")
+        return _at_state(args, files, time, out, shapes)
+    if args.spin_rate is None:
+        raise ConfigError("--spin-rate", "spin rates START:STOP:COUNT (or --result and --time)")
     case = load_case(args)
     files.case(args, case)
     files.check()
@@ -113,6 +129,38 @@ def run(args: argparse.Namespace) -> int:
         )
     if not args.quiet:
         _print(case, result, hub, args, [p for p in (out, plot, shapes) if p is not None])
+    return 0
+
+
+def _at_state(
+    args: argparse.Namespace, files: RunFiles, time: Any, out: Path | None, shapes: Path | None
+) -> int:
+    """``--result`` and ``--time``: the modes about the state the run passes through."""
+    result = load_run(args, files)
+    case = result.case
+    assert case is not None
+    hub = args.hub or ("free" if case.model.drive == "torque" else "clamped")
+    with flag_errors({"time": "--time"}):
+        modal = natural_frequencies(result, time=time, free_hub=hub == "free", count=args.count)
+    if out is not None:
+        modal.to_csv(out)
+    if shapes is not None:
+        fig, ax = figure(6.4, 4.0)
+        modal.plot_shapes(ax=ax, count=args.count)
+        ax.set_title(
+            f"{case.name or 'case'}: mode shapes about the {modal.point.source}, hub {hub}",
+            fontsize="small",
+        )
+        save_figure(fig, shapes, provenance=modal.provenance())
+    if not args.quiet:
+        elastic = [k for k, kind in enumerate(modal.kinds) if kind == "elastic"]
+        print(
+            f"{case.name or 'case'}: variant {case.model.variant}, hub {hub}, about the "
+            f"{modal.point.source}: Ω = {modal.spin_rate:.6g} rad/s"
+        )
+        freqs = ", ".join(f"{modal.frequencies[k]:.6g}" for k in elastic)
+        print(f"  ω = {freqs} rad/s")
+        print("  wrote " + ", ".join(str(p) for p in (out, shapes) if p is not None))
     return 0
 
 

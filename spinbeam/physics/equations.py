@@ -157,6 +157,12 @@ class EquationsOfMotion(SignalSource, Protocol):
     def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
         """The angular momentum about the hub axis at one state of a free hub."""
 
+    def steady_rate(
+        self, momentum: float, *, angle: float | None = None, time: float = 0.0
+    ) -> float:
+        """The steady hub rate that holds ``momentum`` with the beam at rest relative to the
+        hub (under the static loads at ``time``, gravity at ``angle``)."""
+
 
 class RitzEquations:
     """The equations of one case (drive, variant, maneuver) for assembled Ritz matrices.
@@ -335,6 +341,15 @@ class RitzEquations:
             The state ``[θ; e]`` and its rate.
         """
         return float(self.mass[0] @ yd)
+
+    def steady_rate(
+        self, momentum: float, *, angle: float | None = None, time: float = 0.0
+    ) -> float:
+        """The steady hub rate that holds the angular momentum ``momentum`` (kg m²/s) about
+        the hub axis with the beam at rest: ``H/μ``, μ the rigid inertia of hub, beam and tip
+        body (small deflection: the inertia does not depend on the deformation to first
+        order). ``angle`` and ``time`` (of the loads) do not enter."""
+        return float(momentum) / self.mu
 
     def elastic(self, y: FloatArray) -> FloatArray:
         """The elastic coordinates ``e`` inside ``y`` (rows)."""

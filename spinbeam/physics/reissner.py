@@ -555,15 +555,15 @@ class ExactForcing(ExternalForcing):
             d_et += -g * (np.outer(axial, sn) + np.outer(vector, cs))
         return d_tt, d_te, d_et
 
-    def static_load(self, angle: float | None) -> FloatArray:
-        """``Q_e`` of ``[loads]`` at t = 0 (the loads keep their direction in the hub frame, so
-        it does not depend on ``e``), with gravity at hub angle ``angle`` (rad) or without
-        it (``None``: gravity turns in the hub frame of a spinning beam, which then has no
-        static equilibrium under it)."""
+    def static_load(self, angle: float | None, time: float = 0.0) -> FloatArray:
+        """``Q_e`` of ``[loads]`` at ``time`` (s; the loads keep their direction in the hub
+        frame, so it does not depend on ``e``), with gravity at hub angle ``angle`` (rad) or
+        without it (``None``: gravity turns in the hub frame of a spinning beam, which then
+        has no static equilibrium under it)."""
         n = self.matrices.size
         q = np.zeros(n)
         for _name, g, vector, _arm in self.load_terms:
-            q += float(np.asarray(g(np.zeros(1)), dtype=float)[0]) * vector
+            q += float(np.asarray(g(np.array([float(time)])), dtype=float)[0]) * vector
         if self.gravity is not None and angle is not None:
             q += self.gravity_force(np.array([float(angle)]), np.zeros((n, 1)))[1][:, 0]
         return q
@@ -663,7 +663,13 @@ class ExactEquations(RitzEquations):
         return e, force
 
     def spin_equilibrium(
-        self, spin_rate: float, steps: int = 8, *, angle: float | None = None, loaded: bool = False
+        self,
+        spin_rate: float,
+        steps: int = 8,
+        *,
+        angle: float | None = None,
+        loaded: bool = False,
+        time: float = 0.0,
     ) -> FloatArray:
         """The beam's exact equilibrium in the hub frame at steady spin ``spin_rate``: the
         coordinates ``e`` of ``K e + f_nl(e) = Ω² g(e)`` (the beam stretched by its own
@@ -684,12 +690,14 @@ class ExactEquations(RitzEquations):
             The hub angle gravity acts at (rad; with ``loaded``).
         loaded
             Include the static loads.
+        time
+            With ``loaded``: the time the loads take their values at (s).
         """
         m = self.exact
         stiffness = self._elastic_stiffness
         n = stiffness.shape[0]
         e = np.zeros(n)
-        load = self.forcing.static_load(angle) if loaded else np.zeros(n)
+        load = self.forcing.static_load(angle, time) if loaded else np.zeros(n)
         if spin_rate == 0.0 and not np.any(load):
             return e
         scale = float(np.max(np.abs(stiffness @ np.ones(n)))) + 1e-300
@@ -726,8 +734,45 @@ class ExactEquations(RitzEquations):
         inertia = self.mu + 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
         return inertia * float(yd[0]) + float((m.coupling + m.skew @ e) @ ed)
 
+    def steady_rate(
+        self, momentum: float, *, angle: float | None = None, time: float = 0.0
+    ) -> float:
+        """The steady hub rate Ω that holds the angular momentum ``momentum`` about the hub
+        axis with the beam at rest in its equilibrium there: ``m(e*(Ω)) Ω = H``, with
+        ``m(e) = μ + 2 f·e + eᵀ M_t e`` the deformed beam's inertia (:meth:`hub_momentum`)
+        and ``e*`` the equilibrium under the static loads at ``time`` (gravity at ``angle``),
+        by fixed-point iteration from ``H/μ``.
+
+        Parameters
+        ----------
+        momentum
+            The angular momentum H (kg m²/s).
+        angle, time
+            As for :meth:`spin_equilibrium` (with the loads).
+        """
+        m = self.exact
+        rate = float(momentum) / self.mu
+        for _ in range(50):
+            try:
+                e = self.spin_equilibrium(rate, angle=angle, loaded=True, time=time)
+            except ValueError as exc:
+                raise ConfigError(
+                    "time", "a state whose spin the beam can hold", f"{rate:.6g} rad/s ({exc})"
+                ) from None
+            inertia = self.mu + 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
+            new = float(momentum) / inertia
+            if abs(new - rate) <= 1e-13 * abs(new):
+                return new
+            rate = new
+        return rate
+
     def operating_point(
-        self, spin_rate: float, angle: float | None = None, *, loaded: bool = True
+        self,
+        spin_rate: float,
+        angle: float | None = None,
+        *,
+        loaded: bool = True,
+        time: float = 0.0,
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """The exact equations linearised on ``y = [θ; e]`` about steady spin at
         ``spin_rate`` under the static loads (gravity at hub angle ``angle``; ``None``:
@@ -746,6 +791,8 @@ class ExactEquations(RitzEquations):
             The hub angle gravity acts at (rad), or ``None``.
         loaded
             ``False``: without the loads (the stretched beam alone, :meth:`about_spin`).
+        time
+            The time the loads take their values at (s).
         """
         m = self.exact
         rate = float(spin_rate)
@@ -757,7 +804,7 @@ class ExactEquations(RitzEquations):
                 spin_rate,
             )
         try:
-            e = self.spin_equilibrium(rate, angle=angle, loaded=loaded)
+            e = self.spin_equilibrium(rate, angle=angle, loaded=loaded, time=time)
         except ValueError as exc:  # Newton found no equilibrium: a rate or load too large
             raise ConfigError(
                 "spin_rate", "a steady spin the beam can hold", f"{spin_rate} ({exc})"
@@ -783,7 +830,7 @@ class ExactEquations(RitzEquations):
         if self.loads is not None and loaded:  # − ∂Q/∂y of the loads (gravity at an angle)
             theta = np.array([0.0 if angle is None else float(angle)])
             d_tt, d_te, d_et = self.forcing.load_tangents(
-                np.zeros(1), theta, e[:, None], gravity=angle is not None
+                np.array([float(time)]), theta, e[:, None], gravity=angle is not None
             )
             stiffness[0, 0] -= float(d_tt[0])
             stiffness[0, 1:] -= d_te[0]
@@ -791,7 +838,12 @@ class ExactEquations(RitzEquations):
         return e, mass, damping, stiffness
 
     def about_spin(
-        self, spin_rate: float, *, loaded: bool = False, angle: float | None = None
+        self,
+        spin_rate: float,
+        *,
+        loaded: bool = False,
+        angle: float | None = None,
+        time: float = 0.0,
     ) -> SteadySpin:
         """The exact equations linearised about steady spin at ``spin_rate`` (rad/s): about
         the stretched equilibrium :meth:`spin_equilibrium` ``e*``, with the tangent
@@ -806,12 +858,14 @@ class ExactEquations(RitzEquations):
         spin_rate
             The steady hub rate Ω (rad/s).
         loaded
-            About the equilibrium under the static loads too (their values at t = 0).
+            About the equilibrium under the static loads too (their values at ``time``).
         angle
             With ``loaded``: the hub angle gravity acts at (rad; ``None``: no gravity).
+        time
+            With ``loaded``: the time the loads take their values at (s).
         """
         rate = float(spin_rate)
-        _e, mass, damping, stiffness = self.operating_point(rate, angle, loaded=loaded)
+        _e, mass, damping, stiffness = self.operating_point(rate, angle, loaded=loaded, time=time)
         elastic = stiffness[1:, 1:]
         gyro = damping[1:, 1:] if np.any(damping[1:, 1:]) else None  # 2ΩS and C_e
         if not self.free_hub:
