@@ -224,12 +224,16 @@ def test_a_study_killed_by_sigkill_resumes_and_ends_identical(tmp_path):
                "--workers", "1", "--task-size", "2", "--quiet"]  # fmt: skip
     process = subprocess.Popen(command, start_new_session=True)
     done = out / ".spinbeam-done"
+
+    def finished():  # the done markers (not the store's own .created)
+        return len([n for n in os.listdir(done) if not n.startswith(".")]) if done.is_dir() else 0
+
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and (not done.is_dir() or len(os.listdir(done)) < 2):
+    while time.monotonic() < deadline and finished() < 2:
         time.sleep(0.005)
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()
-    finished_before = len([name for name in os.listdir(done) if not name.startswith(".")])
+    finished_before = finished()
     assert 2 <= finished_before < 24, "the study was not interrupted mid-way"
     resumed = spinbeam.sweep(study, out, workers=1, task_size=2)
     assert resumed.computed == 48 - 2 * finished_before  # no finished case ran again

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path, PurePosixPath
 
 from spinbeam.cli.base import (
     COMMANDS,
@@ -17,6 +18,7 @@ from spinbeam.core.checks import Param
 from spinbeam.core.errors import ConfigError
 from spinbeam.outputs.io import Output, check_output
 from spinbeam.studies import study_inputs, sweep
+from spinbeam.studies.location import store_path
 from spinbeam.studies.study import MAX_CASES
 
 CASES = Param(kind="int", minimum=1, maximum=10**12)
@@ -24,7 +26,12 @@ CASES = Param(kind="int", minimum=1, maximum=10**12)
 
 def arguments(sub: argparse.ArgumentParser) -> None:
     sub.add_argument("study", metavar="STUDY.toml", help="the study file")
-    sub.add_argument("--out", required=True, metavar="STORE.zarr", help="the store (resumed)")
+    sub.add_argument(
+        "--out",
+        required=True,
+        metavar="STORE.zarr",
+        help="the store (resumed): a local path, or an fsspec URL such as s3://bucket/s.zarr",
+    )
     sub.add_argument(
         "--workers",
         type=param_type(WORKERS, "--workers"),
@@ -62,14 +69,17 @@ def arguments(sub: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    out = check_output(args.out, "--out", folder=True)
-    if out.suffix.lower() not in (".zarr", ""):
+    where = store_path(args.out)
+    remote = isinstance(where, str)  # a store on another fsspec filesystem: no local checks
+    out: Path | str = where if remote else check_output(where, "--out", folder=True)
+    if PurePosixPath(str(out)).suffix.lower() not in (".zarr", ""):
         raise ConfigError("--out", "a store path ending in .zarr (or with no suffix)", args.out)
     files = RunFiles()
     files.read("the study file", args.study)
     for what, path in study_inputs(args.study, max_cases=args.max_cases):
         files.read(what, path)
-    files.writes.append(Output("--out", out, folder=True))
+    if not remote:
+        files.writes.append(Output("--out", Path(out), folder=True))
     files.file("--netcdf", args.netcdf, (".nc",))
     files.check()
     result = sweep(

@@ -36,9 +36,7 @@ import hashlib
 import itertools
 import json
 import os
-import shutil
 import socket
-import tempfile
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -53,6 +51,7 @@ from spinbeam.core.errors import ConfigError, printable
 from spinbeam.core.signals import SIGNALS
 from spinbeam.core.version import MODEL_VERSION, __version__
 from spinbeam.outputs.summary import SUMMARY_UNITS
+from spinbeam.studies.location import location
 from spinbeam.studies.study import Study, describe_changes
 
 __all__ = ["Chunk", "StoreWriter", "chunks_of", "to_netcdf", "units_of_key"]
@@ -129,7 +128,8 @@ class StoreWriter:
     """Create, resume and fill the Zarr store of a study."""
 
     def __init__(self, path: str | Path, study: Study, *, task_size: int, settings: dict[str, Any]):
-        self.path = Path(path)
+        #: where the store lives (a local folder or an fsspec URL: :mod:`.location`)
+        self.place = location(path)
         self.study = study
         self.task_size = task_size
         self.settings = settings
@@ -204,21 +204,29 @@ class StoreWriter:
     # ------------------------------------------------------------------ lifecycle
     @property
     def lock_path(self) -> Path:
-        """The lock file beside the store (not inside: ``--force`` replaces the store)."""
-        return self.path.with_name(f".{self.path.name}.lock")
+        """The lock file: beside a local store (not inside: ``--force`` replaces the store),
+        in the user's cache folder for a URL (:mod:`.location`)."""
+        return self.place.lock_file()
+
+    def exists(self) -> bool:
+        """Whether anything is at the store's path."""
+        return self.place.exists()
+
+    def remove(self) -> None:
+        """Remove the store (a run that computed nothing leaves nothing behind)."""
+        self.place.remove_all()
 
     @contextmanager
     def lock(self) -> Iterator[None]:
         """Hold the store's exclusive lock (see the module docstring); a ConfigError naming
         the writer that holds it."""
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         key = str(self.lock_path.resolve())
         if key in _HELD:  # this process writes it already (a second fd would free the lock)
             raise ConfigError(
                 "--out",
                 f"a store no other sweep is writing (pid {os.getpid()}, this process, is "
                 "writing it)",
-                str(self.path),
+                str(self.place),
             )
         handle = open(self.lock_path, "a+")  # held for the whole block
         try:
@@ -229,7 +237,7 @@ class StoreWriter:
                     "--out",
                     f"a store no other sweep is writing ({holder} is writing it; wait for it, "
                     "or stop it)",
-                    str(self.path),
+                    str(self.place),
                 )
             _HELD.add(key)
             try:
@@ -237,54 +245,53 @@ class StoreWriter:
                 handle.truncate()
                 handle.write(f"pid {os.getpid()} on {socket.gethostname()}\n")
                 handle.flush()
-                self._remove_leftovers()
+                self.place.remove_leftovers()
                 yield
             finally:
                 _HELD.discard(key)
         finally:
             handle.close()  # releases the lock
 
-    def _remove_leftovers(self) -> None:
-        """Temporary folders of runs that were killed while creating this store (safe to
-        remove: the lock says no other run is writing it)."""
-        for item in self.path.parent.glob(f".{self.path.name}.*.tmp"):
-            shutil.rmtree(item, ignore_errors=True)
-
     def open(self, force: bool) -> list[Chunk]:
         """Create the store, or resume it; the chunks still to compute (hold :meth:`lock`)."""
-        if self.path.exists():
-            is_store = (self.path / ".zattrs").is_file() and (self.path / DONE).is_dir()
-            empty = self.path.is_dir() and not any(self.path.iterdir())
-            if not is_store and not empty:
+        place = self.place
+        if place.exists():
+            metadata = place.exists(".zattrs")
+            is_store = metadata and place.is_folder(DONE)
+            # an object store whose creation was cut short: spinbeam's, with no chunk done
+            unfinished = metadata and not is_store and self._is_ours()
+            if not is_store and not unfinished and not place.is_empty_folder():
                 raise ConfigError(
                     "--out",
                     "a new path or a sweep store (it exists and is not one; spinbeam replaces "
                     "only its own stores)",
-                    str(self.path),
+                    str(place),
                 )
             if is_store and not force:
                 self._check_same_study(self._existing_attrs())
                 return self._to_compute()
-            shutil.rmtree(self.path)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp",
-                                    dir=self.path.parent))  # fmt: skip
-        try:
+            place.remove_all()
+
+        def write(target: str) -> None:
             with _quiet_zarr(), warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)  # object-dtype text encoding
                 self._template().to_zarr(
-                    tmp,
+                    target,
                     mode="w",
                     encoding=self._encoding(),
                     zarr_format=2,
                     consolidated=True,
                     compute=False,
                 )
-            (tmp / DONE).mkdir()
-            os.replace(tmp, self.path)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
+
+        place.create(write, DONE)
         return list(self.chunks)
+
+    def _is_ours(self) -> bool:
+        try:
+            return self._existing_attrs().get("title") == "spinbeam parameter study"
+        except ConfigError:
+            return False
 
     def _check_same_study(self, attrs: dict[str, Any]) -> None:
         """Refuse to resume a store of another study, saying what changed."""
@@ -295,7 +302,7 @@ class StoreWriter:
                 f"a store computed by this spinbeam model (it was made by model version "
                 f"{stored_model}, this is {MODEL_VERSION}: its numbers may differ; --force "
                 "starts afresh)",
-                str(self.path),
+                str(self.place),
             )
         if attrs.get("study_fingerprint") == self.study.fingerprint:
             return
@@ -311,7 +318,7 @@ class StoreWriter:
         raise ConfigError(
             "--out",
             f"a store of this study ({what}; --force starts afresh, or write another store)",
-            str(self.path),
+            str(self.place),
         )
 
     def _to_compute(self) -> list[Chunk]:
@@ -324,57 +331,54 @@ class StoreWriter:
             if marker is None:
                 out.append(chunk)
             elif not self._intact(chunk, marker):
-                (self.path / DONE / chunk.name).unlink(missing_ok=True)
+                self.place.remove(DONE, chunk.name)
                 out.append(chunk)
                 damaged += 1
         self.damaged = damaged
         return out
 
     def _existing_attrs(self) -> dict[str, Any]:
-        path = self.path / ".zattrs"
         try:
-            return dict(json.loads(path.read_text(encoding="utf-8")))
+            return dict(json.loads(self.place.read_text(".zattrs")))
         except (OSError, ValueError, TypeError) as exc:
             raise ConfigError(
                 "--out",
                 "a readable sweep store (its metadata, .zattrs, is damaged: "
                 f"{printable(exc, 80)}; --force starts afresh)",
-                str(self.path),
+                str(self.place),
             ) from None
 
     def done(self) -> dict[str, dict[str, str]]:
         """Chunk name → the checksums its done marker holds ({} for an old, empty one)."""
-        folder = self.path / DONE
         out: dict[str, dict[str, str]] = {}
-        if not folder.is_dir():
-            return out
-        for p in folder.iterdir():
-            if p.name.startswith("."):
-                continue  # a marker being written
+        for name in self.place.names(DONE):
+            if name.startswith("."):
+                continue  # a marker being written, or the store's CREATED
             try:
-                text = p.read_text(encoding="utf-8")
-                out[p.name] = dict(json.loads(text)) if text.strip() else {}
+                text = self.place.read_text(DONE, name)
+                out[name] = dict(json.loads(text)) if text.strip() else {}
             except (OSError, ValueError, TypeError):
-                out[p.name] = {"": "unreadable"}
+                out[name] = {"": "unreadable"}
         return out
 
-    def _chunk_files(self, chunk: Chunk) -> list[Path]:
-        """The files of ``chunk`` in every variable (Zarr v2 keys ``i.j.k``)."""
+    def _chunk_files(self, chunk: Chunk) -> list[tuple[str, str]]:
+        """The files of ``chunk`` in every variable, (variable, Zarr v2 key ``i.j.k``)."""
         step = self._step()
         index = [str(a // c) for a, c in zip(chunk.start, step, strict=True)]
         names = [*SUMMARY_UNITS, "status", "message"]
-        files = [self.path / n / (".".join(index) if index else "0") for n in names]
+        files = [(n, ".".join(index) if index else "0") for n in names]
         for name in self.study.histories:
-            files.append(self.path / name / ".".join([*index, "0"]))
+            files.append((name, ".".join([*index, "0"])))
         return files
 
     def _checksums(self, chunk: Chunk) -> dict[str, str]:
         out = {}
-        for f in self._chunk_files(chunk):
+        for variable, key in self._chunk_files(chunk):
             try:
-                out[f"{f.parent.name}/{f.name}"] = hashlib.sha256(f.read_bytes()).hexdigest()
+                digest = hashlib.sha256(self.place.read_bytes(variable, key)).hexdigest()
             except OSError:
-                out[f"{f.parent.name}/{f.name}"] = "missing"
+                digest = "missing"
+            out[f"{variable}/{key}"] = digest
         return out
 
     def _intact(self, chunk: Chunk, marker: dict[str, str]) -> bool:
@@ -393,23 +397,22 @@ class StoreWriter:
 
         if self._group is None:
             with _quiet_zarr():
-                self._group = zarr.open_group(str(self.path), mode="r+", zarr_format=2)
+                self._group = zarr.open_group(self.place.zarr_path, mode="r+", zarr_format=2)
         region = tuple(slice(a, b) for a, b in zip(chunk.start, chunk.stop, strict=True))
         with _quiet_zarr():
             for name, array in arrays.items():
                 self._group[name][region] = array
-        marker = self.path / DONE / f".{chunk.name}.tmp"
-        marker.write_text(json.dumps(self._checksums(chunk), sort_keys=True), encoding="utf-8")
-        os.replace(marker, self.path / DONE / chunk.name)
+        checksums = json.dumps(self._checksums(chunk), sort_keys=True)
+        self.place.write_atomic(checksums, DONE, chunk.name)
 
     def finish(self) -> None:
         """Record the end time (once every chunk is done)."""
         import zarr  # optional
 
         with _quiet_zarr():
-            group = zarr.open_group(str(self.path), mode="r+", zarr_format=2)
+            group = zarr.open_group(self.place.zarr_path, mode="r+", zarr_format=2)
             group.attrs["end_time"] = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
-            zarr.consolidate_metadata(str(self.path))
+            zarr.consolidate_metadata(self.place.zarr_path)
 
 
 def to_netcdf(dataset: Any, path: str | Path) -> None:

@@ -37,6 +37,7 @@ from spinbeam.outputs.plotting import new_axes
 from spinbeam.outputs.summary import SUMMARY_UNITS
 from spinbeam.solvers import kernel
 from spinbeam.studies.engine import Engine, check_scheduler, check_workers, run_tasks
+from spinbeam.studies.location import FsspecLocation, location, store_path
 from spinbeam.studies.store import StoreWriter, to_netcdf
 from spinbeam.studies.study import MAX_CASES, Study, load_study
 
@@ -74,7 +75,8 @@ class SweepResult:
     seconds
         Wall time of this call.
     path
-        The store it was read from (``None`` for a study held in memory).
+        The store it was read from: a local path, or the URL of a store on another fsspec
+        filesystem (``None`` for a study held in memory).
     notes
         What the run noticed (cases refused, chunks recomputed, ...), one line each.
     """
@@ -82,7 +84,7 @@ class SweepResult:
     dataset: xarray.Dataset
     computed: int = 0
     seconds: float = 0.0
-    path: Path | None = None
+    path: Path | str | None = None
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -254,8 +256,10 @@ def sweep(
     study
         A study file (path), a dict of the same structure, or a :class:`Study`.
     out
-        The Zarr store to write (created, or resumed if it holds this study). ``None``: a
-        temporary store, loaded into memory and removed.
+        The Zarr store to write (created, or resumed if it holds this study): a local path,
+        or a URL on any fsspec filesystem (``s3://bucket/study.zarr``; its package, e.g.
+        s3fs, installed; :mod:`spinbeam.studies.location`). ``None``: a temporary store,
+        loaded into memory and removed.
     base, axes, fixed, simulation, histories, design
         Instead of ``study``: its parts as arguments (``base`` a preset name, a config file
         or a config dict; ``fixed`` is the ``[set]`` table, ``histories`` the ``[output]``
@@ -322,9 +326,9 @@ def sweep(
     temporary = out is None
     if temporary:
         scratch = Path(tempfile.mkdtemp(prefix="spinbeam-sweep-"))
-        path = scratch / "study.zarr"
+        path: Path | str = scratch / "study.zarr"
     else:
-        path = Path(out)  # type: ignore[arg-type]
+        path = store_path(out)  # type: ignore[arg-type]
     options = parsed.base_case().simulation
     settings = {
         "method": options.method,
@@ -337,7 +341,7 @@ def sweep(
     # the engine first (a scheduler that does not answer leaves nothing behind), then the
     # store, under its lock
     with Engine(workers, scheduler) as engine, writer.lock():
-        fresh = force or not path.exists()  # a store this call creates (or starts afresh)
+        fresh = force or not writer.exists()  # a store this call creates (or starts afresh)
         todo = writer.open(force=force)
         total = parsed.size
         already = total - sum(c.size for c in todo)
@@ -366,14 +370,14 @@ def sweep(
             run_tasks(parsed.payload(), todo, done, engine=engine)
         except BaseException:
             if fresh and computed == 0:  # nothing was computed: leave nothing behind
-                shutil.rmtree(path, ignore_errors=True)
+                writer.remove()
             raise
         finally:
             reporter.close()
         writer.finish()
     import xarray as xr  # optional
 
-    dataset = xr.open_zarr(path, consolidated=True)
+    dataset = xr.open_zarr(writer.place.zarr_path, consolidated=True)
     if netcdf is not None:  # streamed from the store, chunk by chunk
         _require("h5netcdf")
         atomic_write(Path(netcdf), lambda tmp: to_netcdf(dataset, tmp))
@@ -394,7 +398,7 @@ def open_sweep(path: str | Path) -> SweepResult:
     Parameters
     ----------
     path
-        The Zarr store (a folder).
+        The Zarr store: a local folder, or a URL on an fsspec filesystem.
 
     Returns
     -------
@@ -403,7 +407,8 @@ def open_sweep(path: str | Path) -> SweepResult:
     _require("xarray", "zarr")
     import xarray as xr  # optional
 
-    store = Path(path)
-    if not (store / ".zattrs").is_file():
+    place = location(path)
+    if not place.exists(".zattrs"):
         raise ConfigError("path", "a sweep store written by spinbeam.sweep", str(path))
-    return SweepResult(dataset=xr.open_zarr(store, consolidated=True), path=store)
+    store = path if isinstance(place, FsspecLocation) else Path(place.zarr_path)
+    return SweepResult(dataset=xr.open_zarr(place.zarr_path, consolidated=True), path=store)
