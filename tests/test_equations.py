@@ -141,7 +141,7 @@ def test_signals_from_modal_coordinates_equal_the_physical_ones(variant, drive, 
             assert np.abs(row - theta_ddot).max() <= 1e-11 * np.abs(theta_ddot).max()
         return
     row = eom.matrices.coupling @ eom.accelerations(t, y, yd)
-    assert np.abs(eom._coupling_acceleration(modal) - row).max() <= 1e-11 * np.abs(row).max()
+    assert np.abs(eom.outputs.coupling_acceleration(modal) - row).max() <= 1e-11 * np.abs(row).max()
 
 
 @pytest.mark.parametrize("drive", ["velocity", "torque"])

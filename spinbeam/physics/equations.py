@@ -45,6 +45,7 @@ from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes,
 from spinbeam.discretisation.matrices import RitzMatrices
 from spinbeam.discretisation.steady import SteadySpin, steady_spin
 from spinbeam.physics.forcing import ExternalForcing
+from spinbeam.physics.outputs import RitzOutputs
 from spinbeam.solvers.driver import Trajectory
 from spinbeam.solvers.linear import Oscillators, oscillators
 from spinbeam.solvers.problem import CompiledRemainder, KnownForcing, ModalProblem
@@ -68,11 +69,6 @@ CRITICAL_RATE_MARGIN = 4.0
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
-
-
-def _quadratic(a: FloatArray, x: FloatArray) -> FloatArray:
-    """``xᵀ A x`` for every column of ``x``."""
-    return np.asarray(np.einsum("ij,ij->j", x, a @ x))
 
 
 def _columns(a: FloatArray) -> FloatArray:
@@ -179,6 +175,8 @@ class RitzEquations:
 
     #: what writes the loads, gravity and the hub torque (the exact beam has its own)
     forcing_type: ClassVar[type[ExternalForcing]] = ExternalForcing
+    #: what reports the hub torque, energy, powers and diagnosis (the exact beam has its own)
+    outputs_type: ClassVar[type[RitzOutputs]] = RitzOutputs
 
     def __init__(self, matrices: RitzMatrices, variant: Any, case: Case) -> None:
         maneuver = case.maneuver
@@ -240,6 +238,8 @@ class RitzEquations:
             matrices, variant, case, free_hub=self.free_hub, mu=self.mu,
             kinematics=self._kinematics,
         )  # fmt: skip
+        #: the hub torque, energy, powers and diagnosis at the outputs
+        self.outputs = self.outputs_type(self)
         #: cases with loads, a feedback law or non-classical damping run one at a time, and
         #: so do those of a variant with its own stepper
         self.stackable = variant.modal and not (
@@ -464,21 +464,12 @@ class RitzEquations:
         return self.forcing.load_input(name, e)
 
     def load_power(self, ctx: Context) -> FloatArray | None:
-        """The power of the external loads (W), ``None`` without loads.
-
-        Parameters
-        ----------
-        ctx
-            The outputs' context (times, hub motion, coordinates).
-        """
-        return self.forcing.load_power(ctx)
+        """The power of the external loads (W), ``None`` without loads (:attr:`outputs`)."""
+        return self.outputs.load_power(ctx)
 
     def dissipation_power(self, ctx: Context) -> FloatArray | None:
-        """``ėᵀC_e ė`` (W), ``None`` when undamped."""
-        if self.damping is None:
-            return None
-        c = self.damping[self.offset :, self.offset :]
-        return _quadratic(c, ctx.e_dot)
+        """The power the damping dissipates (W), ``None`` when undamped (:attr:`outputs`)."""
+        return self.outputs.dissipation_power(ctx)
 
     def _rate_accel(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         _, rate, accel = self._kinematics(t)
@@ -544,77 +535,14 @@ class RitzEquations:
         K₀y − C₀ẏ)``: no solve for ``ÿ``)."""
         return np.asarray(self.modes().vectors.T @ self._rhs(t, y, yd))
 
-    def _modal_terms(self) -> tuple[FloatArray, FloatArray | None, FloatArray | None]:
-        """``Φᵀc`` (the hub-angle coupling in the modes; zeros for a free hub), ``Φₑᵀ K_c Φₑ``
-        and ``Φᵀ C Φ`` (``None`` if absent) in the modes of :meth:`modes`; computed once."""
-        cached = self.__dict__.get("_modal_terms_cache")
-        if cached is None or cached[0] is not self.modes():
-            phi = self.modes().vectors
-            phi_e = phi[self.offset :]
-            coupling = np.zeros(phi.shape[1]) if self.free_hub else phi.T @ self.matrices.coupling
-            kc = None if self.centrifugal is None else phi_e.T @ self.centrifugal @ phi_e
-            c = None if self.damping is None else phi.T @ self.damping @ phi
-            cached = self._modal_terms_cache = (self.modes(), (coupling, kc, c))
-        return cached[1]
-
-    def _coupling_acceleration(self, ctx: Context) -> FloatArray:
-        """``cᵀë`` at the outputs (the beam's share of the hub torque): see
-        :meth:`row_acceleration`."""
-        return self.row_acceleration(ctx, self.matrices.coupling)
-
     def row_acceleration(self, ctx: Context, row: FloatArray) -> FloatArray:
-        """``rᵀë`` at the outputs for a row ``r`` acting on ``e`` (a signal's acceleration).
-        From ``ë`` once it is solved for; before, without loads or a feedback law, by rows
-        (one product per output, without solving for ``ë``):
-
-        * velocity drive, from the modal coordinates, where ``ẍ = −ω²x − θ̇² K̃_c x − C̃ẋ −
-          c̃ θ̈_ref``: ``rᵀΦẍ = r̃ᵀẍ = −(r̃∘ω²)ᵀx − θ̇² (K̃_c r̃)ᵀx − (r̃·c̃) θ̈_ref −
-          (C̃ r̃)ᵀẋ`` with ``r̃ = Φᵀr``, ``c̃ = Φᵀc``;
-        * torque drive, from ``ÿ = M₀⁻¹ (f − K₀ y − C₀ ẏ)`` with the row ``ρ = (M₀⁻¹)ᵀ[0; r]``:
-          ``ρ₀ M − θ̇² (ρₑᵀK_c)·e − (ρᵀK₀)·y − (ρᵀC₀)·ẏ`` (not with the deformation-dependent
-          hub inertia, whose hub equation is not linear in ``ÿ``'s forcing)."""
-        row = np.asarray(row, dtype=float)
-        if ctx.e_ddot_given is None and self.loads is None and self.control is None:
-            if not self.free_hub and ctx.modal is not None:
-                x, xd = ctx.modal
-                phi = self.modes().vectors
-                coupling, kc, c = self._modal_terms()
-                r = phi.T @ row
-                rate, accel = self._rate_accel(ctx.t)
-                out = -((r * self.modes().eigenvalues) @ x) - (r @ coupling) * accel
-                if kc is not None:
-                    out -= rate**2 * ((kc @ r) @ x)
-                if c is not None:
-                    out -= (c @ r) @ xd
-                return np.asarray(out)
-            if self.free_hub and not (self.hub_inertia and self.centrifugal is not None):
-                y = np.vstack([ctx.theta[None, :], ctx.e])
-                yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
-                return self._solved_row(ctx.t, y, yd, self._inverse @ self.output_row(row))
-        return np.asarray(row @ ctx.e_ddot)
-
-    def _solved_row(
-        self, t: FloatArray, y: FloatArray, yd: FloatArray, rho: FloatArray
-    ) -> FloatArray:
-        """``ρᵀ(f − K₀ y − C₀ ẏ)`` of a free hub's equations (``ρ`` a row of ``M₀⁻¹``)."""
-        out = rho[0] * self.forcing.hub_forcing(t) - (rho @ self.stiffness) @ y
-        if self.centrifugal is not None:
-            out -= yd[0] ** 2 * ((rho[1:] @ self.centrifugal) @ y[1:])
-        if self.damping is not None:
-            out -= (rho @ self.damping) @ yd
-        return np.asarray(out)
+        """``rᵀë`` at the outputs for a row ``r`` acting on ``e`` (:attr:`outputs`)."""
+        return self.outputs.row_acceleration(ctx, row)
 
     def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
-        """A free hub's θ̈ at the outputs without the beam's accelerations: the first row of
-        ``ÿ = M₀⁻¹ (f − K₀ y − C₀ ẏ)``, i.e. ``(M₀⁻¹)₀₀ M − θ̇² ((M₀⁻¹)₀ₑ K_c)·e − ((M₀⁻¹)₀
-        K₀)·y − ((M₀⁻¹)₀ C₀)·ẏ``, products with one row per output. ``None`` where that
-        row is not the whole story (the velocity drive, loads, a feedback law, the hub
-        equation of the deformation-dependent inertia): the caller then solves for ``ÿ``."""
-        if not self.free_hub or self.loads is not None or self.control is not None:
-            return None
-        if self.hub_inertia and self.centrifugal is not None:
-            return None
-        return self._solved_row(t, y, yd, self._inverse[0])
+        """A free hub's θ̈ without the beam's accelerations, where the model allows it
+        (:attr:`outputs`)."""
+        return self.outputs.hub_acceleration(t, y, yd)
 
     def hub_motion(
         self, t: FloatArray, y: FloatArray, yd: FloatArray, ydd: FloatArray | None
@@ -635,72 +563,23 @@ class RitzEquations:
         )
 
     def hub_torque(self, ctx: Context) -> FloatArray:
-        """The hub torque: prescribed (torque drive) or needed (velocity drive), N m."""
-        if self.free_hub:
-            if self.control is not None:
-                y = np.vstack([ctx.theta[None, :], ctx.e])
-                yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
-                return self.forcing.control_torque(ctx.t, y, yd)
-            return np.asarray(self.maneuver.torque(ctx.t, self.mu), dtype=float)
-        torque = self.mu * ctx.theta_ddot + self._coupling_acceleration(ctx)
-        if self.hub_inertia and self.centrifugal is not None:
-            ae = -self.centrifugal @ ctx.e
-            s = np.sum(ctx.e * ae, axis=0)
-            q = np.sum(ctx.e_dot * ae, axis=0)
-            torque = torque + s * ctx.theta_ddot + 2.0 * ctx.theta_dot * q
-        if self.loads is not None:
-            torque = torque - self.forcing.load_moment(ctx.t, ctx.theta, ctx.e)
-        return np.asarray(torque)
+        """The hub torque (N m): prescribed (torque drive) or needed (velocity drive)
+        (:attr:`outputs`)."""
+        return self.outputs.hub_torque(ctx)
 
     def energy(self, ctx: Context) -> FloatArray:
-        """The Jacobi integral ``h`` (J) of the module docstring, per output time."""
-        m = self.matrices
-        e, ed, rate = ctx.e, ctx.e_dot, ctx.theta_dot
-        if ctx.modal is not None and not self.forcing.pd:
-            # in the modes (without the PD law's k_p) ẏᵀM₀ẏ = |ẋ|² and yᵀK₀y = Σ ω² x²;
-            # under the velocity drive the hub's rate adds its own kinetic terms
-            x, xd = ctx.modal
-            lam = self.modes().eigenvalues
-            h = 0.5 * np.einsum("ij,ij->j", xd, xd) + 0.5 * (lam @ (x * x))
-            if not self.free_hub:
-                h += 0.5 * self.mu * rate**2 + rate * (self._modal_terms()[0] @ xd)
-            kc = self._modal_terms()[1]
-            if kc is not None:
-                h -= 0.5 * rate**2 * np.einsum("ij,ij->j", x, kc @ x)
-            return np.asarray(h)
-        h = (
-            0.5 * self.mu * rate**2
-            + rate * (m.coupling @ ed)
-            + 0.5 * _quadratic(m.mass, ed)
-            + 0.5 * _quadratic(m.stiffness, e)
-        )
-        if self.centrifugal is not None:
-            h = h - 0.5 * rate**2 * _quadratic(self.centrifugal, e)
-        return np.asarray(h)
+        """The Jacobi integral ``h`` (J) of the module docstring, per output time
+        (:attr:`outputs`)."""
+        return self.outputs.energy(ctx)
 
     def diagnose(self, y: FloatArray) -> dict[str, float]:
-        """What a diverged run's states (columns ``y``) say about why: the largest tip
-        deflection over the length and, for a free hub with the deformation-dependent
-        inertia, the smallest ratio of the hub's effective inertia to its undeformed value
-        (``1 + s (M₀⁻¹)₀₀``; the hub equation is singular where it reaches zero)."""
-        out: dict[str, float] = {}
-        if y.shape[1] == 0:
-            return out
-        e = self.elastic(y)
-        tip = self.matrices.rows["tip_deflection"] @ e
-        out["max_tip_over_length"] = float(np.max(np.abs(tip))) / self.case.beam.length
-        if self.free_hub and self.hub_inertia and self.centrifugal is not None:
-            s = _quadratic(-self.centrifugal, e)
-            margin = 1.0 + s * self._hub_compliance
-            k = int(np.argmin(margin))
-            out["hub_inertia_margin"] = float(margin[k])
-            out["hub_inertia_tip"] = float(abs(tip[k])) / self.case.beam.length
-            out["reduced_hub_inertia"] = 1.0 / self._hub_compliance
-        return out
+        """What a diverged run's states (columns ``y``) say about why (:attr:`outputs`)."""
+        return self.outputs.diagnose(y)
 
     def signal(self, name: str, ctx: Context) -> FloatArray | None:
-        """Signals this model computes its own way (none: the registry's defaults apply)."""
-        return None
+        """Signals this model computes its own way (:attr:`outputs`; ``None``: the registry's
+        default)."""
+        return self.outputs.signal(name, ctx)
 
     # ------------------------------------------------------------------ modal form
     def modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:

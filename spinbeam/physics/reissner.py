@@ -60,6 +60,7 @@ from spinbeam.discretisation.matrices import RitzMatrices, _gauss, assemble, fie
 from spinbeam.discretisation.steady import SteadySpin
 from spinbeam.physics.equations import RitzEquations
 from spinbeam.physics.forcing import ExternalForcing
+from spinbeam.physics.outputs import RitzOutputs
 from spinbeam.solvers import kernel
 from spinbeam.solvers.driver import Trajectory, integrate_states
 from spinbeam.solvers.implicit import CollocationStepper
@@ -569,6 +570,86 @@ class ExactForcing(ExternalForcing):
         return q
 
 
+class ExactOutputs(RitzOutputs):
+    """The exact beam's outputs: its hub torque and energy with the deformed inertia, the
+    material damping's power, its axial signals; accelerations always from ``ÿ`` solved for
+    (no linear-model shortcut).
+
+    Parameters
+    ----------
+    eom
+        The exact equations whose outputs these are.
+    """
+
+    eom: ExactEquations
+
+    def dissipation_power(self, ctx: Context) -> FloatArray | None:
+        """The power the damping dissipates (W): ``ė · f_d(e, ė)`` of the material damping in
+        the large-deflection strain rates, else ``ėᵀC_e ė``; ``None`` when undamped."""
+        eom = self.eom
+        if eom._material > 0.0:
+            force = material_damping_force(eom.exact, ctx.e, ctx.e_dot, eom._material)
+            return _dot(ctx.e_dot, force)
+        return super().dissipation_power(ctx)
+
+    def hub_torque(self, ctx: Context) -> FloatArray:
+        """Prescribed or the feedback law's (torque drive), or ``m(e)θ̈ + b(e)·ë + 2θ̇ g(e)·ė``
+        (velocity drive)."""
+        eom = self.eom
+        if eom.free_hub:
+            return super().hub_torque(ctx)
+        m = eom.exact
+        e, ed = ctx.e, ctx.e_dot
+        mass = eom.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        b = m.coupling[:, None] + m.skew @ e
+        g = m.first_moment[:, None] + m.translational @ e
+        torque = mass * ctx.theta_ddot + _dot(b, ctx.e_ddot) + 2.0 * ctx.theta_dot * _dot(g, ed)
+        if eom.loads is not None:  # what the loads' moment does not supply
+            torque = torque - eom.forcing.load_moment(ctx.t, ctx.theta, e)
+        return np.asarray(torque)
+
+    def energy(self, ctx: Context) -> FloatArray:
+        """``E = ½ m(e) θ̇² + θ̇ b(e)·ė + ½ ėᵀM_eė + V(e)`` (J); ``dE/dt = M θ̇``."""
+        eom = self.eom
+        m = eom.exact
+        e, ed, rate = ctx.e, ctx.e_dot, ctx.theta_dot
+        mass = eom.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        b = m.coupling[:, None] + m.skew @ e
+        return np.asarray(
+            0.5 * mass * rate**2
+            + rate * _dot(b, ed)
+            + 0.5 * _dot(ed, m.mass @ ed)
+            + strain_energy(m, e)
+        )
+
+    def diagnose(self, y: FloatArray) -> dict[str, float]:
+        """The largest tip deflection over the length at a diverged run's states (columns
+        ``y``)."""
+        eom = self.eom
+        out: dict[str, float] = {}
+        if y.shape[1] == 0:
+            return out
+        tip = eom.matrices.rows["tip_deflection"] @ eom.elastic(y)
+        out["max_tip_over_length"] = float(np.max(np.abs(tip))) / eom.case.beam.length
+        return out
+
+    def row_acceleration(self, ctx: Context, row: FloatArray) -> FloatArray:
+        """``rᵀë``: from the beam's accelerations (solved for; no linear-model shortcut)."""
+        return np.asarray(row @ ctx.e_ddot)
+
+    def signal(self, name: str, ctx: Context) -> FloatArray | None:
+        """The axial signals, which only this model has."""
+        eom = self.eom
+        if name in ("tip_axial_displacement", "root_axial_force"):
+            return np.asarray(eom.matrices.rows[name] @ ctx.e)
+        return None
+
+    def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
+        """``None``: the exact beam's hub equation couples θ̈ to the beam's accelerations
+        through its deformed inertia, so θ̈ comes with ``ÿ``."""
+        return None
+
+
 class ExactEquations(RitzEquations):
     """The equations of one case with the geometrically exact beam (module docstring).
 
@@ -580,6 +661,7 @@ class ExactEquations(RitzEquations):
 
     forcing_type: ClassVar[type[ExternalForcing]] = ExactForcing
     forcing: ExactForcing
+    outputs_type: ClassVar[type[RitzOutputs]] = ExactOutputs
 
     def __init__(self, matrices: ExactMatrices, variant: Any, case: Case) -> None:
         super().__init__(matrices, variant, case)
@@ -979,63 +1061,9 @@ class ExactEquations(RitzEquations):
             out.append((np.asarray(up) - np.asarray(down)) / (2.0 * step))
         return out[0], out[1]
 
-    def dissipation_power(self, ctx: Context) -> FloatArray | None:
-        """The power the damping dissipates (W): ``ė · f_d(e, ė)`` of the material damping in
-        the large-deflection strain rates, else ``ėᵀC_e ė``; ``None`` when undamped."""
-        if self._material > 0.0:
-            force = material_damping_force(self.exact, ctx.e, ctx.e_dot, self._material)
-            return _dot(ctx.e_dot, force)
-        return super().dissipation_power(ctx)
-
-    def hub_torque(self, ctx: Context) -> FloatArray:
-        """Prescribed or the feedback law's (torque drive), or ``m(e)θ̈ + b(e)·ë + 2θ̇ g(e)·ė``
-        (velocity drive)."""
-        if self.free_hub:
-            return super().hub_torque(ctx)
-        m = self.exact
-        e, ed = ctx.e, ctx.e_dot
-        mass = self.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
-        b = m.coupling[:, None] + m.skew @ e
-        g = m.first_moment[:, None] + m.translational @ e
-        torque = mass * ctx.theta_ddot + _dot(b, ctx.e_ddot) + 2.0 * ctx.theta_dot * _dot(g, ed)
-        if self.loads is not None:  # what the loads' moment does not supply
-            torque = torque - self.forcing.load_moment(ctx.t, ctx.theta, e)
-        return np.asarray(torque)
-
-    def energy(self, ctx: Context) -> FloatArray:
-        """``E = ½ m(e) θ̇² + θ̇ b(e)·ė + ½ ėᵀM_eė + V(e)`` (J); ``dE/dt = M θ̇``."""
-        m = self.exact
-        e, ed, rate = ctx.e, ctx.e_dot, ctx.theta_dot
-        mass = self.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
-        b = m.coupling[:, None] + m.skew @ e
-        return np.asarray(
-            0.5 * mass * rate**2
-            + rate * _dot(b, ed)
-            + 0.5 * _dot(ed, m.mass @ ed)
-            + strain_energy(m, e)
-        )
-
-    def diagnose(self, y: FloatArray) -> dict[str, float]:
-        out: dict[str, float] = {}
-        if y.shape[1] == 0:
-            return out
-        tip = self.matrices.rows["tip_deflection"] @ self.elastic(y)
-        out["max_tip_over_length"] = float(np.max(np.abs(tip))) / self.case.beam.length
-        return out
-
     def modal_accelerations(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray:
         """The accelerations projected on the straight beam's modes (solved for)."""
         return self.modes().to_modal(self.accelerations(t, y, yd))
-
-    def row_acceleration(self, ctx: Context, row: FloatArray) -> FloatArray:
-        """``rᵀë``: from the beam's accelerations (solved for; no linear-model shortcut)."""
-        return np.asarray(row @ ctx.e_ddot)
-
-    def signal(self, name: str, ctx: Context) -> FloatArray | None:
-        """The axial signals, which only this model has."""
-        if name in ("tip_axial_displacement", "root_axial_force"):
-            return np.asarray(self.matrices.rows[name] @ ctx.e)
-        return None
 
     # ------------------------------------------------------------------ implicit steps
     def _hub_rates(
@@ -1230,11 +1258,6 @@ class ExactEquations(RitzEquations):
         """:meth:`tangents` at one state."""
         out = self.tangents(np.array([t]), y[:, None], yd[:, None], ydd[:, None])
         return out[0][0], out[1][0], out[2][0]
-
-    def hub_acceleration(self, t: FloatArray, y: FloatArray, yd: FloatArray) -> FloatArray | None:
-        """``None``: the exact beam's hub equation couples θ̈ to the beam's accelerations
-        through its deformed inertia, so θ̈ comes with ``ÿ``."""
-        return None
 
     def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         """``ÿ`` from the equations of motion; under the velocity drive, whose mass is
