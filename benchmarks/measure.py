@@ -53,9 +53,51 @@ def _spinbeam(*args: str, env: dict[str, str] | None = None, cwd: Path | None = 
     return time.perf_counter() - start
 
 
+def _floor(config: dict[str, Any]) -> dict[str, Any]:
+    """The unavoidable work of one case, timed alone (best of 20): its steps and its 5001
+    requested outputs in the compiled kernel, on the modal problem built beforehand (no
+    config, matrices, signals or summaries); its steps and rejected attempts; and the steps
+    it takes without the cap of a sixteenth of the first period on steps in which the θ̇²
+    terms act (``solvers.etd.MAX_STEP_PERIODS``), which says whether the cap or the error
+    estimate sets them."""
+    import math
+
+    import spinbeam
+    from spinbeam.simulation.simulate import equations_of
+    from spinbeam.solvers import etd, kernel
+
+    case = spinbeam.load_config(config)
+    eom = equations_of(case)
+    t_out = case.simulation.output_times()
+    problem, _modes, _osc = eom.modal_problem(float(t_out[-1]))
+    sim = case.simulation
+
+    def integrate() -> Any:
+        return kernel.integrate_compiled(problem, t_out, rtol=sim.rtol, max_steps=sim.max_steps)
+
+    times = []
+    for _ in range(20):
+        start = time.perf_counter()
+        solution = integrate()
+        times.append(time.perf_counter() - start)
+    capped = etd.MAX_STEP_PERIODS
+    etd.MAX_STEP_PERIODS = math.inf
+    try:
+        uncapped = integrate()
+    finally:
+        etd.MAX_STEP_PERIODS = capped
+    return {
+        "floor_ms": 1e3 * min(times),
+        "steps": solution.steps,
+        "rejected": solution.rejected,
+        "steps_uncapped": uncapped.steps,
+    }
+
+
 def single_cases() -> dict[str, Any]:
     """``spinbeam.run`` of the paper's cases (best and median of 20) and the v0.1
-    integrator on the same cases (best of 3), in this process."""
+    integrator on the same cases (best of 3), in this process; and each case's floor
+    (:func:`_floor`)."""
     import spinbeam
 
     sys.path.insert(0, str(HERE))
@@ -77,11 +119,14 @@ def single_cases() -> dict[str, Any]:
             start = time.perf_counter()
             baseline_v01.run(case)
             old.append(time.perf_counter() - start)
+        floor = _floor(config)
         out[f"{preset} {drive}"] = {
             "best_ms": 1e3 * times[0],
             "median_ms": 1e3 * times[10],
             "v01_ms": 1e3 * min(old),
             "speedup_v01": min(old) / times[0],
+            **floor,
+            "over_floor": 1e3 * times[0] / floor["floor_ms"],
         }
     return out
 
@@ -214,6 +259,16 @@ def table(data: dict[str, Any]) -> str:
             f"`spinbeam.run` of {name} (0.5 s, 5001 outputs, 12 terms)",
             f"{v['best_ms']:.1f} ms best, {v['median_ms']:.1f} ms median of 20; "
             f"{v['speedup_v01']:.0f}× the v0.1 integrator",
+            "single",
+        )
+    for name, v in sorted(single.items()):
+        if "floor_ms" not in v:
+            continue
+        row(
+            f"the floor of {name}: its steps and its 5001 outputs in the compiled kernel alone",
+            f"{v['floor_ms']:.1f} ms ({v['steps']} steps, {v['rejected']} rejected; "
+            f"{v['steps_uncapped']} without the step cap); `spinbeam.run` takes "
+            f"{v['over_floor']:.1f}× the floor",
             "single",
         )
     if "compilation" in data:
