@@ -94,6 +94,13 @@ def test_what_is_not_a_store_is_refused_and_left_alone(url):
         spinbeam.open_sweep(url)
 
 
+def test_a_netcdf_copy_is_a_local_file(url):
+    with pytest.raises(ConfigError, match=r"^netcdf: expected a local path"):
+        spinbeam.sweep(STUDY, url, workers=0, netcdf="memory://x/s.nc")
+    fs, root = fsspec.core.url_to_fs(url)
+    assert not fs.exists(root)  # refused before the store was made
+
+
 def test_a_file_url_is_the_local_path(tmp_path):
     store = tmp_path / "s.zarr"
     result = spinbeam.sweep(STUDY, f"file://{store}", workers=0, task_size=6)
@@ -115,3 +122,11 @@ def test_spinbeam_sweep_writes_to_a_url(url, tmp_path, cli):
     assert "--out: expected a store path or an fsspec URL whose filesystem is installed" in r.stderr
     r = cli("sweep", study, "--out", url.replace(".zarr", ".nc"), "--workers", "0")
     assert r.returncode == 2 and "--out: expected a store path ending in .zarr" in r.stderr
+    # the other outputs are local files: a URL is refused, not made a local 's3:/…' folder
+    for args in (
+        ["sweep", study, "--out", tmp_path / "s.zarr", "--netcdf", "memory://x/s.nc"],
+        ["simulate", "--preset", "paper-hL0.10", "--out", "s3://bucket/run.csv"],
+    ):
+        r = cli(*args)
+        assert r.returncode == 2 and "expected a local path" in r.stderr, r.stderr
+    assert not (tmp_path / "s.zarr").exists() and not (tmp_path / "s3:").exists()

@@ -87,6 +87,12 @@ def check_output(
     text = str(path)
     if not text or text.strip() != text or "\0" in text:
         raise ConfigError(argument, "a file name without leading or trailing blanks", text)
+    if "://" in text:  # Path() would make a local 's3:/…' of it
+        raise ConfigError(
+            argument,
+            "a local path (of the outputs, only a sweep's store may be an fsspec URL)",
+            text,
+        )
     if suffixes is not None and out.suffix.lower() not in suffixes:
         raise ConfigError(argument, "a file name ending in " + " or ".join(suffixes), text)
     ancestor = out.parent

@@ -32,7 +32,7 @@ import numpy as np
 
 from spinbeam.core.errors import ConfigError
 from spinbeam.core.progress import Progress
-from spinbeam.outputs.io import atomic_write
+from spinbeam.outputs.io import atomic_write, check_output
 from spinbeam.outputs.plotting import new_axes
 from spinbeam.outputs.summary import SUMMARY_UNITS
 from spinbeam.solvers import kernel
@@ -321,6 +321,8 @@ def sweep(
     if isinstance(task_size, bool) or not isinstance(task_size, int) or task_size < 1:
         raise ConfigError("task_size", "a whole number of cases of at least 1", task_size)
     workers = check_workers(workers, oversubscribe=oversubscribe)
+    if netcdf is not None:  # before any case runs
+        check_output(netcdf, "netcdf")
     parsed = study if isinstance(study, Study) else load_study(study, max_cases=max_cases)
     start = time.perf_counter()
     temporary = out is None
