@@ -69,14 +69,14 @@ def test_cases_of_one_model_share_its_modes_and_give_the_numbers_of_their_single
     critical rate) once per model; the numbers are those of separate runs, bit for bit. A PD
     law, whose gain is part of the linear model, keeps its own modes."""
     from spinbeam.inputs.config import load_config
-    from spinbeam.simulation.batch import _SharedModels
+    from spinbeam.simulation.simulate import SharedModels
 
     base = {"preset": "paper-hL0.10", "model": {"variant": "paper", "terms": 6}}
     cases = [
         {**base, "maneuver": {"duration": d}, "simulation": {"t_end": 0.2}}
         for d in (0.06, 0.1, 0.15)
     ]
-    models = _SharedModels()
+    models = SharedModels()
     eoms = [models.equations(load_config(c)) for c in cases]
     assert eoms[1].modes() is eoms[0].modes() and eoms[2].modes() is eoms[0].modes()
     assert eoms[1].critical_rate() == eoms[0].critical_rate()
@@ -92,6 +92,31 @@ def test_cases_of_one_model_share_its_modes_and_give_the_numbers_of_their_single
         summary = spinbeam.run(config).summary()
         summary.pop("status")
         assert {k: outcome.values[k] for k in summary} == summary
+
+
+def test_single_runs_of_one_model_share_its_modes_and_keep_only_the_recent_models():
+    """``run`` shares what only the model decides with the previous runs of that model (a
+    script's loop over maneuvers), with the same numbers as a fresh model, and keeps the
+    models of a few recent cases only."""
+    from spinbeam.inputs.config import load_config
+    from spinbeam.simulation.simulate import SharedModels, equations_of, run_case
+
+    base = {"preset": "paper-hL0.10", "model": {"variant": "paper", "terms": 6},
+            "simulation": {"t_end": 0.2}}  # fmt: skip
+    first = spinbeam.run({**base, "maneuver": {"duration": 0.08}})
+    again = spinbeam.run({**base, "maneuver": {"duration": 0.12}})
+    assert again.linear_modes is first.linear_modes and again.matrices is first.matrices
+    case = load_config({**base, "maneuver": {"duration": 0.12}})
+    fresh = run_case(case, equations_of(case))  # its own matrices and modes
+    assert fresh.matrices is not again.matrices
+    for name in again.signals:
+        assert np.array_equal(fresh.signals[name], again.signals[name]), name
+    recent = SharedModels(limit=2)
+    heights = (0.05, 0.06, 0.07)
+    for h in heights:
+        recent.equations(load_config({**base, "beam": {"height": h}}))
+    assert len(recent.models) == 2
+    assert [key[0].height for key in recent.models] == list(heights[1:])
 
 
 @pytest.mark.parametrize(

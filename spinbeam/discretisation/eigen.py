@@ -80,13 +80,14 @@ class Modes:
                 change = np.maximum(change, np.abs(lam / self.eigenvalues - 1.0))
         return np.where(self.eigenvalues != 0.0, 3.0 * change, 0.0)
 
-    @property
+    @cached_property
     def omega(self) -> FloatArray:
+        """``√ω²`` (rad/s; 0 for rigid and unstable modes), made once: do not write to it."""
         return np.sqrt(np.clip(self.eigenvalues, 0.0, None))
 
-    @property
+    @cached_property
     def rigid(self) -> NDArray[np.bool_]:
-        """Modes with ``ω² = 0`` exactly (rigid-body modes)."""
+        """Modes with ``ω² = 0`` exactly (rigid-body modes), made once: do not write to it."""
         return self.eigenvalues == 0.0
 
     def to_modal(self, y: FloatArray) -> FloatArray:

@@ -35,16 +35,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from spinbeam.core.errors import ConfigError, SpinbeamError
-from spinbeam.core.registry import VARIANTS
 from spinbeam.core.signals import check_signal_names
 from spinbeam.inputs.case import Case
 from spinbeam.inputs.config import load_config
 from spinbeam.outputs.results import SimulationResult
 from spinbeam.outputs.summary import SUMMARIES, SUMMARY_UNITS
-from spinbeam.physics.equations import RitzEquations, RitzRemainder
+from spinbeam.physics.equations import RitzRemainder
 from spinbeam.simulation.simulate import (
+    SharedModels,
     at_outputs,
-    equations_of,
     finish,
     peak_grid,
     run_case,
@@ -129,33 +128,6 @@ def _invalid(case: Case | None, message: str, histories: tuple[str, ...]) -> Cas
         values=nan_values(),
         histories={name: np.full(size, np.nan) for name in histories},
     )
-
-
-class _SharedModels:
-    """The equations of the cases of a batch, with what only the model decides computed
-    once per model: cases that differ only in the maneuver, the loads or the simulation
-    settings (a sweep over maneuver times, say) share the Ritz matrices, the modes (with
-    their rounding check) and the critical rate. Those are computed from the same inputs by
-    the same code whichever case comes first, so sharing changes no number."""
-
-    def __init__(self) -> None:
-        self.models: dict[Any, Any] = {}
-
-    def equations(self, case: Case) -> Any:
-        key: Any = (case.beam, case.hub, case.tip, case.model, case.control is None)
-        try:
-            first = self.models.get(key)
-        except TypeError:  # an input that cannot be hashed: no sharing
-            return equations_of(case)
-        if first is not None and type(first) is RitzEquations:  # the modal (Ritz) models
-            variant = VARIANTS.get(case.model.variant)
-            variant.check(case)
-            eom = variant.equations(case, matrices=first.matrices)
-            eom.share_model(first)
-            return eom
-        eom = equations_of(case)
-        self.models[key] = eom
-        return eom
 
 
 def _stacked(items: list[tuple[int, Case, Any]], t_out: FloatArray) -> dict[int, Trajectory]:
@@ -261,7 +233,7 @@ def _run_batch(
 ) -> list[CaseOutcome]:
     outcomes: list[CaseOutcome | None] = [None] * len(cases)
     prepared: list[tuple[int, Case, Any]] = []
-    models = _SharedModels()
+    models = SharedModels()
     for index, config in enumerate(cases):
         case = None
         try:

@@ -7,6 +7,7 @@ The variant object builds the equations of motion; the equations give their moda
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 import warnings
@@ -33,7 +34,7 @@ from spinbeam.inputs.case import MAX_TERMS, Case
 from spinbeam.inputs.config import load_config
 from spinbeam.outputs.results import SimulationResult
 from spinbeam.outputs.summary import peak_error, peak_step
-from spinbeam.physics.equations import CRITICAL_RATE_MARGIN, EquationsOfMotion
+from spinbeam.physics.equations import CRITICAL_RATE_MARGIN, EquationsOfMotion, RitzEquations
 from spinbeam.physics.residual import residual_vibration
 from spinbeam.solvers import (
     ETDRK4,
@@ -573,10 +574,53 @@ def _rounding_note(case: Case, eom: EquationsOfMotion) -> Note | None:
     return Note(note, AccuracyWarning) if note else None
 
 
+class SharedModels:
+    """The equations of cases, with what only the model decides computed once per model:
+    cases that differ only in the maneuver, the loads or the simulation settings (a sweep
+    over maneuver times, say, or a script's loop over ``run``) share the Ritz matrices, the
+    modes (with their rounding check) and the critical rate. Those are computed from the same
+    inputs by the same code whichever case comes first, so sharing changes no number.
+
+    Parameters
+    ----------
+    limit
+        Keep the models of at most this many recent cases (``None``: all, for one batch).
+    """
+
+    def __init__(self, limit: int | None = None) -> None:
+        self.models: collections.OrderedDict[Any, Any] = collections.OrderedDict()
+        self.limit = limit
+
+    def equations(self, case: Case) -> Any:
+        """The equations of ``case``, sharing its model's with an earlier case's."""
+        key: Any = (case.beam, case.hub, case.tip, case.model, case.control is None)
+        try:
+            first = self.models.get(key)
+        except TypeError:  # an input that cannot be hashed: no sharing
+            return equations_of(case)
+        if first is not None and type(first) is RitzEquations:  # the modal (Ritz) models
+            self.models.move_to_end(key)
+            variant = VARIANTS.get(case.model.variant)
+            variant.check(case)
+            eom = variant.equations(case, matrices=first.matrices)
+            eom.share_model(first)
+            return eom
+        eom = equations_of(case)
+        self.models[key] = eom
+        if self.limit is not None and len(self.models) > self.limit:
+            self.models.popitem(last=False)
+        return eom
+
+
+#: the models of the last few single runs, shared with the next run of the same model
+_RECENT = SharedModels(limit=8)
+
+
 def simulate(case: Case, *, strict: bool = False, warn: bool = True) -> SimulationResult:
     """Simulate one case (see :func:`run`); ``warn=False`` leaves the warnings in
-    ``result.warnings`` without issuing them (the command line prints them itself)."""
-    eom = equations_of(case)
+    ``result.warnings`` without issuing them (the command line prints them itself). Runs of
+    one model share its matrices and modes (:class:`SharedModels`)."""
+    eom = _RECENT.equations(case)
     with np.errstate(all="ignore"):  # non-finite states are reported as a status, not noise
         result = run_case(case, eom)
     problems = [str(n) for n in result.warnings]
@@ -786,6 +830,12 @@ def run(
         :class:`~spinbeam.core.errors.SmallDeflectionWarning`) and kept in ``result.warnings``.
         With ``check=True``, ``result.check_report`` holds :func:`check`'s estimate of its
         numerical error (a second, finer run).
+
+    Notes
+    -----
+    Runs of one model (the same beam, hub, tip body and ``[model]``, whatever the maneuver,
+    loads or simulation settings) share its Ritz matrices, modes and critical rate with the
+    last few runs' (:class:`SharedModels`), with the same numbers as a model of their own.
 
     Examples
     --------

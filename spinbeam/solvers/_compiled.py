@@ -535,6 +535,36 @@ def ready() -> None:
         _ADVANCE.disable_compile()
 
 
+class _Addressed(nt.WrapperAddressProtocol):
+    """A remainder function as :func:`advance` takes it: its compiled wrapper's address for
+    :data:`REMAINDER`, looked up once (numba looks a dispatcher's up on every call)."""
+
+    def __init__(self, dispatcher):
+        dispatcher.compile(REMAINDER)
+        result = dispatcher.get_compile_result(REMAINDER)
+        name = result.fndesc.llvm_cfunc_wrapper_name
+        self._address = result.library.get_pointer_to_function(name)
+        self._dispatcher = dispatcher  # keeps the compiled code alive
+
+    def __wrapper_address__(self):
+        return self._address
+
+    def signature(self):
+        return REMAINDER
+
+
+_ADDRESSED = {}
+
+
+def addressed(dispatcher):
+    """The remainder function ``dispatcher`` (of signature :data:`REMAINDER`) by its
+    address, made once per function."""
+    out = _ADDRESSED.get(dispatcher)
+    if out is None:
+        out = _ADDRESSED[dispatcher] = _Addressed(dispatcher)
+    return out
+
+
 @numba.njit(cache=True)  # typed as REMAINDER when advance calls it
 def zero_remainder(t, u, g, real, ints, work):
     """The remainder of a problem without one (never called: such problems take exact

@@ -169,7 +169,7 @@ def integrate_compiled(
     r = problem.remainder
     form = CompiledRemainder.none() if r is None else r.compiled()
     assert form is not None, "integrate_compiled needs supports(problem)"
-    function = k.zero_remainder if form.function is None else form.function
+    function = k.addressed(k.zero_remainder if form.function is None else form.function)
     rdata = (
         np.ascontiguousarray(form.real, dtype=float),
         np.ascontiguousarray(form.ints, dtype=np.int64),
