@@ -598,7 +598,7 @@ class SharedModels:
             first = self.models.get(key)
         except TypeError:  # an input that cannot be hashed: no sharing
             return equations_of(case)
-        if first is not None and type(first) is RitzEquations:  # the modal (Ritz) models
+        if first is not None:  # a modal (Ritz) model
             self.models.move_to_end(key)
             variant = VARIANTS.get(case.model.variant)
             variant.check(case)
@@ -606,9 +606,10 @@ class SharedModels:
             eom.share_model(first)
             return eom
         eom = equations_of(case)
-        self.models[key] = eom
-        if self.limit is not None and len(self.models) > self.limit:
-            self.models.popitem(last=False)
+        if type(eom) is RitzEquations:  # (a model with its own stepper is not shared)
+            self.models[key] = eom
+            if self.limit is not None and len(self.models) > self.limit:
+                self.models.popitem(last=False)
         return eom
 
 
