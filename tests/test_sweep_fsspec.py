@@ -130,3 +130,21 @@ def test_spinbeam_sweep_writes_to_a_url(url, tmp_path, cli):
         r = cli(*args)
         assert r.returncode == 2 and "expected a local path" in r.stderr, r.stderr
     assert not (tmp_path / "s.zarr").exists() and not (tmp_path / "s3:").exists()
+
+
+def test_one_writer_per_url_on_this_machine(url, tmp_path, monkeypatch):
+    from spinbeam.studies.store import StoreWriter
+    from spinbeam.studies.study import load_study
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    study = load_study(STUDY)
+    first = StoreWriter(url, study, task_size=2, settings={})
+    second = StoreWriter(url, study, task_size=2, settings={})
+    assert first.lock_path == second.lock_path
+    assert first.lock_path.parent == tmp_path / "cache" / "spinbeam" / "locks"
+    with first.lock():
+        with pytest.raises(ConfigError, match=r"^--out: expected a store no other sweep"):
+            with second.lock():
+                pass
+    with second.lock():  # released with the first
+        pass
