@@ -20,6 +20,7 @@ def test_every_example_is_tested():
     assert {p.stem for p in EXAMPLES} >= {
         "quickstart", "custom_maneuver", "pd_slew", "lqr_design", "campbell", "sweep_in_xarray",
         "stiffening_of_your_beam", "vibration_free_slew", "animation", "gravity_arm",
+        "plant_at_a_state",
     }  # fmt: skip
 
 
@@ -60,3 +61,8 @@ def test_example_runs(path, tmp_path, monkeypatch):
         assert out["deflection_error"] > 0.03  # what the small-deflection model gets wrong
     if path.stem == "animation":
         assert (tmp_path / "slew.gif").exists() and out["bytes"] > 0
+    if path.stem == "plant_at_a_state":
+        assert (tmp_path / "plant_at_a_state.png").exists()
+        # the free hub keeps the spin-up's momentum: 30 rad/s less the stretch's inertia
+        assert 29.99 < out["spin_rate"] < 30.0
+        assert out["omega1_spinning"] > 1.1 * out["omega1_rest"]  # centrifugal stiffening
