@@ -39,6 +39,7 @@ from spinbeam.core.registry import VARIANTS
 from spinbeam.inputs.case import Case
 from spinbeam.inputs.config import load_config
 from spinbeam.outputs.results import SimulationResult
+from spinbeam.physics.equations import EquationsOfMotion
 from spinbeam.simulation.simulate import equations_of
 
 __all__ = ["AT_REST", "OperatingPoint", "case_of", "from_run", "operating_case"]
@@ -105,7 +106,7 @@ def from_run(result: SimulationResult, time: Any) -> tuple[Case, OperatingPoint]
     row = int(np.argmin(np.abs(t - float(time))))
     at = float(t[row])
     theta, rate = float(result.theta[row]), float(result.theta_dot[row])
-    eom: Any = equations_of(case)
+    eom: EquationsOfMotion = equations_of(case)
     gravity = (
         VARIANTS.get(case.model.variant).large_deflection
         and case.loads is not None
