@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     case = load_case(args)
     files.case(args, case)
     files.check()
-    hub = args.hub or ("free" if case.model.drive == "torque" else "clamped")
+    hub = _hub(args, case)
     free_hub = hub == "free"
     result = campbell(case, args.spin_rate, free_hub=free_hub, count=args.count)
     if out is not None:
@@ -112,13 +112,10 @@ def run(args: argparse.Namespace) -> int:
         modal = natural_frequencies(
             case, float(result.spin_rates[0]), free_hub=free_hub, count=args.count
         )
-        fig, ax = figure(6.4, 4.0)
-        modal.plot_shapes(ax=ax, count=args.count)
-        ax.set_title(
-            f"{case.name or 'case'}: mode shapes at Ω = {result.spin_rates[0]:g} rad/s, hub {hub}",
-            fontsize="small",
+        where = f"at Ω = {result.spin_rates[0]:g} rad/s"
+        _plot_shapes(
+            modal, shapes, args.count, f"{case.name or 'case'}: mode shapes {where}, hub {hub}"
         )
-        save_figure(fig, shapes, provenance=modal.provenance())
     unstable = ~(result.eigenvalues >= 0.0)
     if np.any(unstable):
         first = result.spin_rates[np.argmax(np.any(unstable, axis=1))]
@@ -132,6 +129,19 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _hub(args: argparse.Namespace, case: Case) -> str:
+    """``--hub``, or the hub as the case runs (free under the torque drive)."""
+    return args.hub or ("free" if case.model.drive == "torque" else "clamped")
+
+
+def _plot_shapes(modal: Any, path: Path, count: int, title: str) -> None:
+    """The mode shapes of ``modal`` into the image ``path``."""
+    fig, ax = figure(6.4, 4.0)
+    modal.plot_shapes(ax=ax, count=count)
+    ax.set_title(title, fontsize="small")
+    save_figure(fig, path, provenance=modal.provenance())
+
+
 def _at_state(
     args: argparse.Namespace, files: RunFiles, time: Any, out: Path | None, shapes: Path | None
 ) -> int:
@@ -139,19 +149,16 @@ def _at_state(
     result = load_run(args, files)
     case = result.case
     assert case is not None
-    hub = args.hub or ("free" if case.model.drive == "torque" else "clamped")
+    hub = _hub(args, case)
     with flag_errors({"time": "--time"}):
         modal = natural_frequencies(result, time=time, free_hub=hub == "free", count=args.count)
     if out is not None:
         modal.to_csv(out)
     if shapes is not None:
-        fig, ax = figure(6.4, 4.0)
-        modal.plot_shapes(ax=ax, count=args.count)
-        ax.set_title(
-            f"{case.name or 'case'}: mode shapes about the {modal.point.source}, hub {hub}",
-            fontsize="small",
+        where = f"about the {modal.point.source}"
+        _plot_shapes(
+            modal, shapes, args.count, f"{case.name or 'case'}: mode shapes {where}, hub {hub}"
         )
-        save_figure(fig, shapes, provenance=modal.provenance())
     if not args.quiet:
         elastic = [k for k, kind in enumerate(modal.kinds) if kind == "elastic"]
         print(

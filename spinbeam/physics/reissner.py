@@ -107,6 +107,22 @@ class ExactMatrices(RitzMatrices):
         n = self.functions.n
         return tuple(f"{c}{k + 1}" for c in "pqa" for k in range(n))
 
+    def hub_inertia(self, e: FloatArray, mu: float = 0.0) -> Any:
+        """``μ + 2 f·e + eᵀ M_t e``: the inertia about the hub axis of the beam deformed by
+        ``e`` (a vector: a number; states as columns: one per column), ``μ`` its undeformed
+        value (default 0: the part the deformation adds).
+
+        Parameters
+        ----------
+        e
+            The coordinates.
+        mu
+            The inertia of the undeformed hub, beam and tip body (kg m²).
+        """
+        if e.ndim == 1:
+            return mu + 2.0 * float(self.first_moment @ e) + float(e @ self.translational @ e)
+        return mu + 2.0 * (self.first_moment @ e) + _dot(e, self.translational @ e)
+
     def axial_load(self, density: FloatArray | float) -> FloatArray:
         """``∫ f Ψ_u dx`` on ``e`` (the axial block): the generalised force of an axial load
         ``f`` (N/m, at :meth:`quadrature_points`, or one value), or the moment of a
@@ -600,7 +616,7 @@ class ExactOutputs(RitzOutputs):
             return super().hub_torque(ctx)
         m = eom.exact
         e, ed = ctx.e, ctx.e_dot
-        mass = eom.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        mass = m.hub_inertia(e, eom.mu)
         b = m.coupling[:, None] + m.skew @ e
         g = m.first_moment[:, None] + m.translational @ e
         torque = mass * ctx.theta_ddot + _dot(b, ctx.e_ddot) + 2.0 * ctx.theta_dot * _dot(g, ed)
@@ -613,7 +629,7 @@ class ExactOutputs(RitzOutputs):
         eom = self.eom
         m = eom.exact
         e, ed, rate = ctx.e, ctx.e_dot, ctx.theta_dot
-        mass = eom.mu + 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        mass = m.hub_inertia(e, eom.mu)
         b = m.coupling[:, None] + m.skew @ e
         return np.asarray(
             0.5 * mass * rate**2
@@ -813,7 +829,7 @@ class ExactEquations(RitzEquations):
         """
         m = self.exact
         e, ed = y[1:], yd[1:]
-        inertia = self.mu + 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
+        inertia = m.hub_inertia(e, self.mu)
         return inertia * float(yd[0]) + float((m.coupling + m.skew @ e) @ ed)
 
     def steady_rate(
@@ -841,7 +857,7 @@ class ExactEquations(RitzEquations):
                 raise ConfigError(
                     "time", "a state whose spin the beam can hold", f"{rate:.6g} rad/s ({exc})"
                 ) from None
-            inertia = self.mu + 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
+            inertia = m.hub_inertia(e, self.mu)
             new = float(momentum) / inertia
             if abs(new - rate) <= 1e-13 * abs(new):
                 return new
@@ -895,7 +911,7 @@ class ExactEquations(RitzEquations):
         elastic = internal_tangent(m, e) - rate**2 * m.translational
         g = m.first_moment + m.translational @ e
         mass = np.zeros((n + 1, n + 1))
-        mass[0, 0] = self.mu + 2.0 * float(m.first_moment @ e) + float(e @ m.translational @ e)
+        mass[0, 0] = m.hub_inertia(e, self.mu)
         mass[0, 1:] = m.coupling + m.skew @ e
         mass[1:, 0] = m.coupling + m.skew @ e
         mass[1:, 1:] = self._elastic_mass
@@ -978,7 +994,7 @@ class ExactEquations(RitzEquations):
         m = self.exact
         e = self.elastic(y)
         s = m.skew @ e
-        delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        delta = m.hub_inertia(e)
         rhs = f - self.stiffness @ y
         if self.damping is not None:
             rhs = rhs - self.damping @ yd
@@ -1142,7 +1158,7 @@ class ExactEquations(RitzEquations):
             return elastic
         m = self.exact
         g = m.first_moment[:, None] + m.translational @ e
-        delta = 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        delta = m.hub_inertia(e)
         torque = self._applied_torque(t, y, yd)
         hub = (self.mu + delta) * accel + m.coupling @ ee + _dot(m.skew @ e, ee)
         hub = hub - torque + 2.0 * rate * _dot(g, ed)
@@ -1190,7 +1206,7 @@ class ExactEquations(RitzEquations):
         c_t[:, 1:, 0] = (2.0 * (m.skew @ ed) - 2.0 * rate * g).T
         s = m.skew @ e
         mass = np.repeat(self.mass[None], count, axis=0)
-        mass[:, 0, 0] += 2.0 * (m.first_moment @ e) + _dot(e, m.translational @ e)
+        mass[:, 0, 0] += m.hub_inertia(e)
         mass[:, 0, 1:] += s.T
         mass[:, 1:, 0] += s.T
         return mass, k_t, c_t
