@@ -782,7 +782,13 @@ class RitzRemainder:
     def compiled(self) -> CompiledRemainder | None:
         """The compiled kernel's form of this one-case remainder, or ``None`` where the
         kernel cannot take it: non-classical damping (a transform), state-dependent external
-        forcing (loads, feedback), a θ̇(t) or M(t) the terms need but without a polynomial."""
+        forcing (loads, feedback), a θ̇(t) or M(t) the terms need but without a polynomial.
+        Made once (the kernel asks whether it can take the problem, then runs it)."""
+        if "_compiled" not in self.__dict__:
+            self._compiled = self._compile()
+        return self._compiled
+
+    def _compile(self) -> CompiledRemainder | None:
         if self.kc.shape[0] != 1 or self.transform is not None or self.external is not None:
             return None
         has_rate, full = bool(self.has_rate[0]), bool(self.full[0])
