@@ -87,7 +87,9 @@ def run(args: argparse.Namespace) -> int:
     model.save(out)
     if not args.quiet:
         poles = model.poles()
-        slowest = float(np.min(np.abs(poles[np.abs(poles) > 0]))) if np.any(poles) else 0.0
+        size = np.abs(poles)
+        moving = size > 1e-9 * float(np.max(size)) if size.size and np.any(size) else size > 0
+        slowest = float(np.min(size[moving])) if np.any(moving) else 0.0  # (the rigid pair: 0)
         print(
             f"{case.name or 'case'}: {model.drive} drive, variant {model.variant}, Ω = "
             f"{model.spin_rate:g} rad/s{_about(model)}: {model.A.shape[0]} states "
