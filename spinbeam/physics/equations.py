@@ -175,7 +175,7 @@ class RitzEquations:
 
     #: what writes the loads, gravity and the hub torque (the exact beam has its own)
     forcing_type: ClassVar[type[ExternalForcing]] = ExternalForcing
-    #: what reports the hub torque, energy, powers and diagnosis (the exact beam has its own)
+    #: what reports the hub torque, energy, dissipation and diagnosis (the exact beam has its own)
     outputs_type: ClassVar[type[RitzOutputs]] = RitzOutputs
 
     def __init__(self, matrices: RitzMatrices, variant: Any, case: Case) -> None:
@@ -238,7 +238,7 @@ class RitzEquations:
             matrices, variant, case, free_hub=self.free_hub, mu=self.mu,
             kinematics=self._kinematics,
         )  # fmt: skip
-        #: the hub torque, energy, powers and diagnosis at the outputs
+        #: the hub torque, energy, dissipation and diagnosis at the outputs
         self.outputs = self.outputs_type(self)
         #: cases with loads, a feedback law or non-classical damping run one at a time, and
         #: so do those of a variant with its own stepper
@@ -464,8 +464,8 @@ class RitzEquations:
         return self.forcing.load_input(name, e)
 
     def load_power(self, ctx: Context) -> FloatArray | None:
-        """The power of the external loads (W), ``None`` without loads (:attr:`outputs`)."""
-        return self.outputs.load_power(ctx)
+        """The power of the external loads (W), ``None`` without loads (:attr:`forcing`)."""
+        return self.forcing.load_power(ctx)
 
     def dissipation_power(self, ctx: Context) -> FloatArray | None:
         """The power the damping dissipates (W), ``None`` when undamped (:attr:`outputs`)."""

@@ -1,5 +1,5 @@
 """What the small-deflection Ritz equations report at the output times: the hub torque, the
-energy, the powers of the loads and the damping, the accelerations of linear signals
+energy, the power the damping dissipates, the accelerations of linear signals
 without solving for ``ë``, and the diagnosis of a diverged run.
 
 :class:`RitzOutputs` is one part of :class:`~spinbeam.physics.equations.RitzEquations`
@@ -42,16 +42,6 @@ class RitzOutputs:
 
     def __init__(self, eom: RitzEquations) -> None:
         self.eom = eom
-
-    def load_power(self, ctx: Context) -> FloatArray | None:
-        """The power of the external loads (W), ``None`` without loads.
-
-        Parameters
-        ----------
-        ctx
-            The outputs' context (times, hub motion, coordinates).
-        """
-        return self.eom.forcing.load_power(ctx)
 
     def dissipation_power(self, ctx: Context) -> FloatArray | None:
         """``ėᵀC_e ė`` (W), ``None`` when undamped."""
