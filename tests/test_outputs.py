@@ -127,6 +127,30 @@ def test_check_output_names_the_argument():
         check_output("fig.jpg", "--plot", suffixes=(".png",))
 
 
+@pytest.mark.parametrize("which", ["folder", "file"])
+def test_a_signal_inside_the_temporary_s_creation_leaves_nothing(tmp_path, monkeypatch, which):
+    # the window test_sigterm_leaves_no_temporary_file can hit on a busy machine: the
+    # temporary exists but the code that would name it has not run yet
+    import tempfile
+
+    from spinbeam.outputs import io as outputs_io
+
+    name = "mkdtemp" if which == "folder" else "mkstemp"
+    real = getattr(tempfile, name)
+
+    def interrupted(*args, **kwargs):
+        real(*args, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(tempfile, name, interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        if which == "folder":
+            outputs_io.atomic_folder(tmp_path / "out", lambda tmp: None)
+        else:
+            outputs_io.atomic_write(tmp_path / "out.csv", lambda tmp: None)
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.slow
 def test_sigterm_leaves_no_temporary_file(tmp_path):
     out = tmp_path / "paper"

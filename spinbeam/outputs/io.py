@@ -22,6 +22,7 @@ there.
 from __future__ import annotations
 
 import csv
+import glob
 import io
 import json
 import os
@@ -266,9 +267,9 @@ def atomic_folder(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale(path)
-    tmp = Path(tempfile.mkdtemp(prefix=_prefix(path), suffix=".tmp", dir=path.parent))
     old: Path | None = None
     try:
+        tmp = Path(tempfile.mkdtemp(prefix=_prefix(path), suffix=".tmp", dir=path.parent))
         writer(tmp)
         manifest = [_MARK_HEAD, *(n for n in _contents(tmp) if n != FOLDER_MARK)]
         (tmp / FOLDER_MARK).write_text("\n".join(manifest) + "\n", encoding="utf-8")
@@ -279,7 +280,7 @@ def atomic_folder(
             os.replace(path, old)
         os.replace(tmp, path)
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        _discard_own(path)  # the temporary folder (a signal may land inside mkdtemp)
         if old is not None and not path.exists():
             os.replace(old, path)
             old = None
@@ -287,6 +288,18 @@ def atomic_folder(
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
     return path
+
+
+def _discard_own(path: Path) -> None:
+    """Remove this process's temporaries beside ``path`` (``.NAME.PID.XXXX.tmp``): also one
+    that a signal left between its creation and the code that would have named it."""
+    import shutil  # start-up
+
+    for item in path.parent.glob(glob.escape(_prefix(path)) + "*.tmp"):
+        if item.is_dir() and not item.is_symlink():
+            shutil.rmtree(item, ignore_errors=True)
+        else:
+            item.unlink(missing_ok=True)
 
 
 def _prefix(path: Path) -> str:
@@ -350,9 +363,11 @@ def atomic_writes(items: Iterable[tuple[Path, Callable[[Path], object]]]) -> lis
     that a sidecar never exists without its file). A failure removes every temporary file
     and leaves the targets as they were."""
     pending: list[tuple[Path, Path]] = []
+    targets: list[Path] = []
     try:
         for path, writer in items:
             path = Path(path)
+            targets.append(path)
             path.parent.mkdir(parents=True, exist_ok=True)
             remove_stale(path)
             fd, name = tempfile.mkstemp(prefix=_prefix(path), suffix=".tmp", dir=path.parent)
@@ -363,8 +378,8 @@ def atomic_writes(items: Iterable[tuple[Path, Callable[[Path], object]]]) -> lis
         for tmp, path in pending:
             os.replace(tmp, path)
     except BaseException:
-        for tmp, _path in pending:
-            tmp.unlink(missing_ok=True)
+        for path in targets:  # the temporary files (a signal may land inside mkstemp)
+            _discard_own(path)
         raise
     return [path for _tmp, path in pending]
 
