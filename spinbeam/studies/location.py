@@ -23,6 +23,7 @@ What differs:
 
 from __future__ import annotations
 
+import glob
 import hashlib
 import os
 import shutil
@@ -119,15 +120,16 @@ class LocalLocation:
     def create(self, write: Callable[[str], None], done: str) -> None:
         """Write a new store with ``write(zarr path)`` into a temporary folder, add the done
         folder ``done`` and rename the whole into place."""
-        tmp = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.{os.getpid()}.", suffix=".tmp",
-                                    dir=self.path.parent))  # fmt: skip
+        prefix = f".{self.path.name}.{os.getpid()}."
         try:
+            tmp = Path(tempfile.mkdtemp(prefix=prefix, suffix=".tmp", dir=self.path.parent))
             write(str(tmp))
             (tmp / done).mkdir()
             (tmp / done / CREATED).touch()
             os.replace(tmp, self.path)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
+        except BaseException:  # this process's temporaries (a signal may land inside mkdtemp)
+            for item in self.path.parent.glob(glob.escape(prefix) + "*.tmp"):
+                shutil.rmtree(item, ignore_errors=True)
             raise
 
 
