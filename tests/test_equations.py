@@ -193,3 +193,29 @@ def test_the_work_integral_is_scipys_cumulative_simpson_bit_for_bit(size):
     assert np.array_equal(
         cumulative(uneven, power), cumulative_simpson(power, x=uneven, initial=0.0)
     )
+
+
+@pytest.mark.parametrize("variant", ["linear", "paper", "full", "exact"])
+def test_each_drive_is_one_part_of_the_equations(variant):
+    """Every ``model.drive`` value has its drive part; the part decides the coordinates and
+    the hub row of the mass matrix (``[μ cᵀ]`` for a free hub, none for a prescribed θ)."""
+    from spinbeam.inputs.case import DRIVES
+    from spinbeam.physics.drive import DRIVE_TYPES
+
+    assert set(DRIVE_TYPES) == set(DRIVES)
+    for drive in DRIVES:
+        eom = _eom(variant, drive)
+        part = eom.hub_drive
+        assert part.name == drive and eom.free_hub is part.free_hub
+        m = eom.matrices
+        assert eom.size == m.size + part.offset
+        e = np.arange(1.0, m.size + 1.0)
+        y = eom.output_row(e)
+        np.testing.assert_array_equal(eom.elastic(y), e)
+        if part.free_hub:
+            np.testing.assert_allclose(eom.mass[0], np.concatenate([[eom.mu], m.coupling]))
+            # a load's moment arm is the hub row of its generalised force
+            np.testing.assert_array_equal(part.embed(e, 2.5), np.concatenate([[2.5], e]))
+        else:
+            np.testing.assert_array_equal(eom.mass, m.mass)
+            np.testing.assert_array_equal(part.embed(e, 2.5), e)

@@ -41,9 +41,10 @@ from numpy.typing import NDArray
 from spinbeam.core.errors import ConfigError
 from spinbeam.core.piecewise import BatchPiecewise
 from spinbeam.core.signals import SignalSource
-from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
+from spinbeam.discretisation.eigen import Modes, damping_matrix, generalized_modes
 from spinbeam.discretisation.matrices import RitzMatrices
 from spinbeam.discretisation.steady import SteadySpin, steady_spin
+from spinbeam.physics.drive import drive_type
 from spinbeam.physics.forcing import ExternalForcing
 from spinbeam.physics.outputs import RitzOutputs
 from spinbeam.solvers.driver import Trajectory
@@ -190,35 +191,18 @@ class RitzEquations:
         self.maneuver = maneuver
         self.centrifugal = variant.centrifugal(matrices) if variant.rate_terms else None
         self.hub_inertia = bool(variant.hub_inertia)
-        n = matrices.size
         self.mu = matrices.rigid_inertia
-        self.free_hub = drive == "torque"
-        self.offset = 1 if self.free_hub else 0
+        #: the hub's drive: its coordinates and equation (:mod:`spinbeam.physics.drive`)
+        self.hub_drive = drive_type(drive)(self)
+        self.free_hub = self.hub_drive.free_hub
+        self.offset = self.hub_drive.offset
         self.initial = case.initial
         self.loads = case.loads if case.loads is not None and case.loads.active else None
         self.control = case.control  # the forcing's: what the linear model must know of them
         damping = matrices.damping
         if damping is None and case.damping is not None:
             damping = damping_matrix(case.damping, matrices.stiffness, matrices.mass)
-        if self.free_hub:
-            m0 = np.zeros((n + 1, n + 1))
-            m0[0, 0] = self.mu
-            m0[0, 1:] = m0[1:, 0] = matrices.coupling
-            m0[1:, 1:] = matrices.mass
-            k0 = np.zeros((n + 1, n + 1))
-            k0[1:, 1:] = matrices.stiffness
-            c0 = None
-            if damping is not None:
-                c0 = np.zeros((n + 1, n + 1))
-                c0[1:, 1:] = damping
-            if self.control is not None and self.control.linear:
-                # the PD law's −k_p θ − k_d θ̇ is part of the linear model (exact, like the
-                # beam's stiffness); its reference terms are the known forcing
-                k0[0, 0] += self.control.kp
-                c0 = np.zeros((n + 1, n + 1)) if c0 is None else c0
-                c0[0, 0] += self.control.kd
-        else:
-            m0, k0, c0 = matrices.mass, matrices.stiffness, damping
+        m0, k0, c0 = self.hub_drive.system(damping)
         self.mass, self.stiffness, self.damping = m0, k0, c0
         try:
             self._cho = scipy.linalg.cho_factor(m0)
@@ -235,7 +219,7 @@ class RitzEquations:
         if self.initial is not None:
             self.initial.check(drive, matrices.size)
         self.forcing = self.forcing_type(
-            matrices, variant, case, free_hub=self.free_hub, mu=self.mu,
+            matrices, variant, case, drive=self.hub_drive, mu=self.mu,
             kinematics=self._kinematics,
         )  # fmt: skip
         #: the hub torque, energy, dissipation and diagnosis at the outputs
@@ -259,13 +243,10 @@ class RitzEquations:
         free); computed once."""
         cached = self.__dict__.get("_modes")
         if cached is None:
-            m = self.matrices
             if self.forcing.pd:  # the PD law's k_p holds the hub: no rigid mode
                 cached = generalized_modes(self.stiffness, self.mass)
-            elif self.free_hub:
-                cached = free_hub_modes(m.stiffness, m.mass, m.coupling, self.mu)
             else:
-                cached = generalized_modes(m.stiffness, m.mass)
+                cached = self.hub_drive.modes()
             self._modes = cached
         return cached
 
@@ -366,10 +347,7 @@ class RitzEquations:
         y0 = np.zeros(self.size)
         yd0 = np.zeros(self.size)
         init = self.initial
-        if self.free_hub:
-            rate = init.rate if init is not None and init.rate is not None else None
-            yd0[0] = self.maneuver.initial_rate if rate is None else rate
-            y0[0] = init.angle if init is not None else 0.0
+        self.hub_drive.initial_hub(y0, yd0)
         if init is not None and init.deformed:
             e0, ed0 = self.initial_shape()
             y0[self.offset :] = e0
@@ -380,8 +358,7 @@ class RitzEquations:
         """The non-rotating clamped modes as columns of ``e``, each scaled to a largest
         deflection of +1 (the units of ``initial.modal_amplitudes``), and their ω (rad/s)."""
         m = self.matrices
-        # the hub held: this run's own modes under the velocity drive
-        modes = generalized_modes(m.stiffness, m.mass) if self.free_hub else self.modes()
+        modes = self.hub_drive.held_modes()
         x = np.linspace(0.0, m.beam.length, 401)
         w = m.deflection(x, modes.vectors.T)
         peak = w[np.arange(w.shape[0]), np.argmax(np.abs(w), axis=1)]
@@ -416,13 +393,12 @@ class RitzEquations:
             return np.inf  # state-dependent forcing
         if any(g.polynomial() is None for _n, g, _v, _a in self.forcing.load_terms):
             return np.inf  # a load sampled inside the steps
-        polynomial = (self.forcing.torque_poly if self.free_hub else self._accel_poly) is not None
         end = self.maneuver.active_until
         if self.centrifugal is None and not self.hub_inertia:
-            if polynomial:
+            if self.hub_drive.known_polynomial():
                 return 0.0
             return float(end) if end is not None else np.inf
-        if self.free_hub or end is None or self.maneuver.final_rate != 0.0:
+        if end is None or not self.hub_drive.may_settle():
             return np.inf
         return float(end)
 
@@ -484,40 +460,11 @@ class RitzEquations:
             if isinstance(t, np.ndarray) and t.shape == (y2.shape[1],) and t.dtype == float
             else np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
         )
-        e = self.elastic(y2)
         external = self.forcing.timed_force(t_arr)
         state = self.forcing.state_force(t_arr, y2, yd2)
         if state is not None:
             external = state if external is None else external + state
-        if not self.free_hub:
-            rate, accel = self._rate_accel(t_arr)
-            f = -np.outer(self.matrices.coupling, accel)
-            if self.centrifugal is not None:
-                f = f - rate**2 * (self.centrifugal @ e)
-            if external is not None:
-                f = f + external
-            return f[:, 0] if single else f
-        rate = yd2[0]
-        torque = self.forcing.hub_forcing(t_arr)
-        elastic = (
-            -(rate**2) * (self.centrifugal @ e)
-            if self.centrifugal is not None
-            else np.zeros_like(e)
-        )
-        f = np.vstack([torque[None, :], elastic])
-        if external is not None:
-            f = f + external
-        if self.hub_inertia and self.centrifugal is not None:
-            a = -self.centrifugal
-            ae = a @ e
-            s = np.sum(e * ae, axis=0)
-            q = np.sum(self.elastic(yd2) * ae, axis=0)
-            f[0] -= 2.0 * rate * q
-            rhs = f - self.stiffness @ y2
-            if self.damping is not None:
-                rhs = rhs - self.damping @ yd2
-            accel = (self._inverse[0] @ rhs) / (1.0 + s * self._hub_compliance)
-            f[0] -= s * accel
+        f = self.hub_drive.force(t_arr, y2, yd2, external)
         return f[:, 0] if single else f
 
     def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
@@ -549,18 +496,7 @@ class RitzEquations:
     ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
         """θ, θ̇, θ̈ at times ``t`` for states given as columns (θ̈ is ``None`` for a free
         hub when the accelerations ``ydd`` are not given)."""
-        if self.free_hub:
-            accel = None if ydd is None else _columns(ydd)[0].copy()
-            return _columns(y)[0].copy(), _columns(yd)[0].copy(), accel
-        theta, rate, accel = self._kinematics(t)
-        shape = np.shape(t)
-        if self.initial is not None and self.initial.angle:
-            theta = np.asarray(theta) + self.initial.angle
-        return (
-            np.broadcast_to(theta, shape).astype(float),
-            np.broadcast_to(rate, shape).astype(float),
-            np.broadcast_to(accel, shape).astype(float),
-        )
+        return self.hub_drive.hub_motion(t, y, yd, ydd)
 
     def hub_torque(self, ctx: Context) -> FloatArray:
         """The hub torque (N m): prescribed (torque drive) or needed (velocity drive)
@@ -604,18 +540,7 @@ class RitzEquations:
         u0 = np.concatenate([modes.to_modal(y0), modes.to_modal(yd0)])
         if osc.inverse is not None:
             u0 = osc.inverse @ u0
-        if self.free_hub:
-            vector = np.zeros(self.size)
-            vector[0] = 1.0
-            poly = self.forcing.torque_poly
-            scalar = self.forcing.hub_forcing_at
-        else:
-            vector = -self.matrices.coupling
-            poly = self._accel_poly
-            maneuver = self.maneuver
-
-            def scalar(t: float) -> float:
-                return maneuver.at(t)[2]
+        vector, poly, scalar = self.hub_drive.known_forcing()
 
         def modal(vec: FloatArray) -> FloatArray:
             out = np.concatenate([np.zeros(n), phi.T @ vec])
@@ -643,15 +568,12 @@ class RitzEquations:
             monitor = monitor @ osc.transform
         limit = self.case.simulation.divergence_limit * self.case.beam.length
         guard, guard_limit = None, None
-        # (not for the deformation-dependent hub inertia: its runaway is the inertia's
-        # collapse, which the divergence message names from the deformation reached)
-        if self.free_hub and self.centrifugal is not None and not self.hub_inertia:
-            critical = self.critical_rate()
-            if np.isfinite(critical):  # the hub rate θ̇ = Φ[0]·ẋ, bounded past recovery
-                guard = np.concatenate([np.zeros(n), phi[0]])
-                if osc.transform is not None:
-                    guard = guard @ osc.transform
-                guard_limit = np.array([CRITICAL_RATE_MARGIN * critical])
+        critical = self.hub_drive.guard()
+        if critical is not None:  # the hub rate θ̇ = Φ[0]·ẋ, bounded past recovery
+            guard = np.concatenate([np.zeros(n), phi[0]])
+            if osc.transform is not None:
+                guard = guard @ osc.transform
+            guard_limit = np.array([CRITICAL_RATE_MARGIN * critical])
         problem = ModalProblem(
             omega=osc.omega[:, None],
             zeta=osc.zeta[:, None],

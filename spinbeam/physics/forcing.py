@@ -26,6 +26,7 @@ from spinbeam.physics import loads as _load_types  # noqa: F401  (registers the 
 if TYPE_CHECKING:
     from spinbeam.core.signals import Context
     from spinbeam.inputs.case import Case
+    from spinbeam.physics.drive import HubDrive
 
 __all__ = ["ExternalForcing"]
 
@@ -43,8 +44,8 @@ class ExternalForcing:
         The model variant (its ``stiffening`` flag: gravity's axial weight stiffens).
     case
         The case (its loads, control law, maneuver, initial angle).
-    free_hub
-        Torque drive: ``y = [θ; e]``.
+    drive
+        The equations' drive (:mod:`spinbeam.physics.drive`): the coordinates ``y``.
     mu
         The rigid inertia about the hub axis (kg m²).
     kinematics
@@ -57,15 +58,16 @@ class ExternalForcing:
         variant: Any,
         case: Case,
         *,
-        free_hub: bool,
+        drive: HubDrive,
         mu: float,
         kinematics: Callable[[Any], tuple[FloatArray, FloatArray, FloatArray]],
     ) -> None:
         self.case = case
         self.matrices = matrices
         self.variant = variant
-        self.free_hub = free_hub
-        self.offset = 1 if free_hub else 0
+        self.drive = drive
+        self.free_hub = drive.free_hub
+        self.offset = drive.offset
         self.size = matrices.size + self.offset
         self.mu = mu
         assert case.maneuver is not None  # the equations refuse a case without one
@@ -137,7 +139,7 @@ class ExternalForcing:
 
     def load_vector(self, vector: FloatArray, arm: float) -> FloatArray:
         """A load's generalised force on ``y`` (the hub row is the moment about the axis)."""
-        return np.concatenate([[arm], vector]) if self.free_hub else vector
+        return self.drive.embed(vector, arm)
 
     def _gravity_terms(self) -> dict[str, Any] | None:
         """Gravity's data: potential ``V = −g [S cos(θ−β) + sin(β−θ) gᵀe]`` (plus, for the

@@ -129,23 +129,9 @@ class RitzOutputs:
         return self.solved_row(t, y, yd, eom._inverse[0])
 
     def hub_torque(self, ctx: Context) -> FloatArray:
-        """The hub torque: prescribed (torque drive) or needed (velocity drive), N m."""
-        eom = self.eom
-        if eom.free_hub:
-            if eom.control is not None:
-                y = np.vstack([ctx.theta[None, :], ctx.e])
-                yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
-                return eom.forcing.control_torque(ctx.t, y, yd)
-            return np.asarray(eom.maneuver.torque(ctx.t, eom.mu), dtype=float)
-        torque = eom.mu * ctx.theta_ddot + self.coupling_acceleration(ctx)
-        if eom.hub_inertia and eom.centrifugal is not None:
-            ae = -eom.centrifugal @ ctx.e
-            s = np.sum(ctx.e * ae, axis=0)
-            q = np.sum(ctx.e_dot * ae, axis=0)
-            torque = torque + s * ctx.theta_ddot + 2.0 * ctx.theta_dot * q
-        if eom.loads is not None:
-            torque = torque - eom.forcing.load_moment(ctx.t, ctx.theta, ctx.e)
-        return np.asarray(torque)
+        """The hub torque: prescribed (torque drive) or needed (velocity drive), N m; the
+        drive's (:meth:`spinbeam.physics.drive.HubDrive.hub_torque`)."""
+        return self.eom.hub_drive.hub_torque(ctx)
 
     def energy(self, ctx: Context) -> FloatArray:
         """The Jacobi integral ``h`` (J) of the module docstring, per output time."""

@@ -440,7 +440,7 @@ class ExactForcing(ExternalForcing):
     matrices
         The exact beam's :class:`ExactMatrices`.
     variant, case, **options
-        As for :class:`~spinbeam.physics.forcing.ExternalForcing` (``free_hub``, ``mu``,
+        As for :class:`~spinbeam.physics.forcing.ExternalForcing` (``drive``, ``mu``,
         ``kinematics``).
     """
 
