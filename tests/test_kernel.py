@@ -179,3 +179,30 @@ def test_problems_the_kernel_cannot_take_fall_back_to_the_reference(monkeypatch)
     monkeypatch.setenv("SPINBEAM_COMPILED", "1")
     result = spinbeam.run({"preset": "spin-up", "simulation": {"t_end": 2.0}})
     assert result.stats["method"] == "etd"
+
+
+def test_the_step_size_rules_are_written_once():
+    """The kernel's step-size rules are :mod:`spinbeam.solvers.rules`' own functions
+    compiled (the same code), and give the reference's values bit for bit."""
+    from spinbeam.solvers import _compiled, rules
+
+    rng = np.random.default_rng(3)
+    for name, compiled in _compiled._RULES.items():
+        assert compiled.py_func.__code__ is getattr(rules, name).__code__
+    for _ in range(200):
+        h, size = 10.0 ** rng.uniform(-6, -1, 2)
+        ratio = float(10.0 ** rng.uniform(-4, 3)) if rng.random() > 0.1 else 0.0
+        norms = [float(v) for v in 10.0 ** rng.uniform(-5, 1, 6)]
+        accept, landing = bool(rng.random() > 0.3), bool(rng.random() > 0.5)
+        cases = [
+            ("on_ladder", (h,)),
+            ("error_ratio", (*norms, 1e-6, 0.1)),
+            ("step_factor", (ratio,)),
+            ("next_step", (h, size, rules.step_factor(ratio), accept, landing)),
+            ("relaxed_cap", (h, 0.5, 0.1, 1e-6, 0.1, *norms[:4], norms[4] * 1e-6, 0.0)),
+        ]
+        for name, args in cases:
+            assert _compiled._RULES[name](*args) == getattr(rules, name)(*args), name
+    # the reference's array form walks the cases
+    got = rules.per_case(rules.next_step, np.array([1e-3, 1e-3]), 1e-3, 2.0, np.array([1, 0]), 0)
+    assert got[0] == rules.on_ladder(2e-3) and got[1] == rules.on_ladder(0.9e-3)

@@ -3,7 +3,10 @@
 They implement, for one case, exactly what the NumPy reference does (:mod:`.etd`,
 :mod:`.controller`, :mod:`.driver`): the ETDRK4 step with exact polynomial forcing and its
 embedded error estimate, the local error control on the step-size ladder, stops, the
-divergence monitor, and the dense output. The remainder is the physics side's compiled
+divergence monitor, and the dense output. The step-size rules (the ladder, the error
+ratio, the controller's factor and next size, the relaxed cap) are not copied: they are
+:mod:`.rules`' functions, which the reference applies case by case, compiled here. The
+remainder is the physics side's compiled
 function of signature :data:`REMAINDER`, called with its own data
 (:class:`~spinbeam.solvers.problem.CompiledRemainder`): nothing here knows what it computes.
 ``tests/test_kernel.py`` pins the two to agree.
@@ -17,14 +20,16 @@ for the kernel to be cached).
 from __future__ import annotations
 
 import math
+import types
 
 import numba
 import numpy as np
 from numba import types as nt
 
+from spinbeam.solvers import rules
+
 _SMALL = 1.5
 _TERMS = 26
-_LADDER = math.log(2.0**0.125)
 
 OK, DIVERGED, NONFINITE, STEP_LIMIT, GUARDED, FULL = 0, 1, 2, 3, 4, 9
 
@@ -247,19 +252,25 @@ def _remainder_rate(gu, ga, gb, gc, n, wel, wrig):
     return top_el, top_rig
 
 
-@numba.njit(cache=True)
-def _relaxed_cap(hmax, longest, share, rtol, floor, pk_el, new_el, pk_rig, new_rig, r_el, r_rig):
-    """The step cap after an accepted step: ``hmax``, or longer while the remainder's whole
-    contribution over the step stays below ``share`` of the tolerance (see
-    :data:`spinbeam.solvers.etd.NEGLIGIBLE_REMAINDER`)."""
-    allowed = longest
-    if r_el > 0.0:
-        allowed = min(allowed, share * rtol * max(floor * pk_el, new_el) / r_el)
-    if r_rig > 0.0:
-        allowed = min(allowed, share * rtol * max(floor * pk_rig, new_rig) / r_rig)
-    if allowed <= hmax:
-        return hmax
-    return math.exp(math.floor(math.log(allowed) / _LADDER) * _LADDER)
+def _compile_rules(names):
+    """The step-size rules of :mod:`.rules` (shared with the NumPy reference), compiled; a
+    rule that calls another sees its compiled form (the names in dependency order)."""
+    done = {}
+    for name in names:
+        f = getattr(rules, name)
+        scope = {**f.__globals__, **done}
+        done[name] = numba.njit(cache=True)(
+            types.FunctionType(f.__code__, scope, name, f.__defaults__)
+        )
+    return done
+
+
+_RULES = _compile_rules(("on_ladder", "error_ratio", "step_factor", "next_step", "relaxed_cap"))
+_on_ladder = _RULES["on_ladder"]
+_error_ratio = _RULES["error_ratio"]
+_step_factor = _RULES["step_factor"]
+_next_step = _RULES["next_step"]
+_relaxed_cap = _RULES["relaxed_cap"]
 
 
 @numba.njit(cache=True)
@@ -312,13 +323,13 @@ def advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record,
     cache_n = np.zeros(1, np.int64)
     cache_next = 0
     u = u0.copy()
-    hmax = math.exp(math.floor(math.log(hmax) / _LADDER) * _LADDER)
+    hmax = _on_ladder(hmax)
     cap_now = hmax
     if resume[7] != 0.0:
         cap_now = resume[8]
     if resume[7] == 0.0:  # a fresh start at t = 0 from u0
         t = 0.0
-        h = math.exp(math.floor(math.log(min(h0, hmax)) / _LADDER) * _LADDER)
+        h = _on_ladder(min(h0, hmax))
         pk_el, pk_rig = _norms(u, wel, wrig)
         steps = 0
         rejected = 0
@@ -439,11 +450,7 @@ def advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record,
         tiny = size <= 1e-14 * max(abs(t), 1.0)
         forced = exact or tiny
         if finite:
-            el = err_el / (rtol * max(floor * pk_el, new_el) + 1e-300)
-            rig = err_rig / (rtol * max(floor * pk_rig, new_rig) + 1e-300)
-            ratio = max(el, rig)
-            if not math.isfinite(ratio):
-                ratio = 1e10
+            ratio = _error_ratio(err_el, err_rig, new_el, new_rig, pk_el, pk_rig, rtol, floor)
         else:
             ratio = 1e10
         if not finite and forced:
@@ -510,17 +517,7 @@ def advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record,
         else:
             rejected += 1
         if not exact:
-            if ratio == 0.0:
-                factor = 4.0
-            else:
-                factor = min(4.0, max(0.2, 0.9 * ratio ** (-1.0 / 3.0)))
-            proposed = math.exp(math.floor(math.log(size * factor) / _LADDER) * _LADDER)
-            if not accept:
-                h = math.exp(math.floor(math.log(size * min(factor, 0.9)) / _LADDER) * _LADDER)
-            elif not landing or size >= h:
-                h = proposed
-            elif factor < 1.0:
-                h = min(h, proposed)
+            h = _next_step(h, size, _step_factor(ratio), accept, landing)
 
 
 _ADVANCE = advance  # the dispatcher itself (a test may wrap the module's name)

@@ -9,27 +9,28 @@ from chasing rounding when the response passes near zero). A step is accepted wh
 ratio is at most one; the next
 size is ``h · clip(0.9 ratio^(−1/(p+1)), 0.2, 4)`` for an error estimate of order ``p``,
 rounded down to a power of ``2^(1/8)`` so that sizes repeat and their coefficients can be
-reused. All arrays hold one entry per case.
+reused. All arrays hold one entry per case. The rules themselves are written once, in
+:mod:`spinbeam.solvers.rules`, for this reference and the compiled kernel alike.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["StepController"]
+from spinbeam.solvers import rules
+
+__all__ = ["StepController", "on_ladder"]
 
 FloatArray = NDArray[np.float64]
 
-_LADDER = math.log(2.0**0.125)
-
 
 def on_ladder(h: FloatArray) -> FloatArray:
-    """``h`` rounded down to a power of ``2^(1/8)``."""
-    return np.exp(np.floor(np.log(h) / _LADDER) * _LADDER)
+    """``h`` rounded down to a power of ``2^(1/8)`` (:func:`spinbeam.solvers.rules.on_ladder`
+    per case)."""
+    return rules.per_case(rules.on_ladder, h)
 
 
 @dataclass(frozen=True)
@@ -39,9 +40,9 @@ class StepController:
     rtol: float = 1e-6
     floor: float = 0.1
     order: int = 2
-    safety: float = 0.9
-    grow: float = 4.0
-    shrink: float = 0.2
+    safety: float = rules.SAFETY
+    grow: float = rules.GROW
+    shrink: float = rules.SHRINK
 
     def ratio(
         self,
@@ -50,13 +51,21 @@ class StepController:
         peak: tuple[FloatArray, FloatArray],
     ) -> FloatArray:
         """Error over tolerance per case (NaN and infinity become a large ratio)."""
-        el = error[0] / (self.rtol * np.maximum(self.floor * peak[0], size[0]) + 1e-300)
-        rig = error[1] / (self.rtol * np.maximum(self.floor * peak[1], size[1]) + 1e-300)
-        ratio = np.maximum(el, rig)
-        return np.where(np.isfinite(ratio), ratio, 1e10)
+        return rules.per_case(
+            rules.error_ratio, error[0], error[1], size[0], size[1], peak[0], peak[1],
+            self.rtol, self.floor,
+        )  # fmt: skip
 
     def factor(self, ratio: FloatArray) -> FloatArray:
         """The factor on the step size after a step with error ratio ``ratio``."""
-        with np.errstate(divide="ignore"):
-            f = self.safety * np.power(np.maximum(ratio, 1e-300), -1.0 / (self.order + 1))
-        return np.where(ratio == 0.0, self.grow, np.clip(f, self.shrink, self.grow))
+        exponent = -1.0 / (self.order + 1)
+        return rules.per_case(
+            rules.step_factor, ratio, exponent, self.safety, self.grow, self.shrink
+        )
+
+    def next_step(
+        self, h: FloatArray, size: FloatArray, factor: FloatArray,
+        accept: NDArray[np.bool_], landing: NDArray[np.bool_],
+    ) -> FloatArray:  # fmt: skip
+        """The next step size per case (:func:`spinbeam.solvers.rules.next_step`)."""
+        return rules.per_case(rules.next_step, h, size, factor, accept, landing)

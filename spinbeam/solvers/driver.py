@@ -319,14 +319,9 @@ def integrate(
                 finished = target[landed] >= t_end
                 active[cases_landed[finished]] = False
         if ratio is not None and fixed_step is None:
-            factor = controller.factor(ratio)  # type: ignore[union-attr]
-            proposed = on_ladder(size * factor)
+            assert controller is not None
             current = h[idx]
-            grow_ok = accept & (~landing | (size >= current))
-            shortened = accept & landing & (size < current) & (factor < 1.0)
-            new_h = np.where(grow_ok, proposed, current)
-            new_h = np.where(shortened, np.minimum(current, proposed), new_h)
-            new_h = np.where(~accept, on_ladder(size * np.minimum(factor, 0.9)), new_h)
+            new_h = controller.next_step(current, size, controller.factor(ratio), accept, landing)
             h[idx] = np.where(exact, current, new_h)
     flush(pending)
     return Solution(

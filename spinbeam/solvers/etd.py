@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.solvers.controller import on_ladder
+from spinbeam.solvers import rules
 from spinbeam.solvers.phi import blocks_from, eigenvalues
 from spinbeam.solvers.problem import ModalProblem
 
@@ -434,13 +434,10 @@ def relaxed_cap(
     rate
         (elastic, rigid) norms of the largest remainder the step sampled.
     """
-    allowed = np.full(cap.shape, float(longest))
-    for p, s, r in zip(peak, size, rate, strict=True):
-        tolerance = NEGLIGIBLE_REMAINDER * rtol * np.maximum(floor * p, s)
-        ratio = tolerance / np.where(r > 0.0, r, 1.0)
-        allowed = np.where(r > 0.0, np.minimum(allowed, ratio), allowed)
-    relaxed = on_ladder(np.maximum(allowed, 1e-300))
-    return np.where(allowed <= cap, cap, relaxed)
+    return rules.per_case(
+        rules.relaxed_cap, cap, longest, NEGLIGIBLE_REMAINDER, rtol, floor,
+        peak[0], size[0], peak[1], size[1], rate[0], rate[1],
+    )  # fmt: skip
 
 
 def max_step(stepper: ETDRK4) -> FloatArray:
