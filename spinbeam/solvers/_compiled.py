@@ -67,6 +67,32 @@ SETTINGS = (
 )  # fmt: skip
 
 
+def _compile_rules(names):
+    """The rules of :mod:`.rules` (shared with the NumPy reference), compiled; a
+    rule that calls another sees its compiled form (the names in dependency order)."""
+    done = {}
+    for name in names:
+        f = getattr(rules, name)
+        scope = {**f.__globals__, **done}
+        done[name] = numba.njit(cache=True)(
+            types.FunctionType(f.__code__, scope, name, f.__defaults__)
+        )
+    return done
+
+
+_RULES = _compile_rules(
+    ("on_ladder", "error_ratio", "step_factor", "next_step", "relaxed_cap", "etdrk4_weights",
+     "dense_stages")
+)  # fmt: skip
+_on_ladder = _RULES["on_ladder"]
+_error_ratio = _RULES["error_ratio"]
+_step_factor = _RULES["step_factor"]
+_next_step = _RULES["next_step"]
+_relaxed_cap = _RULES["relaxed_cap"]
+_etdrk4_weights = _RULES["etdrk4_weights"]
+_dense_stages = _RULES["dense_stages"]
+
+
 @numba.njit(cache=True)
 def _factorials(n):
     out = np.empty(n)
@@ -181,13 +207,11 @@ def _combine(co, c2, comb):
     n = c2.size
     for q in range(2):  # 0: a, 1: bs (linear in φ_j)
         for k in range(n):
-            p1 = co[1, k, q]
-            p2 = co[2, k, q]
-            p3 = co[3, k, q]
-            comb[0, k, q] = p1 - 3.0 * p2 + 4.0 * p3
-            comb[1, k, q] = 2.0 * p2 - 4.0 * p3
-            comb[2, k, q] = 4.0 * p3 - p2
-            comb[3, k, q] = 4.0 * p3 - 2.0 * p2
+            w = _etdrk4_weights(co[1, k, q], co[2, k, q], co[3, k, q])
+            comb[0, k, q] = w[0]
+            comb[1, k, q] = w[1]
+            comb[2, k, q] = w[2]
+            comb[3, k, q] = w[3]
     for c in range(4):
         for k in range(n):
             comb[c, k, 0] = comb[c, k, 0] - c2[k] * comb[c, k, 1]
@@ -250,27 +274,6 @@ def _remainder_rate(gu, ga, gb, gc, n, wel, wrig):
         top_el = max(top_el, math.sqrt(el))
         top_rig = max(top_rig, math.sqrt(rig))
     return top_el, top_rig
-
-
-def _compile_rules(names):
-    """The step-size rules of :mod:`.rules` (shared with the NumPy reference), compiled; a
-    rule that calls another sees its compiled form (the names in dependency order)."""
-    done = {}
-    for name in names:
-        f = getattr(rules, name)
-        scope = {**f.__globals__, **done}
-        done[name] = numba.njit(cache=True)(
-            types.FunctionType(f.__code__, scope, name, f.__defaults__)
-        )
-    return done
-
-
-_RULES = _compile_rules(("on_ladder", "error_ratio", "step_factor", "next_step", "relaxed_cap"))
-_on_ladder = _RULES["on_ladder"]
-_error_ratio = _RULES["error_ratio"]
-_step_factor = _RULES["step_factor"]
-_next_step = _RULES["next_step"]
-_relaxed_cap = _RULES["relaxed_cap"]
 
 
 @numba.njit(cache=True)
@@ -484,8 +487,9 @@ def advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record,
                     rec_c[steps, 2, i] = 0.0
                     ab = ga[i] + gb[i]
                     rec_c[steps, 0, n + i] = gu[i]
-                    rec_c[steps, 1, n + i] = -3.0 * gu[i] + 2.0 * ab - gc[i]
-                    rec_c[steps, 2, n + i] = 2.0 * gu[i] - 2.0 * ab + 2.0 * gc[i]
+                    s1, s2 = _dense_stages(gu[i], ab, gc[i])
+                    rec_c[steps, 1, n + i] = s1
+                    rec_c[steps, 2, n + i] = s2
             for f in range(nf):
                 for m in range(pdeg[f] + 1):
                     rec_tay[steps, f, m] = tay[f, m]

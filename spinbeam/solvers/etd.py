@@ -295,15 +295,15 @@ class ETDRK4:
                 r[:, exact] = 0.0
         f1, f2, f3 = full_blocks[1], full_blocks[2], full_blocks[3]
         r_ab = r_a + r_b
-        p1u, p2u, p3u = self._apply(f1, r_u), self._apply(f2, r_u), self._apply(f3, r_u)
-        p2c, p3c = self._apply(f2, r_c), self._apply(f3, r_c)
-        p2ab, p3ab = self._apply(f2, r_ab), self._apply(f3, r_ab)
-        new = full + h * (p1u - 3.0 * p2u + 4.0 * p3u + 2.0 * p2ab - 4.0 * p3ab + 4.0 * p3c - p2c)
-        # error estimate: ETDRK4 − trapezoidal rule
-        #   = h [(4φ₃ − 2φ₂) r_u + (2φ₂ − 4φ₃)(r_a + r_b) + (4φ₃ − 2φ₂) r_c]
-        err = h * (-2.0 * p2u + 4.0 * p3u + 2.0 * p2ab - 4.0 * p3ab + 4.0 * p3c - 2.0 * p2c)
-        c1 = -3.0 * r_u + 2.0 * r_ab - r_c
-        c2 = 2.0 * r_u - 2.0 * r_ab + 2.0 * r_c
+        # the weights as blocks (same, cross): the error estimate is ETDRK4 − the
+        # exponential trapezoidal rule (rules.etdrk4_weights)
+        same = rules.etdrk4_weights(f1[0], f2[0], f3[0])
+        cross = rules.etdrk4_weights(f1[1], f2[1], f3[1])
+        w_u, w_ab, w_c, w_err = ((same[i], cross[i]) for i in range(4))
+        ab = self._apply(w_ab, r_ab)
+        new = full + h * (self._apply(w_u, r_u) + ab + self._apply(w_c, r_c))
+        err = h * (self._apply(w_err, r_u + r_c) + ab)
+        c1, c2 = rules.dense_stages(r_u, r_ab, r_c)
         sampled = [self.norms(r, sel) for r in (r_u, 0.5 * r_ab, r_c)]
         rate = (
             np.maximum(np.maximum(sampled[0][0], sampled[1][0]), sampled[2][0]),

@@ -14,7 +14,10 @@ here changes both, with the same rounding.
   kept within [0.2, 4], on the ladder; a step that landed on a stop does not shorten the
   next one unless its error asks for it);
 * :func:`relaxed_cap`: the step cap while the remainder is negligible
-  (:data:`spinbeam.solvers.etd.NEGLIGIBLE_REMAINDER`).
+  (:data:`spinbeam.solvers.etd.NEGLIGIBLE_REMAINDER`);
+* :func:`etdrk4_weights` and :func:`dense_stages`: the scheme itself, its weights on the
+  stages' remainders and its dense output's coefficients (plain arithmetic: they apply to
+  numbers and to arrays alike).
 
 >>> from spinbeam.solvers.rules import on_ladder, step_factor
 >>> round(on_ladder(1e-3) / 1e-3, 4), step_factor(0.0), round(step_factor(8.0), 4)
@@ -25,6 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,7 +39,9 @@ __all__ = [
     "REJECT",
     "SAFETY",
     "SHRINK",
+    "dense_stages",
     "error_ratio",
+    "etdrk4_weights",
     "next_step",
     "on_ladder",
     "per_case",
@@ -111,6 +117,23 @@ def relaxed_cap(
     if allowed <= hmax:
         return hmax
     return on_ladder(allowed)
+
+
+def etdrk4_weights(p1: Any, p2: Any, p3: Any) -> tuple[Any, Any, Any, Any]:
+    """ETDRK4's weights from ``φ₁, φ₂, φ₃`` (of the whole step): on ``r_u``, on
+    ``r_a + r_b`` (in the step and in the error), on ``r_c``, and the error's on
+    ``r_u + r_c``::
+
+        u⁺ − E u − Q = h [(φ₁ − 3φ₂ + 4φ₃) r_u + (2φ₂ − 4φ₃)(r_a + r_b) + (4φ₃ − φ₂) r_c]
+        error        = h [(4φ₃ − 2φ₂)(r_u + r_c) + (2φ₂ − 4φ₃)(r_a + r_b)]
+    """
+    return p1 - 3.0 * p2 + 4.0 * p3, 2.0 * p2 - 4.0 * p3, 4.0 * p3 - p2, 4.0 * p3 - 2.0 * p2
+
+
+def dense_stages(r_u: Any, r_ab: Any, r_c: Any) -> tuple[Any, Any]:
+    """The dense output's ``c₁, c₂`` (``c₀ = r_u``): the quadratic in ``θ = s/h`` through
+    ``r_u``, ``(r_a + r_b)/2`` and ``r_c`` is ``c₀ + θ c₁ + θ² c₂``, with ``r_ab = r_a + r_b``."""
+    return -3.0 * r_u + 2.0 * r_ab - r_c, 2.0 * r_u - 2.0 * r_ab + 2.0 * r_c
 
 
 def per_case(rule: Callable[..., float], *args: object) -> NDArray[np.float64]:
