@@ -48,6 +48,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from functools import partial
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -62,7 +63,7 @@ from spinbeam.physics.equations import RitzEquations
 from spinbeam.physics.forcing import ExternalForcing
 from spinbeam.physics.outputs import RitzOutputs
 from spinbeam.solvers import kernel
-from spinbeam.solvers.driver import Trajectory, integrate_states
+from spinbeam.solvers.driver import Status, Trajectory, integrate_states
 from spinbeam.solvers.implicit import CollocationStepper
 from spinbeam.solvers.linear import Oscillators
 from spinbeam.solvers.problem import ModalProblem
@@ -664,6 +665,13 @@ class ExactOutputs(RitzOutputs):
         """``None``: the exact beam's hub equation couples θ̈ to the beam's accelerations
         through its deformed inertia, so θ̈ comes with ``ÿ``."""
         return None
+
+
+def _resampled(out: Trajectory, stepper: CollocationStepper, t_out: FloatArray) -> Trajectory:
+    """``out`` at the output times ``t_out`` from its stepper's steps (no new integration)."""
+    d = out.y.shape[0]
+    u = stepper.states_at(np.asarray(t_out, dtype=float), out.t_stop)
+    return dataclasses.replace(out, t=np.array(t_out, dtype=float), y=u[:d], yd=u[d:])
 
 
 class ExactEquations(RitzEquations):
@@ -1325,6 +1333,8 @@ class ExactEquations(RitzEquations):
                 stops=tuple(self.maneuver.breakpoints),
                 max_steps=sim.max_steps,
             )
+        if out.status == Status.OK and stepper.taken:
+            out.resample = partial(_resampled, out, stepper)
         out.stats = {
             "method": "radau iia (implicit)",
             **out.stats,

@@ -547,7 +547,8 @@ def run_case(
 ) -> SimulationResult:
     """Integrate ``case`` and finish it, with peaks from the continuous solution: when the
     response rings in modes that the sampling does not resolve to the stated accuracy of
-    the peaks (:func:`resolving_step`), the case is integrated again, sampled finer."""
+    the peaks (:func:`resolving_step`), the case is sampled finer: from the dense output of
+    the steps already taken (:attr:`Trajectory.resample`), or integrated again."""
     grid, index, note = peak_grid(case, eom)
     check_resources(case, eom, grid.size)
     accuracy = _rounding_note(case, eom)
@@ -557,7 +558,8 @@ def run_case(
         if step < 0.8 * _sampling(grid):
             grid, index, note = peak_grid(case, eom, step)
             check_resources(case, eom, grid.size)
-            out = integrate_case(case, eom, grid)
+            # from the steps already taken where the integrator keeps them
+            out = out.resample(grid) if out.resample else integrate_case(case, eom, grid)
     result = finish(case, eom, out, signals=signals)
     if accuracy:
         result = dataclasses.replace(result, warnings=(*result.warnings, accuracy))

@@ -110,6 +110,10 @@ class Trajectory:
     y_stop
         The state at ``t_stop`` (the end of the last accepted step) when the run diverged,
         else ``None``: what the diagnosis of a divergence reads besides the outputs.
+    resample
+        ``resample(t_out)``: the same solution at other output times within the run, from
+        the dense output of the steps already taken (no new integration; the steps do not
+        depend on the output times); ``None`` where the integrator keeps no steps.
     """
 
     t: FloatArray
@@ -121,6 +125,9 @@ class Trajectory:
     stats: dict[str, Any]
     modal: tuple[Any, FloatArray, FloatArray] | None = None
     y_stop: FloatArray | None = None
+    resample: Callable[[FloatArray], Trajectory] | None = field(
+        default=None, repr=False, compare=False
+    )
 
 
 @dataclass

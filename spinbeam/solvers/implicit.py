@@ -171,6 +171,8 @@ class CollocationStepper:
         self._accel: tuple[float, FloatArray] | None = None
         #: ÿ at the end of the last step solved, when the system's compiled iteration gives it
         self._end_accel: FloatArray | None = None
+        #: the accepted steps: (start, dense-output data), for :meth:`states_at`
+        self.taken: list[tuple[float, tuple[Any, ...]]] = []
 
     # ------------------------------------------------------------------ one step
     def _acceleration(self, t: float, y: FloatArray, v: FloatArray) -> FloatArray:
@@ -324,7 +326,9 @@ class CollocationStepper:
         self._accel = (t1, a1)
         self.peaks = np.maximum(self.peaks, np.abs(self.rows @ y1))
         new = np.concatenate([y1, v1])[:, None]
-        return Attempt.step_taken(cases, t, u, t1, new, (step, y0, v0, a0, y1, v1, a1))
+        interpolant = (step, y0, v0, a0, y1, v1, a1)
+        self.taken.append((t0, interpolant))
+        return Attempt.step_taken(cases, t, u, t1, new, interpolant)
 
     # ------------------------------------------------------------------ dense output
     def dense_block(self, att: Attempt, cols: Any) -> tuple[Any, int]:
@@ -332,26 +336,32 @@ class CollocationStepper:
 
     def evaluate(self, blocks: list[tuple[Any, int]], s: FloatArray) -> FloatArray:
         """States at offsets ``s`` from each block's step start (quintic Hermite)."""
-        out = []
-        start = 0
-        for (step, y0, v0, a0, y1, v1, a1), count in blocks:
-            x = np.clip(s[start : start + count] / step, 0.0, 1.0)
-            start += count
-            out.append(_hermite5(x, step, y0, v0, a0, y1, v1, a1))
-        return np.concatenate(out, axis=1)
+        steps = [b for b, _count in blocks]
+        which = np.repeat(np.arange(len(blocks)), [count for _b, count in blocks])
+        return _hermite5(s, steps, which)
+
+    def states_at(self, times: FloatArray, t_stop: float) -> FloatArray:
+        """``[y; ẏ]`` at the sorted ``times`` (within ``[t₀, t_stop]``) from the steps taken:
+        each time from the step that ends at or after it, as the driver's outputs are (a
+        step ends where the next begins; the last at ``t_stop``)."""
+        starts = np.array([start for start, _ in self.taken])
+        ends = np.append(starts[1:], t_stop)
+        index = np.minimum(np.searchsorted(ends, times, side="left"), starts.size - 1)
+        offset = np.clip(times - starts[index], 0.0, (ends - starts)[index])
+        out = _hermite5(offset, [step for _start, step in self.taken], index)
+        first = times <= starts[0]  # the initial state itself, as the driver hands it on
+        if np.any(first):
+            _step, y0, v0 = self.taken[0][1][:3]
+            out[:, first] = np.concatenate([y0, v0])[:, None]
+        return out
 
 
-def _hermite5(
-    x: FloatArray,
-    h: float,
-    y0: FloatArray,
-    v0: FloatArray,
-    a0: FloatArray,
-    y1: FloatArray,
-    v1: FloatArray,
-    a1: FloatArray,
-) -> FloatArray:
-    """``[y; v]`` at fractions ``x`` of a step of length ``h`` from the end values."""
+def _hermite5(s: FloatArray, steps: list[tuple[Any, ...]], which: Any) -> FloatArray:
+    """``[y; v]`` at offsets ``s`` into the steps ``steps[which]`` (one step per offset), each
+    step given by its length and end values ``(h, y0, v0, a0, y1, v1, a1)``."""
+    h = np.array([step[0] for step in steps])[which]
+    x = np.clip(s / h, 0.0, 1.0)
+    ends = np.stack([np.stack(step[1:]) for step in steps])  # (K, 6, d): per step
     x2, x3 = x * x, x * x * x
     x4, x5 = x3 * x, x3 * x2
     basis = np.empty((12, x.size))
@@ -368,5 +378,10 @@ def _hermite5(
     basis[9] = -basis[6]
     basis[10] = -12 * x2 + 28 * x3 - 15 * x4
     basis[11] = (0.5 * h) * (3 * x2 - 8 * x3 + 5 * x4)
-    ends = np.stack([y0, v0, a0, y1, v1, a1], axis=1)  # (d, 6)
-    return np.vstack([ends @ basis[:6], ends @ basis[6:]])
+    d = ends.shape[2]
+    out = np.zeros((x.size, 2 * d))  # (P, [y, v]); one end value at a time keeps it small
+    for j in range(6):
+        at = ends[which, j]
+        out[:, :d] += at * basis[j][:, None]
+        out[:, d:] += at * basis[6 + j][:, None]
+    return np.ascontiguousarray(out.T)
