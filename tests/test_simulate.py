@@ -207,3 +207,64 @@ def test_a_runaway_free_hub_stops_at_four_times_the_critical_rate():
         collapsed = spinbeam.run(full)
     assert collapsed.status == "diverged"
     assert "the hub's effective inertia fell to" in collapsed.message
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        {"variant": "paper", "drive": "torque"},
+        {"variant": "paper", "drive": "velocity"},
+        {"variant": "exact", "drive": "torque", "terms": 6},
+    ],
+)
+def test_a_run_resampled_from_its_steps_equals_one_integrated_at_those_outputs(model):
+    """The outputs a run's steps give at other times (``Trajectory.resample``, what a run
+    sampled finer for its peaks uses) are those of integrating again at those times: the
+    steps do not depend on the outputs."""
+    from spinbeam.inputs.config import load_config
+    from spinbeam.simulation.simulate import equations_of, integrate_case
+
+    case = load_config(
+        {"preset": "paper-hL0.05", "model": model,
+         "simulation": {"t_end": 0.2, "rtol": 1e-3 if model["variant"] == "exact" else 1e-6}}
+    )  # fmt: skip
+    eom = equations_of(case)
+    coarse = np.linspace(0.0, 0.2, 11)
+    fine = np.linspace(0.0, 0.2, 2001)
+    out = integrate_case(case, eom, coarse)
+    assert out.resample is not None
+    resampled = out.resample(fine)
+    direct = integrate_case(case, eom, fine)
+    np.testing.assert_array_equal(resampled.t, direct.t)
+    for a, b in ((resampled.y, direct.y), (resampled.yd, direct.yd)):
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12 * np.max(np.abs(b)))
+    assert resampled.stats["steps"] == direct.stats["steps"]
+
+
+def test_a_run_sampled_finer_for_its_peaks_is_not_integrated_again(monkeypatch):
+    # the slender torque case on the exact beam rings in modes the default outputs do not
+    # resolve: its peaks come from 17 579 outputs, taken from the one integration's steps
+    from spinbeam.simulation import simulate
+
+    calls = []
+    integrate = simulate.integrate_case
+
+    def counted(case, eom, t_out=None):
+        calls.append(None if t_out is None else t_out.size)
+        return integrate(case, eom, t_out)
+
+    monkeypatch.setattr(simulate, "integrate_case", counted)
+    resolving = []
+    step_of = simulate.resolving_step
+    monkeypatch.setattr(
+        simulate,
+        "resolving_step",
+        lambda eom, out: resolving.append(step_of(eom, out)) or resolving[-1],
+    )
+    result = spinbeam.run(
+        {"preset": "paper-hL0.10", "beam": {"height": 0.00725},
+         "model": {"variant": "exact", "drive": "torque", "terms": 8},
+         "simulation": {"rtol": 1e-3}}
+    )  # fmt: skip
+    assert result.status == "ok" and len(calls) == 1
+    assert resolving[0] < 0.8 * 1e-4  # finer than the outputs' 0.1 ms: it was resampled

@@ -82,27 +82,33 @@ def _integrate_etd(eom: EquationsOfMotion, t_out: np.ndarray, case: Case) -> Tra
     n = modes.vectors.shape[1]
     if kernel.available() and kernel.supports(problem):
         fast = kernel.integrate_compiled(problem, t_out, rtol=sim.rtol, max_steps=sim.max_steps)
-        u = fast.states
-        if osc.transform is not None:  # non-classical damping: companion → modal coordinates
-            u = osc.transform @ u
-        return Trajectory(
-            t=t_out[: u.shape[1]].copy(),
-            y=_physical(modes.vectors, u[:n], eom),
-            yd=_physical(modes.vectors, u[n:], eom),
-            modal=(modes, u[:n], u[n:]),
-            status=fast.status,
-            message=fast.message,
-            t_stop=fast.t_stop,
-            y_stop=stop_state(fast.u_stop, modes, osc, fast.status == Status.DIVERGED),
-            stats={
-                "method": "etd (compiled)",
-                "steps": fast.steps,
-                "rejected": fast.rejected,
-                "modes": int(n),
-                "highest_frequency": float(np.max(modes.omega)),
-                "seconds": fast.seconds,
-            },
-        )
+
+        def trajectory(times: np.ndarray, u: np.ndarray) -> Trajectory:
+            if osc.transform is not None:  # non-classical damping: companion → modal
+                u = osc.transform @ u
+            return Trajectory(
+                t=times[: u.shape[1]].copy(),
+                y=_physical(modes.vectors, u[:n], eom),
+                yd=_physical(modes.vectors, u[n:], eom),
+                modal=(modes, u[:n], u[n:]),
+                status=fast.status,
+                message=fast.message,
+                t_stop=fast.t_stop,
+                y_stop=stop_state(fast.u_stop, modes, osc, fast.status == Status.DIVERGED),
+                stats={
+                    "method": "etd (compiled)",
+                    "steps": fast.steps,
+                    "rejected": fast.rejected,
+                    "modes": int(n),
+                    "highest_frequency": float(np.max(modes.omega)),
+                    "seconds": fast.seconds,
+                },
+                resample=resample,
+            )
+
+        states_at = fast.states_at  # finer outputs from the recorded steps (run_case)
+        resample = None if states_at is None else lambda times: trajectory(times, states_at(times))
+        return trajectory(t_out, fast.states)
     stepper = ETDRK4(problem)
     store = np.empty((problem.u0.shape[0], t_out.size))
 

@@ -18,8 +18,8 @@ import importlib.util
 import math
 import os
 import time
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -112,6 +112,9 @@ class CompiledSolution:
     #: the state where a diverged run stopped (the end of its last accepted step), for the
     #: diagnosis of why; ``None`` for a run that did not diverge
     u_stop: FloatArray | None = None
+    #: ``states_at(times)``: the states at other sorted output times from ``times[0] = 0``,
+    #: from the recorded steps (those reached)
+    states_at: Callable[[FloatArray], FloatArray] | None = field(default=None, repr=False)
 
 
 #: Rows of the step record a staged problem starts with (it grows fourfold when full).
@@ -248,21 +251,29 @@ def integrate_compiled(
         )
         start_u = u_resume.copy()
     steps = int(steps)
-    reached = int(np.searchsorted(t_out, t_reached, side="right"))
-    states = np.empty((2 * n, reached))
-    states[:, 0] = u0
-    if reached > 1:
-        ends = rec_t[:steps] + rec_h[:steps]
+    ends = rec_t[:steps] + rec_h[:steps]
+    if steps:
         ends[-1] = t_reached
-        if steps > 1:
-            ends[:-1] = rec_t[1:steps]
-        times = t_out[1:reached]
-        index = np.minimum(np.searchsorted(ends, times, side="left"), steps - 1)
-        offset = np.clip(times - rec_t[index], 0.0, rec_h[index])
-        k.dense(
-            omega, zeta, fvec, pdeg, top, rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay,
-            index, offset, states, 1,
-        )  # fmt: skip
+    if steps > 1:
+        ends[:-1] = rec_t[1:steps]
+
+    def states_at(times: FloatArray) -> FloatArray:
+        """The states at the sorted ``times`` (``times[0]`` the start) that the run reached,
+        each from the recorded step that ends at or after it."""
+        reached = int(np.searchsorted(times, t_reached, side="right"))
+        states = np.empty((2 * n, reached))
+        states[:, 0] = u0
+        if reached > 1:
+            inner = times[1:reached]
+            index = np.minimum(np.searchsorted(ends, inner, side="left"), steps - 1)
+            offset = np.clip(inner - rec_t[index], 0.0, rec_h[index])
+            k.dense(
+                omega, zeta, fvec, pdeg, top, rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay,
+                index, offset, states, 1,
+            )  # fmt: skip
+        return states
+
+    states = states_at(t_out)
     status, message = Status.OK, ""
     u_stop = None
     if code in (k.DIVERGED, k.NONFINITE, k.GUARDED):
@@ -284,4 +295,5 @@ def integrate_compiled(
         rejected=int(rejected),
         seconds=time.perf_counter() - start,
         u_stop=u_stop,
+        states_at=states_at if status == Status.OK else None,
     )
