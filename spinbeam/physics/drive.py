@@ -153,7 +153,7 @@ class VelocityDrive(HubDrive):
         self, t: FloatArray, y: FloatArray, yd: FloatArray, external: FloatArray | None
     ) -> FloatArray:
         eom = self.eom
-        rate, accel = eom._rate_accel(t)
+        rate, accel = eom.rate_accel(t)
         f = -np.outer(eom.matrices.coupling, accel)
         if eom.centrifugal is not None:
             f = f - rate**2 * (eom.centrifugal @ y)
@@ -273,7 +273,7 @@ class TorqueDrive(HubDrive):
             rhs = f - eom.stiffness @ y
             if eom.damping is not None:
                 rhs = rhs - eom.damping @ yd
-            accel = (eom._inverse[0] @ rhs) / (1.0 + s * eom._hub_compliance)
+            accel = (eom.inverse_mass[0] @ rhs) / (1.0 + s * eom.hub_compliance)
             f[0] -= s * accel
         return f
 

@@ -212,8 +212,10 @@ class RitzEquations:
                 "trial functions that are numerically independent (the mass matrix is "
                 "singular to working precision); use fewer terms or the 'legendre' family",
             ) from None
-        self._inverse = scipy.linalg.cho_solve(self._cho, np.eye(m0.shape[0]))
-        self._hub_compliance = float(self._inverse[0, 0])
+        #: ``M₀⁻¹`` (the outputs' rows of ``ÿ`` without solving)
+        self.inverse_mass = scipy.linalg.cho_solve(self._cho, np.eye(m0.shape[0]))
+        #: ``(M₀⁻¹)₀₀``: the hub's compliance (a free hub's reduced inertia is its inverse)
+        self.hub_compliance = float(self.inverse_mass[0, 0])
         self._accel_poly = maneuver.acceleration_polynomial()
         self._rate_poly = maneuver.rate_polynomial()
         if self.initial is not None:
@@ -447,7 +449,14 @@ class RitzEquations:
         """The power the damping dissipates (W), ``None`` when undamped (:attr:`outputs`)."""
         return self.outputs.dissipation_power(ctx)
 
-    def _rate_accel(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def rate_accel(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The maneuver's θ̇ and θ̈ at times ``t`` (the velocity drive's hub motion).
+
+        Parameters
+        ----------
+        t
+            Times (s).
+        """
         _, rate, accel = self._kinematics(t)
         return np.asarray(rate, dtype=float), np.asarray(accel, dtype=float)
 
@@ -469,7 +478,7 @@ class RitzEquations:
 
     def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         """``ÿ`` from the equations of motion (states as columns, or one state)."""
-        return self._inverse @ self._rhs(t, y, yd)
+        return self.inverse_mass @ self._rhs(t, y, yd)
 
     def _rhs(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         rhs = self.force(t, y, yd) - self.stiffness @ y

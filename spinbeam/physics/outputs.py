@@ -90,7 +90,7 @@ class RitzOutputs:
                 phi = eom.modes().vectors
                 coupling, kc, c = self.modal_terms()
                 r = phi.T @ row
-                rate, accel = eom._rate_accel(ctx.t)
+                rate, accel = eom.rate_accel(ctx.t)
                 out = -((r * eom.modes().eigenvalues) @ x) - (r @ coupling) * accel
                 if kc is not None:
                     out -= rate**2 * ((kc @ r) @ x)
@@ -100,7 +100,7 @@ class RitzOutputs:
             if eom.free_hub and not (eom.hub_inertia and eom.centrifugal is not None):
                 y = np.vstack([ctx.theta[None, :], ctx.e])
                 yd = np.vstack([ctx.theta_dot[None, :], ctx.e_dot])
-                return self.solved_row(ctx.t, y, yd, eom._inverse @ eom.output_row(row))
+                return self.solved_row(ctx.t, y, yd, eom.inverse_mass @ eom.output_row(row))
         return np.asarray(row @ ctx.e_ddot)
 
     def solved_row(
@@ -126,7 +126,7 @@ class RitzOutputs:
             return None
         if eom.hub_inertia and eom.centrifugal is not None:
             return None
-        return self.solved_row(t, y, yd, eom._inverse[0])
+        return self.solved_row(t, y, yd, eom.inverse_mass[0])
 
     def hub_torque(self, ctx: Context) -> FloatArray:
         """The hub torque: prescribed (torque drive) or needed (velocity drive), N m; the
@@ -174,11 +174,11 @@ class RitzOutputs:
         out["max_tip_over_length"] = float(np.max(np.abs(tip))) / eom.case.beam.length
         if eom.free_hub and eom.hub_inertia and eom.centrifugal is not None:
             s = quadratic(-eom.centrifugal, e)
-            margin = 1.0 + s * eom._hub_compliance
+            margin = 1.0 + s * eom.hub_compliance
             k = int(np.argmin(margin))
             out["hub_inertia_margin"] = float(margin[k])
             out["hub_inertia_tip"] = float(abs(tip[k])) / eom.case.beam.length
-            out["reduced_hub_inertia"] = 1.0 / eom._hub_compliance
+            out["reduced_hub_inertia"] = 1.0 / eom.hub_compliance
         return out
 
     def signal(self, name: str, ctx: Context) -> FloatArray | None:

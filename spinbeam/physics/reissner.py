@@ -1006,7 +1006,7 @@ class ExactEquations(RitzEquations):
         rhs = f - self.stiffness @ y
         if self.damping is not None:
             rhs = rhs - self.damping @ yd
-        inv = self._inverse
+        inv = self.inverse_mass
         z = inv @ rhs
         h0 = inv[:, 0]
         hs = inv[:, 1:] @ s
@@ -1050,7 +1050,7 @@ class ExactEquations(RitzEquations):
             f[0] -= delta * ydd[0] + _dot(s, ydd[1:])
             f[1:] -= s * ydd[0]
         else:
-            rate, accel = self._rate_accel(t_arr)
+            rate, accel = self.rate_accel(t_arr)
             f = elastic - np.outer(m.coupling, accel)
             f += -(m.skew @ e) * accel - 2.0 * rate * (m.skew @ ed) + rate**2 * g
             if self.loads is not None:
@@ -1272,7 +1272,7 @@ class ExactEquations(RitzEquations):
             tableau.c, tableau.a, tableau.abar,
             np.ascontiguousarray(rate, dtype=float), np.ascontiguousarray(accel, dtype=float),
             np.ascontiguousarray(torque), rows, scale, float(rtol), float(refresh), stages,
-            counts, self._inverse, end, *self._kernels.lapack(),
+            counts, self.inverse_mass, end, *self._kernels.lapack(),
         )  # fmt: skip
         return (stages if ok else None), int(counts[0]), int(counts[1]), end
 
@@ -1292,7 +1292,7 @@ class ExactEquations(RitzEquations):
         y2 = y[:, None] if single else y
         yd2 = yd[:, None] if single else yd
         t_arr = np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
-        out = -(self._inverse @ self.residual(t_arr, y2, yd2, np.zeros_like(y2)))
+        out = -(self.inverse_mass @ self.residual(t_arr, y2, yd2, np.zeros_like(y2)))
         return out[:, 0] if single else out
 
     def integrate(self, t_out: FloatArray) -> Trajectory:
