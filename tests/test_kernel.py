@@ -5,6 +5,7 @@ compilation is announced in one line."""
 from __future__ import annotations
 
 import itertools
+import math
 import subprocess
 import sys
 import textwrap
@@ -175,10 +176,66 @@ def test_both_paths_hand_the_diagnosis_the_state_where_a_run_stopped(monkeypatch
 
 
 def test_problems_the_kernel_cannot_take_fall_back_to_the_reference(monkeypatch):
-    # a spin-up's θ̈ is not a polynomial: the reference path integrates it
+    # Rayleigh damping overdamps the stiffest modes: the reference path integrates them
     monkeypatch.setenv("SPINBEAM_COMPILED", "1")
-    result = spinbeam.run({"preset": "spin-up", "simulation": {"t_end": 2.0}})
+    result = spinbeam.run(
+        {"preset": "paper-hL0.05", "damping": {"rayleigh": {"mass": 0.1, "stiffness": 1e-5}},
+         "simulation": {"t_end": 0.05}}
+    )  # fmt: skip
     assert result.stats["method"] == "etd"
+
+
+def _law(t, s):
+    return 180 * (s.theta_ref - s.theta) + 12.5 * (s.theta_dot_ref - s.theta_dot)
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        # a spin-up's θ̈ is not a polynomial: sampled inside the steps
+        {"preset": "spin-up", "simulation": {"t_end": 0.5}},
+        # a callable feedback law: in the remainder, in Python
+        {
+            "preset": "paper-hL0.10",
+            "model": {"drive": "torque"},
+            "simulation": {"t_end": 0.01},
+            "control": {"law": _law},
+        },
+    ],
+    ids=["sampled-forcing", "callable-law"],
+)
+def test_a_remainder_in_python_is_called_back_from_the_kernel(monkeypatch, config):
+    """What has no compiled form (a callable law, forcing sampled inside the steps) is
+    called back from the compiled kernel in Python: the same steps and states as the
+    reference path."""
+    from spinbeam.inputs.config import load_config
+    from spinbeam.simulation.simulate import equations_of, integrate_case
+
+    law = config.pop("control", None)
+    case = load_config(config)
+    if law is not None:
+        import dataclasses
+
+        case = dataclasses.replace(case, control=spinbeam.Control(**law))
+    outs = {}
+    for flag in ("0", "1"):
+        monkeypatch.setenv("SPINBEAM_COMPILED", flag)
+        outs[flag] = integrate_case(case, equations_of(case))
+    reference, compiled = outs["0"], outs["1"]
+    assert compiled.stats["method"] == "etd (compiled)" and reference.stats["method"] == "etd"
+    assert compiled.stats["steps"] == reference.stats["steps"]
+    scale = np.max(np.abs(reference.y))
+    np.testing.assert_allclose(compiled.y, reference.y, rtol=0.0, atol=1e-10 * scale)
+
+
+def test_an_error_in_a_python_remainder_reaches_the_caller():
+    # an exception cannot cross the compiled call back: it is kept and raised after the run
+    import dataclasses
+
+    case = spinbeam.load_config({"preset": "paper-hL0.10", "model": {"drive": "torque"}})
+    law = spinbeam.Control(law=lambda t, s: math.nan if t > 0.01 else 0.0)
+    with pytest.raises(spinbeam.ConfigError, match=r"control\.law.*finite torques"):
+        spinbeam.run(dataclasses.replace(case, control=law))
 
 
 def test_the_step_size_rules_are_written_once():

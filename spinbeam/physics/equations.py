@@ -597,6 +597,8 @@ class RitzEquations:
             guard=None if guard is None else guard[:, None],
             guard_limit=guard_limit,
             data={"ritz_remainder": remainder},
+            # in uncoupled modal coordinates r = [0; Φᵀf]; a companion transform mixes them
+            velocity_remainder=osc.inverse is None,
         )
         return problem, modes, osc
 

@@ -185,7 +185,7 @@ def _apply_forcing(vectors, tay, pdeg, size, out, acc):
     """out += Q = Σ_f Σ_m tay[f, m] size^(m+1) φ_{m+1}(sA) fvec_f, with the vectors of
     :func:`_forcing_vectors`."""
     d = out.size
-    for f in range(vectors.shape[0]):
+    for f in range(pdeg.size):  # (the cache keeps a row even without forcing)
         for i in range(d):
             acc[i] = 0.0
         power = size
@@ -572,6 +572,54 @@ def zero_remainder(t, u, g, real, ints, work):
     steps)."""
     for k in range(g.size):
         g[k] = 0.0
+
+
+#: The Python remainders :func:`python_remainder` calls, by key (``ints[0]``): each
+#: ``f(t, u, g)`` writes ``g`` in place. Registered for one run (:func:`calling_python`).
+PYTHON_REMAINDERS = {}
+
+
+def _call_python(key, t, u, g):
+    """Call the Python remainder ``key``. An exception cannot cross the compiled call back
+    into the kernel: the first is kept (with :func:`calling_python`) and the remainder made
+    non-finite from then on, which stops the run; the caller raises it."""
+    entry = PYTHON_REMAINDERS[key]
+    if entry[1] is None:
+        try:
+            entry[0](t, u, g)
+            return
+        except BaseException as exc:
+            entry[1] = exc
+    g[:] = np.nan
+
+
+@numba.njit(cache=True)  # typed as REMAINDER when advance calls it
+def python_remainder(t, u, g, real, ints, work):
+    """A remainder written in Python, called back from the kernel (object mode, about 15 µs
+    a call): the function registered in :data:`PYTHON_REMAINDERS` under ``ints[0]``."""
+    key = ints[0]
+    with numba.objmode():
+        _call_python(key, t, u, g)
+
+
+class calling_python:
+    """Register ``function(t, u, g)`` for :func:`python_remainder` for the ``with`` block
+    (``.key`` is its ``ints[0]``); on leaving, an exception it raised is raised."""
+
+    def __init__(self, function):
+        self.key = id(self)
+        self._entry = [function, None]
+
+    def __enter__(self):
+        PYTHON_REMAINDERS[self.key] = self._entry
+        return self
+
+    def __exit__(self, *exc_info):
+        PYTHON_REMAINDERS.pop(self.key, None)
+        raised = self._entry[1]
+        if raised is not None and exc_info[0] is None:
+            raise raised
+        return False
 
 
 @numba.njit(cache=True)

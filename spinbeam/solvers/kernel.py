@@ -90,12 +90,22 @@ COMPILE_SECONDS = 15.0
 
 
 def supports(problem: ModalProblem) -> bool:
-    """Whether :func:`integrate_compiled` can integrate ``problem``."""
-    if problem.batch != 1 or any(f.polynomial is None for f in problem.forcing):
+    """Whether :func:`integrate_compiled` can integrate ``problem``: one case, no overdamped
+    mode, and a remainder and forcing it can call (compiled, or in Python through
+    :func:`~spinbeam.solvers._compiled.python_remainder` where they act on the velocities
+    only)."""
+    if problem.batch != 1:
         return False
     if problem.degree() > _MAX_DEGREE or np.any(problem.zeta >= 1.0):  # overdamped: NumPy
         return False
-    return problem.remainder is None or problem.remainder.compiled() is not None
+    return not _in_python(problem) or problem.velocity_remainder
+
+
+def _in_python(problem: ModalProblem) -> bool:
+    """The remainder (with any forcing sampled inside the steps) is called back in Python."""
+    if any(f.polynomial is None for f in problem.forcing):
+        return True
+    return problem.remainder is not None and problem.remainder.compiled() is None
 
 
 @dataclass
@@ -141,7 +151,8 @@ def integrate_compiled(
 
     announce_compilation((k.advance, k.dense), "the integrator's kernels", COMPILE_SECONDS)
     start = time.perf_counter()
-    reference = ETDRK4(problem)  # for its error weights and the first step size
+    reference = ETDRK4(problem)  # for its error weights, the first step size (and remainder)
+    in_python = _in_python(problem)
     n = problem.modes
     t_end = float(t_out[-1])
     omega = np.ascontiguousarray(problem.omega[:, 0])
@@ -149,14 +160,15 @@ def integrate_compiled(
     wel = np.ascontiguousarray(reference.weight_elastic[:, 0])
     wrig = np.ascontiguousarray(reference.weight_rigid[:, 0])
     u0 = np.ascontiguousarray(problem.u0[:, 0])
-    nf = len(problem.forcing)
+    known = [f for f in problem.forcing if f.polynomial is not None]  # the rest: the remainder's
+    nf = len(known)
     fvec = np.zeros((max(nf, 1), 2 * n))
-    width = max((f.polynomial.breaks.shape[1] for f in problem.forcing if f.polynomial), default=2)
+    width = max((f.polynomial.breaks.shape[1] for f in known if f.polynomial), default=2)
     degree = max(problem.degree(), 0)
     pbreaks = np.full((max(nf, 1), width), np.inf)
     ptable = np.zeros((max(nf, 1), width, degree + 1))
     pdeg = np.zeros(max(nf, 1), dtype=np.int64)
-    for i, f in enumerate(problem.forcing):
+    for i, f in enumerate(known):
         assert f.polynomial is not None
         fvec[i] = f.vectors[:, 0]
         b, tab = f.polynomial.breaks[0], f.polynomial.table[0]
@@ -170,7 +182,19 @@ def integrate_compiled(
     else:
         nf_used = nf
     r = problem.remainder
-    form = CompiledRemainder.none() if r is None else r.compiled()
+    cases = np.zeros(1, dtype=np.intp)
+
+    def python_part(t: float, u: FloatArray, g: FloatArray) -> None:
+        """The reference's remainder (with the sampled forcing): its velocity part."""
+        g[:] = reference.remainder(np.array([t]), u[:, None], cases)[n:, 0]
+
+    caller = k.calling_python(python_part)
+    if in_python:
+        assert problem.velocity_remainder, "integrate_compiled needs supports(problem)"
+        key = np.array([caller.key], dtype=np.int64)
+        form = CompiledRemainder(k.python_remainder, np.zeros(1), key, 1)
+    else:
+        form = CompiledRemainder.none() if r is None else r.compiled()  # type: ignore[assignment]
     assert form is not None, "integrate_compiled needs supports(problem)"
     function = k.addressed(k.zero_remainder if form.function is None else form.function)
     rdata = (
@@ -205,7 +229,7 @@ def integrate_compiled(
     # grown fourfold, its rows kept, and the kernel goes on from where it stopped. Only
     # rec_staged needs clearing: the kernels read rec_c and rec_tay only where advance
     # wrote them.
-    capacity = len(stops) + 8 if r is None else RECORD_ROWS
+    capacity = len(stops) + 8 if r is None and not in_python else RECORD_ROWS
     rec_t = np.empty(capacity)
     rec_h = np.empty(capacity)
     rec_u = np.empty((capacity, 2 * n))
@@ -230,19 +254,20 @@ def integrate_compiled(
     advance: Any = k.advance
     while True:
         record = (rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay)
-        code, steps, rejected, t_reached = advance(
-            modes,
-            start_u,
-            forcing,
-            function,
-            rdata,
-            stop_array,
-            (mon, guard),
-            settings,
-            record,
-            resume,
-            u_resume,
-        )
+        with caller:  # a Python remainder's exception is raised here
+            code, steps, rejected, t_reached = advance(
+                modes,
+                start_u,
+                forcing,
+                function,
+                rdata,
+                stop_array,
+                (mon, guard),
+                settings,
+                record,
+                resume,
+                u_resume,
+            )
         if code != k.FULL:
             break
         capacity *= 4

@@ -136,6 +136,10 @@ class ModalProblem:
     guard, guard_limit
         A second row and its bound, checked the same way (``None``: no second check; an
         infinite bound: none for that case): e.g. a rate past which a case cannot recover.
+    velocity_remainder
+        The remainder and the forcing without a polynomial act on the velocities only
+        (``r = [0; g]``, as in uncoupled modal coordinates): the compiled kernel can then
+        call them back in Python when they have no compiled form.
     data
         Whatever the physics side keeps with the problem (not read by the solvers).
     """
@@ -152,6 +156,7 @@ class ModalProblem:
     limit: FloatArray | None = None
     guard: FloatArray | None = None
     guard_limit: FloatArray | None = None
+    velocity_remainder: bool = False
     data: dict[str, Any] = field(default_factory=dict)
 
     @property
