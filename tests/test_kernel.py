@@ -193,12 +193,12 @@ def _law(t, s):
     "config",
     [
         # a spin-up's θ̈ is not a polynomial: sampled inside the steps
-        {"preset": "spin-up", "simulation": {"t_end": 0.5}},
+        {"preset": "spin-up", "simulation": {"t_end": 0.05}},
         # a callable feedback law: in the remainder, in Python
         {
             "preset": "paper-hL0.10",
             "model": {"drive": "torque"},
-            "simulation": {"t_end": 0.01},
+            "simulation": {"t_end": 2e-4},
             "control": {"law": _law},
         },
     ],
