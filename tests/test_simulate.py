@@ -268,3 +268,25 @@ def test_a_run_sampled_finer_for_its_peaks_is_not_integrated_again(monkeypatch):
     )  # fmt: skip
     assert result.status == "ok" and len(calls) == 1
     assert resolving[0] < 0.8 * 1e-4  # finer than the outputs' 0.1 ms: it was resampled
+
+
+def test_a_run_too_long_to_keep_its_steps_is_integrated_again(monkeypatch):
+    # the exact stepper keeps its steps within a memory budget; past it the finer outputs
+    # come from a second integration, with the same peaks
+    from spinbeam.simulation import simulate
+    from spinbeam.solvers import implicit
+
+    config = {
+        "preset": "paper-hL0.10", "beam": {"height": 0.00725},
+        "model": {"variant": "exact", "drive": "torque", "terms": 8},
+        "simulation": {"rtol": 1e-3},
+    }  # fmt: skip
+    kept = spinbeam.run(config).summary()
+    calls = []
+    integrate = simulate.integrate_case
+    monkeypatch.setattr(simulate, "integrate_case", lambda *a: calls.append(1) or integrate(*a))
+    monkeypatch.setattr(implicit, "KEEP_BYTES", 10_000)
+    again = spinbeam.run(config).summary()
+    assert len(calls) == 2
+    for name in ("peak_tip_deflection_during", "peak_tip_deflection_after"):
+        assert again[name] == pytest.approx(kept[name], rel=1e-12)

@@ -99,6 +99,9 @@ def _radau5() -> Tableau:
 TABLEAUS = {"radau3": _radau3(), "radau5": _radau5()}
 #: rebuild Newton's matrix when an iteration contracts by less than this factor
 REFRESH = 0.3
+#: The most memory the accepted steps' dense output is kept in (for
+#: :meth:`CollocationStepper.states_at`); a longer run keeps none.
+KEEP_BYTES = 64 * 2**20
 
 
 class SecondOrderSystem(Protocol):
@@ -171,8 +174,9 @@ class CollocationStepper:
         self._accel: tuple[float, FloatArray] | None = None
         #: ÿ at the end of the last step solved, when the system's compiled iteration gives it
         self._end_accel: FloatArray | None = None
-        #: the accepted steps: (start, dense-output data), for :meth:`states_at`
-        self.taken: list[tuple[float, tuple[Any, ...]]] = []
+        #: the accepted steps: (start, dense-output data), for :meth:`states_at`; ``None``
+        #: once they would take more than :data:`KEEP_BYTES`
+        self.taken: list[tuple[float, tuple[Any, ...]]] | None = []
 
     # ------------------------------------------------------------------ one step
     def _acceleration(self, t: float, y: FloatArray, v: FloatArray) -> FloatArray:
@@ -327,7 +331,10 @@ class CollocationStepper:
         self.peaks = np.maximum(self.peaks, np.abs(self.rows @ y1))
         new = np.concatenate([y1, v1])[:, None]
         interpolant = (step, y0, v0, a0, y1, v1, a1)
-        self.taken.append((t0, interpolant))
+        if self.taken is not None:
+            self.taken.append((t0, interpolant))
+            if len(self.taken) * 6 * d * 8 > KEEP_BYTES:  # a long run: no resampling
+                self.taken = None
         return Attempt.step_taken(cases, t, u, t1, new, interpolant)
 
     # ------------------------------------------------------------------ dense output
@@ -344,6 +351,8 @@ class CollocationStepper:
         """``[y; ẏ]`` at the sorted ``times`` (within ``[t₀, t_stop]``) from the steps taken:
         each time from the step that ends at or after it, as the driver's outputs are (a
         step ends where the next begins; the last at ``t_stop``)."""
+        if not self.taken:
+            raise ValueError("states_at: the steps were not kept (none taken, or too many)")
         starts = np.array([start for start, _ in self.taken])
         ends = np.append(starts[1:], t_stop)
         index = np.minimum(np.searchsorted(ends, times, side="left"), starts.size - 1)
