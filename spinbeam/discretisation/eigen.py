@@ -34,6 +34,7 @@ __all__ = [
     "check_rounding",
     "damping_matrix",
     "free_hub_modes",
+    "free_hub_system",
     "generalized_modes",
     "gyroscopic_modes",
 ]
@@ -139,6 +140,39 @@ def generalized_modes(
     return Modes(eigenvalues=lam, vectors=vec, mass=mass, stiffness=stiffness)
 
 
+def free_hub_system(
+    rigid_inertia: float,
+    coupling: FloatArray,
+    mass: FloatArray,
+    stiffness: FloatArray,
+    damping: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+    """The beam's matrices bordered by the free hub's angle, on ``y = [θ; e]``: the mass
+    ``[[μ, cᵀ], [c, M_e]]``, the stiffness ``diag(0, K)`` and the damping ``diag(0, C_e)``
+    (``None`` without damping).
+
+    Parameters
+    ----------
+    rigid_inertia
+        ``μ``, the rigid inertia about the hub axis (kg m²).
+    coupling
+        ``c``, the beam's coupling to the hub angle.
+    mass, stiffness, damping
+        The beam's ``M_e``, ``K`` and ``C_e`` on ``e``.
+    """
+    n = mass.shape[0]
+
+    def bordered(block: FloatArray) -> FloatArray:
+        out = np.zeros((n + 1, n + 1))
+        out[1:, 1:] = block
+        return out
+
+    full_mass = bordered(mass)
+    full_mass[0, 0] = rigid_inertia
+    full_mass[0, 1:] = full_mass[1:, 0] = coupling
+    return full_mass, bordered(stiffness), None if damping is None else bordered(damping)
+
+
 def free_hub_modes(
     stiffness: FloatArray,
     mass: FloatArray,
@@ -161,10 +195,7 @@ def free_hub_modes(
     vectors[0, 0] = 1.0 / np.sqrt(rigid_inertia)
     vectors[1:, 1:] = elastic.vectors
     vectors[0, 1:] = -(coupling @ elastic.vectors) / rigid_inertia
-    full_mass = np.zeros((n + 1, n + 1))
-    full_mass[0, 0] = rigid_inertia
-    full_mass[0, 1:] = full_mass[1:, 0] = coupling
-    full_mass[1:, 1:] = mass
+    full_mass = free_hub_system(rigid_inertia, coupling, mass, stiffness)[0]
     return Modes(
         eigenvalues=np.concatenate([[0.0], elastic.eigenvalues]),
         vectors=vectors,

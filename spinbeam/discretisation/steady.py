@@ -24,13 +24,19 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from spinbeam.core.registry import VARIANTS
-from spinbeam.discretisation.eigen import Modes, damping_matrix, free_hub_modes, generalized_modes
+from spinbeam.discretisation.eigen import (
+    Modes,
+    damping_matrix,
+    free_hub_modes,
+    free_hub_system,
+    generalized_modes,
+)
 
 if TYPE_CHECKING:
     from spinbeam.discretisation.matrices import RitzMatrices
@@ -113,15 +119,5 @@ def steady_spin(
     c_e = damping_matrix(case.damping, m.stiffness, m.mass) if damping else None
     if not free_hub:
         return SteadySpin(m.mass, c_e, elastic, float(spin_rate), False, m, elastic)
-    n = m.size
-    mass = np.zeros((n + 1, n + 1))
-    mass[0, 0] = m.rigid_inertia
-    mass[0, 1:] = mass[1:, 0] = m.coupling
-    mass[1:, 1:] = m.mass
-    stiffness = np.zeros((n + 1, n + 1))
-    stiffness[1:, 1:] = elastic
-    c0: Any = None
-    if c_e is not None:
-        c0 = np.zeros((n + 1, n + 1))
-        c0[1:, 1:] = c_e
+    mass, stiffness, c0 = free_hub_system(m.rigid_inertia, m.coupling, m.mass, elastic, c_e)
     return SteadySpin(mass, c0, stiffness, float(spin_rate), True, m, elastic)

@@ -30,7 +30,12 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from spinbeam.discretisation.eigen import Modes, free_hub_modes, generalized_modes
+from spinbeam.discretisation.eigen import (
+    Modes,
+    free_hub_modes,
+    free_hub_system,
+    generalized_modes,
+)
 
 if TYPE_CHECKING:
     from spinbeam.core.signals import Context
@@ -212,18 +217,9 @@ class TorqueDrive(HubDrive):
         self, damping: FloatArray | None
     ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
         eom = self.eom
-        matrices = eom.matrices
-        n = matrices.size
-        m0 = np.zeros((n + 1, n + 1))
-        m0[0, 0] = eom.mu
-        m0[0, 1:] = m0[1:, 0] = matrices.coupling
-        m0[1:, 1:] = matrices.mass
-        k0 = np.zeros((n + 1, n + 1))
-        k0[1:, 1:] = matrices.stiffness
-        c0 = None
-        if damping is not None:
-            c0 = np.zeros((n + 1, n + 1))
-            c0[1:, 1:] = damping
+        m = eom.matrices
+        m0, k0, c0 = free_hub_system(eom.mu, m.coupling, m.mass, m.stiffness, damping)
+        n = m.size
         control = eom.control
         if control is not None and control.linear:
             # the PD law's −k_p θ − k_d θ̇ is part of the linear model (exact, like the
