@@ -3,12 +3,13 @@
 They implement, for one case, exactly what the NumPy reference does (:mod:`.etd`,
 :mod:`.controller`, :mod:`.driver`): the ETDRK4 step with exact polynomial forcing and its
 embedded error estimate, the local error control on the step-size ladder, stops, the
-divergence monitor, and the dense output. The step-size rules (the ladder, the error
-ratio, the controller's factor and next size, the relaxed cap) are not copied: they are
-:mod:`.rules`' functions, which the reference applies case by case, compiled here. The
-remainder is the physics side's compiled
+divergence monitor, and the dense output. The step's rules (the ladder, the error ratio,
+the controller's factor and next size, the relaxed cap, ETDRK4's weights and the dense
+output's coefficients) are not copied: they are :mod:`.rules`' functions, which the
+reference applies too, compiled here. The remainder is the physics side's compiled
 function of signature :data:`REMAINDER`, called with its own data
-(:class:`~spinbeam.solvers.problem.CompiledRemainder`): nothing here knows what it computes.
+(:class:`~spinbeam.solvers.problem.CompiledRemainder`): nothing here knows what it computes;
+one without a compiled form is called back in Python (:func:`python_remainder`).
 ``tests/test_kernel.py`` pins the two to agree.
 
 :func:`advance` takes its arguments packed (the oscillators, the forcing, the remainder, the

@@ -14,6 +14,7 @@ instead. ``tests/test_kernel.py`` checks that both give the same numbers (to rou
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import math
 import os
@@ -188,13 +189,15 @@ def integrate_compiled(
         """The reference's remainder (with the sampled forcing): its velocity part."""
         g[:] = reference.remainder(np.array([t]), u[:, None], cases)[n:, 0]
 
-    caller = k.calling_python(python_part)
+    caller: contextlib.AbstractContextManager[Any] = contextlib.nullcontext()
+    form: CompiledRemainder | None
     if in_python:
         assert problem.velocity_remainder, "integrate_compiled needs supports(problem)"
-        key = np.array([caller.key], dtype=np.int64)
+        caller = python = k.calling_python(python_part)
+        key = np.array([python.key], dtype=np.int64)
         form = CompiledRemainder(k.python_remainder, np.zeros(1), key, 1)
     else:
-        form = CompiledRemainder.none() if r is None else r.compiled()  # type: ignore[assignment]
+        form = CompiledRemainder.none() if r is None else r.compiled()
     assert form is not None, "integrate_compiled needs supports(problem)"
     function = k.addressed(k.zero_remainder if form.function is None else form.function)
     rdata = (
