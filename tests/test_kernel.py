@@ -240,7 +240,8 @@ def test_an_error_in_a_python_remainder_reaches_the_caller():
 
 def test_the_step_size_rules_are_written_once():
     """The kernel's step-size rules are :mod:`spinbeam.solvers.rules`' own functions
-    compiled (the same code), and give the reference's values bit for bit."""
+    compiled (the same code), and give the reference's values (to rounding: compiled and
+    interpreted calls of the math library may differ in the last bit on some builds)."""
     from spinbeam.solvers import _compiled, rules
 
     rng = np.random.default_rng(3)
@@ -259,7 +260,8 @@ def test_the_step_size_rules_are_written_once():
             ("relaxed_cap", (h, 0.5, 0.1, 1e-6, 0.1, *norms[:4], norms[4] * 1e-6, 0.0)),
         ]
         for name, args in cases:
-            assert _compiled._RULES[name](*args) == getattr(rules, name)(*args), name
+            expected = getattr(rules, name)(*args)
+            assert _compiled._RULES[name](*args) == pytest.approx(expected, rel=1e-14), name
     # the reference's array form walks the cases
     got = rules.per_case(rules.next_step, np.array([1e-3, 1e-3]), 1e-3, 2.0, np.array([1, 0]), 0)
     assert got[0] == rules.on_ladder(2e-3) and got[1] == rules.on_ladder(0.9e-3)
