@@ -382,7 +382,8 @@ def _names(key: str, given: Sequence[str] | None, allowed: Sequence[str]) -> tup
 
 def _input_vectors(eom: Any, e: FloatArray | None = None) -> dict[str, FloatArray]:
     """Each input's generalised force on ``y = [θ; e]`` (for both drives here), from the
-    load types' declarations (:meth:`RitzEquations.load_input`, about the state ``e``)."""
+    load types' declarations (:meth:`~spinbeam.physics.equations.BeamEquations.load_input`,
+    about the state ``e``)."""
     hub = np.zeros(eom.matrices.size + 1)
     hub[0] = 1.0
     out = {"hub_torque": hub, "hub_acceleration": hub}  # the latter prescribes θ̈: apart

@@ -11,7 +11,7 @@ loads, the outputs) is the same under both. One class per drive, in :data:`DRIVE
   gains, when linear, in the hub's stiffness and damping); the torque is the known forcing of
   the hub row, and the rate is the state's ``θ̇``.
 
-:class:`~spinbeam.physics.equations.RitzEquations` composes the drive of its case as
+:class:`~spinbeam.physics.equations.BeamEquations` composes the drive of its case as
 ``eom.hub_drive``, beside ``eom.forcing`` and ``eom.outputs``, and asks it wherever the two
 differ.
 
@@ -39,7 +39,7 @@ from spinbeam.discretisation.eigen import (
 
 if TYPE_CHECKING:
     from spinbeam.core.signals import Context
-    from spinbeam.physics.equations import RitzEquations
+    from spinbeam.physics.equations import BeamEquations
 
 __all__ = ["DRIVE_TYPES", "HubDrive", "TorqueDrive", "VelocityDrive", "drive_type"]
 
@@ -67,7 +67,7 @@ class HubDrive:
     #: where ``e`` starts inside ``y``
     offset: ClassVar[int]
 
-    def __init__(self, eom: RitzEquations) -> None:
+    def __init__(self, eom: BeamEquations) -> None:
         self.eom = eom
 
     def system(

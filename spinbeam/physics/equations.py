@@ -55,7 +55,13 @@ if TYPE_CHECKING:
     from spinbeam.core.signals import Context
     from spinbeam.inputs.case import Case
 
-__all__ = ["CRITICAL_RATE_MARGIN", "EquationsOfMotion", "RitzEquations", "RitzRemainder"]
+__all__ = [
+    "CRITICAL_RATE_MARGIN",
+    "BeamEquations",
+    "EquationsOfMotion",
+    "RitzEquations",
+    "RitzRemainder",
+]
 
 #: Under the torque drive a run stops as diverged once its hub rate exceeds this multiple of
 #: its variant's critical rate. Past the critical rate ``K + θ̇² K_c`` is indefinite; at four
@@ -80,8 +86,10 @@ def _columns(a: FloatArray) -> FloatArray:
 class EquationsOfMotion(SignalSource, Protocol):
     """What the simulation, the outputs and the analyses ask of a case's equations of motion
     (with what the signals ask, :class:`~spinbeam.core.signals.SignalSource`):
-    the seam between the physics and everything after it (:class:`RitzEquations` is the
-    implementation; the geometrically exact beam's subclasses it).
+    the seam between the physics and everything after it (:class:`RitzEquations` implements
+    it for the small-deflection variants and
+    :class:`~spinbeam.physics.reissner.ExactEquations` for the geometrically exact beam,
+    both on :class:`BeamEquations`).
 
     ``y`` is ``[θ; e]`` for a free hub (``offset = 1``) and ``e`` for a clamped one; arrays
     of states have one column per time.
@@ -89,6 +97,8 @@ class EquationsOfMotion(SignalSource, Protocol):
 
     case: Case
     matrices: RitzMatrices
+    #: the :class:`~spinbeam.physics.variants.Variant` (its capabilities)
+    variant: Any
     free_hub: bool
     offset: int
     #: integrated with other cases in one NumPy batch (else one at a time)
@@ -161,8 +171,15 @@ class EquationsOfMotion(SignalSource, Protocol):
         hub (under the static loads at ``time``, gravity at ``angle``)."""
 
 
-class RitzEquations:
-    """The equations of one case (drive, variant, maneuver) for assembled Ritz matrices.
+class BeamEquations:
+    """What the equations of every variant share: the linear model of the straight beam on
+    its hub (``M₀, K₀, C₀`` and its modes), composed of three parts, the hub's drive
+    (:attr:`hub_drive`), the external forcing (:attr:`forcing`) and the outputs
+    (:attr:`outputs`), and what is read through them (initial state, loads, hub motion and
+    torque, energy, signals). It has no equations of motion of its own: the small-deflection
+    variants' are :class:`RitzEquations`, the geometrically exact beam's
+    :class:`~spinbeam.physics.reissner.ExactEquations`; each brings its force, its
+    linearisation about steady spin and its way to integrate.
 
     Parameters
     ----------
@@ -173,6 +190,12 @@ class RitzEquations:
     case
         The case (for the drive, the maneuver and the options).
     """
+
+    #: the small-deflection variants' centrifugal matrix ``K_c`` of the θ̇² terms, which the
+    #: drive and the outputs add where it is set (``None``: no such terms)
+    centrifugal: FloatArray | None = None
+    #: the small-deflection hub inertia terms ``eᵀAe θ̈ + 2θ̇ eᵀAė`` are present
+    hub_inertia: bool = False
 
     #: what writes the loads, gravity and the hub torque (the exact beam has its own)
     forcing_type: ClassVar[type[ExternalForcing]] = ExternalForcing
@@ -189,8 +212,6 @@ class RitzEquations:
         self.variant = variant
         self.drive = drive
         self.maneuver = maneuver
-        self.centrifugal = variant.centrifugal(matrices) if variant.rate_terms else None
-        self.hub_inertia = bool(variant.hub_inertia)
         self.mu = matrices.rigid_inertia
         #: the hub's drive: its coordinates and equation (:mod:`spinbeam.physics.drive`)
         self.hub_drive = drive_type(drive)(self)
@@ -276,7 +297,7 @@ class RitzEquations:
             return False
         return True
 
-    def share_model(self, other: RitzEquations) -> None:
+    def share_model(self, other: BeamEquations) -> None:
         """Take ``other``'s modes and critical rate, computed once for both: ``other`` must
         be the equations of a case with the same matrices object, drive and feedback law
         (what those depend on; the maneuver, loads and simulation settings may differ)."""
@@ -286,53 +307,6 @@ class RitzEquations:
             return
         self._modes = other.modes()
         self._critical_rate = other.critical_rate()
-
-    def about_spin(self, spin_rate: float) -> SteadySpin:
-        """The linear system about steady spin at ``spin_rate`` (rad/s) with this drive's hub
-        (clamped or free): :func:`spinbeam.discretisation.steady.steady_spin` of the straight beam.
-        The
-        geometrically exact beam overrides it with its linearisation about the stretched
-        equilibrium (:meth:`spinbeam.physics.reissner.ExactEquations.about_spin`).
-
-        Parameters
-        ----------
-        spin_rate
-            The steady hub rate Ω (rad/s).
-        """
-        return steady_spin(self.case, spin_rate, free_hub=self.free_hub, matrices=self.matrices)
-
-    def integrate(self, t_out: FloatArray) -> Trajectory | None:
-        """``None``: these equations are integrated through their modal problem
-        (:meth:`modal_problem`) by the integrator ``simulation.method`` names. Equations
-        that bring their own stepper return its :class:`~spinbeam.solvers.Trajectory` at the
-        outputs ``t_out`` (the geometrically exact beam does).
-
-        Parameters
-        ----------
-        t_out
-            The output times (s).
-        """
-        return None
-
-    def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
-        """The angular momentum about the hub axis at one state of a free hub, ``μθ̇ + cᵀė``
-        (what the torque drive keeps once the torque is off).
-
-        Parameters
-        ----------
-        y, yd
-            The state ``[θ; e]`` and its rate.
-        """
-        return float(self.mass[0] @ yd)
-
-    def steady_rate(
-        self, momentum: float, *, angle: float | None = None, time: float = 0.0
-    ) -> float:
-        """The steady hub rate that holds the angular momentum ``momentum`` (kg m²/s) about
-        the hub axis with the beam at rest: ``H/μ``, μ the rigid inertia of hub, beam and tip
-        body (small deflection: the inertia does not depend on the deformation to first
-        order). ``angle`` and ``time`` (of the loads) do not enter."""
-        return float(momentum) / self.mu
 
     def elastic(self, y: FloatArray) -> FloatArray:
         """The elastic coordinates ``e`` inside ``y`` (rows)."""
@@ -389,21 +363,6 @@ class RitzEquations:
                 ed0 = shapes[:, : v.size] @ v
         return e0, ed0
 
-    def remainder_vanishes_after(self) -> float:
-        """The time from which the remainder is identically zero (``inf``: never)."""
-        if self.forcing.gravity is not None or self.forcing.control_state:
-            return np.inf  # state-dependent forcing
-        if any(g.polynomial() is None for _n, g, _v, _a in self.forcing.load_terms):
-            return np.inf  # a load sampled inside the steps
-        end = self.maneuver.active_until
-        if self.centrifugal is None and not self.hub_inertia:
-            if self.hub_drive.known_polynomial():
-                return 0.0
-            return float(end) if end is not None else np.inf
-        if end is None or not self.hub_drive.may_settle():
-            return np.inf
-        return float(end)
-
     # ------------------------------------------------------------------ physics
     def _kinematics(self, t: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The maneuver's θ, θ̇, θ̈ at ``t``; the last array asked for is remembered (the
@@ -459,22 +418,6 @@ class RitzEquations:
         """
         _, rate, accel = self._kinematics(t)
         return np.asarray(rate, dtype=float), np.asarray(accel, dtype=float)
-
-    def force(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
-        """All the forcing ``f(t, y, ẏ)`` (known + remainder; states as columns or one)."""
-        single = y.ndim == 1
-        y2, yd2 = _columns(y), _columns(yd)
-        t_arr = (
-            t
-            if isinstance(t, np.ndarray) and t.shape == (y2.shape[1],) and t.dtype == float
-            else np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
-        )
-        external = self.forcing.timed_force(t_arr)
-        state = self.forcing.state_force(t_arr, y2, yd2)
-        if state is not None:
-            external = state if external is None else external + state
-        f = self.hub_drive.force(t_arr, y2, yd2, external)
-        return f[:, 0] if single else f
 
     def accelerations(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
         """``ÿ`` from the equations of motion (states as columns, or one state)."""
@@ -538,6 +481,117 @@ class RitzEquations:
         if t_end not in cache:
             cache[t_end] = self._modal_problem(t_end)
         return cache[t_end]
+
+    def force(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """All the forcing ``f(t, y, ẏ)`` on the linear model ``M₀ ÿ + C₀ ẏ + K₀ y = f``
+        (states as columns, or one): each variant's own equations."""
+        raise NotImplementedError
+
+    def _modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
+        raise TypeError(
+            f"the {self.variant.name} variant has no modal problem for the exponential "
+            "integrator: it is integrated by its own stepper (integrate())"
+        )
+
+
+class RitzEquations(BeamEquations):
+    """The equations of one case of a small-deflection variant (drive, variant, maneuver)
+    for assembled Ritz matrices: the linear model of :class:`BeamEquations` plus the
+    variant's θ̇² stiffness ``K_c`` and hub inertia terms, integrated in the modes of the
+    linear model with those terms as the remainder (:meth:`modal_problem`).
+
+    Parameters
+    ----------
+    matrices
+        Output of :func:`spinbeam.discretisation.matrices.assemble`.
+    variant
+        A :class:`spinbeam.physics.variants.Variant`.
+    case
+        The case (for the drive, the maneuver and the options).
+    """
+
+    def __init__(self, matrices: RitzMatrices, variant: Any, case: Case) -> None:
+        self.centrifugal = variant.centrifugal(matrices) if variant.rate_terms else None
+        self.hub_inertia = bool(variant.hub_inertia)
+        super().__init__(matrices, variant, case)
+
+    def about_spin(self, spin_rate: float) -> SteadySpin:
+        """The linear system about steady spin at ``spin_rate`` (rad/s) with this drive's hub
+        (clamped or free): :func:`spinbeam.discretisation.steady.steady_spin` of the straight beam.
+        The
+        geometrically exact beam overrides it with its linearisation about the stretched
+        equilibrium (:meth:`spinbeam.physics.reissner.ExactEquations.about_spin`).
+
+        Parameters
+        ----------
+        spin_rate
+            The steady hub rate Ω (rad/s).
+        """
+        return steady_spin(self.case, spin_rate, free_hub=self.free_hub, matrices=self.matrices)
+
+    def integrate(self, t_out: FloatArray) -> Trajectory | None:
+        """``None``: these equations are integrated through their modal problem
+        (:meth:`modal_problem`) by the integrator ``simulation.method`` names. Equations
+        that bring their own stepper return its :class:`~spinbeam.solvers.Trajectory` at the
+        outputs ``t_out`` (the geometrically exact beam does).
+
+        Parameters
+        ----------
+        t_out
+            The output times (s).
+        """
+        return None
+
+    def hub_momentum(self, y: FloatArray, yd: FloatArray) -> float:
+        """The angular momentum about the hub axis at one state of a free hub, ``μθ̇ + cᵀė``
+        (what the torque drive keeps once the torque is off).
+
+        Parameters
+        ----------
+        y, yd
+            The state ``[θ; e]`` and its rate.
+        """
+        return float(self.mass[0] @ yd)
+
+    def steady_rate(
+        self, momentum: float, *, angle: float | None = None, time: float = 0.0
+    ) -> float:
+        """The steady hub rate that holds the angular momentum ``momentum`` (kg m²/s) about
+        the hub axis with the beam at rest: ``H/μ``, μ the rigid inertia of hub, beam and tip
+        body (small deflection: the inertia does not depend on the deformation to first
+        order). ``angle`` and ``time`` (of the loads) do not enter."""
+        return float(momentum) / self.mu
+
+    def remainder_vanishes_after(self) -> float:
+        """The time from which the remainder is identically zero (``inf``: never)."""
+        if self.forcing.gravity is not None or self.forcing.control_state:
+            return np.inf  # state-dependent forcing
+        if any(g.polynomial() is None for _n, g, _v, _a in self.forcing.load_terms):
+            return np.inf  # a load sampled inside the steps
+        end = self.maneuver.active_until
+        if self.centrifugal is None and not self.hub_inertia:
+            if self.hub_drive.known_polynomial():
+                return 0.0
+            return float(end) if end is not None else np.inf
+        if end is None or not self.hub_drive.may_settle():
+            return np.inf
+        return float(end)
+
+    def force(self, t: FloatArray | float, y: FloatArray, yd: FloatArray) -> FloatArray:
+        """All the forcing ``f(t, y, ẏ)`` (known + remainder; states as columns or one)."""
+        single = y.ndim == 1
+        y2, yd2 = _columns(y), _columns(yd)
+        t_arr = (
+            t
+            if isinstance(t, np.ndarray) and t.shape == (y2.shape[1],) and t.dtype == float
+            else np.broadcast_to(np.asarray(t, dtype=float), (y2.shape[1],))
+        )
+        external = self.forcing.timed_force(t_arr)
+        state = self.forcing.state_force(t_arr, y2, yd2)
+        if state is not None:
+            external = state if external is None else external + state
+        f = self.hub_drive.force(t_arr, y2, yd2, external)
+        return f[:, 0] if single else f
 
     def _modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
         modes = self.modes()

@@ -3,7 +3,7 @@ maneuver's open-loop torque or the feedback law).
 
 :class:`ExternalForcing` writes them on the equations' coordinates ``y`` (``[θ; e]`` with a
 free hub, ``e`` with a prescribed one) with the small-deflection kinematics; the equations of
-motion compose one (:attr:`RitzEquations.forcing <spinbeam.physics.equations.RitzEquations>`)
+motion compose one (:attr:`BeamEquations.forcing <spinbeam.physics.equations.BeamEquations>`)
 and the geometrically exact beam its subclass
 :class:`~spinbeam.physics.reissner.ExactForcing`, which replaces what the deformation changes
 (the loads' arms, gravity on the displaced points). Each load's generalised force is its

@@ -2,7 +2,7 @@
 energy, the power the damping dissipates, the accelerations of linear signals
 without solving for ``ë``, and the diagnosis of a diverged run.
 
-:class:`RitzOutputs` is one part of :class:`~spinbeam.physics.equations.RitzEquations`
+:class:`RitzOutputs` is one part of :class:`~spinbeam.physics.equations.BeamEquations`
 (``eom.outputs``), beside its external forcing (``eom.forcing``): it reads the equations'
 matrices, modes and drive and writes nothing back. The geometrically exact beam has its own
 (:class:`spinbeam.physics.reissner.ExactOutputs`), which replaces what the deformation
@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from spinbeam.core.signals import Context
-    from spinbeam.physics.equations import RitzEquations
+    from spinbeam.physics.equations import BeamEquations
 
 __all__ = ["RitzOutputs", "quadratic"]
 
@@ -40,7 +40,7 @@ class RitzOutputs:
         The equations whose outputs these are.
     """
 
-    def __init__(self, eom: RitzEquations) -> None:
+    def __init__(self, eom: BeamEquations) -> None:
         self.eom = eom
 
     def dissipation_power(self, ctx: Context) -> FloatArray | None:

@@ -56,17 +56,14 @@ from numpy.typing import NDArray
 
 from spinbeam.core.errors import ConfigError
 from spinbeam.core.registry import LOAD_TYPES
-from spinbeam.discretisation.eigen import Modes
 from spinbeam.discretisation.matrices import RitzMatrices, _gauss, assemble, field_maps
 from spinbeam.discretisation.steady import SteadySpin
-from spinbeam.physics.equations import RitzEquations
+from spinbeam.physics.equations import BeamEquations
 from spinbeam.physics.forcing import ExternalForcing
 from spinbeam.physics.outputs import RitzOutputs
 from spinbeam.solvers import kernel
 from spinbeam.solvers.driver import Status, Trajectory, integrate_states
 from spinbeam.solvers.implicit import CollocationStepper
-from spinbeam.solvers.linear import Oscillators
-from spinbeam.solvers.problem import ModalProblem
 
 if TYPE_CHECKING:
     from spinbeam.core.signals import Context
@@ -674,11 +671,13 @@ def _resampled(out: Trajectory, stepper: CollocationStepper, t_out: FloatArray) 
     return dataclasses.replace(out, t=np.array(t_out, dtype=float), y=u[:d], yd=u[d:])
 
 
-class ExactEquations(RitzEquations):
+class ExactEquations(BeamEquations):
     """The equations of one case with the geometrically exact beam (module docstring).
 
-    It reuses :class:`~spinbeam.physics.equations.RitzEquations`' linear model of the straight,
-    non-rotating beam (axial block included: ``mass``, ``stiffness``, the modes) and writes
+    It builds on :class:`~spinbeam.physics.equations.BeamEquations`, the linear model of the
+    straight, non-rotating beam (axial block included: ``mass``, ``stiffness``, the modes)
+    with its drive, forcing and outputs parts (its own :class:`ExactForcing` and
+    :class:`ExactOutputs`), as the small-deflection variants' equations do, and writes
     everything else exactly: :meth:`force` in the linear model's form, :meth:`residual` and
     :meth:`tangents` for the implicit stepper (:meth:`integrate`).
     """
@@ -689,8 +688,6 @@ class ExactEquations(RitzEquations):
 
     def __init__(self, matrices: ExactMatrices, variant: Any, case: Case) -> None:
         super().__init__(matrices, variant, case)
-        self.centrifugal = None
-        self.hub_inertia = False
         self.exact: ExactMatrices = matrices
         o = self.offset
         self._elastic_mass = np.ascontiguousarray(self.mass[o:, o:])
@@ -1360,10 +1357,3 @@ class ExactEquations(RitzEquations):
         static = np.linalg.solve(m.stiffness, m.coupling) * peak
         value = abs(float(m.rows["tip_deflection"] @ static))
         return max(value, 1e-9 * self.case.beam.length)
-
-    # ------------------------------------------------------------------ modal form
-    def _modal_problem(self, t_end: float) -> tuple[ModalProblem, Modes, Oscillators]:
-        raise TypeError(
-            "the geometrically exact variant has no modal problem for the exponential "
-            "integrator: it is integrated by its own implicit stepper (integrate())"
-        )

@@ -34,7 +34,7 @@ from spinbeam.inputs.case import MAX_TERMS, Case
 from spinbeam.inputs.config import load_config
 from spinbeam.outputs.results import SimulationResult
 from spinbeam.outputs.summary import peak_error, peak_step
-from spinbeam.physics.equations import CRITICAL_RATE_MARGIN, EquationsOfMotion, RitzEquations
+from spinbeam.physics.equations import CRITICAL_RATE_MARGIN, EquationsOfMotion
 from spinbeam.physics.residual import residual_vibration
 from spinbeam.solvers import (
     ETDRK4,
@@ -614,7 +614,7 @@ class SharedModels:
             eom.share_model(first)
             return eom
         eom = equations_of(case)
-        if type(eom) is RitzEquations:  # (a model with its own stepper is not shared)
+        if eom.variant.modal:  # (a model with its own stepper is not shared)
             self.models[key] = eom
             if self.limit is not None and len(self.models) > self.limit:
                 self.models.popitem(last=False)
