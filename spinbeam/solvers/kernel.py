@@ -126,6 +126,8 @@ class CompiledSolution:
     #: ``states_at(times)``: the states at other sorted output times from ``times[0] = 0``,
     #: from the recorded steps (those reached)
     states_at: Callable[[FloatArray], FloatArray] | None = field(default=None, repr=False)
+    #: the start times of the accepted steps (where the steps went: benchmarks/bench_steps.py)
+    step_starts: FloatArray | None = field(default=None, repr=False)
 
 
 #: Rows of the step record a staged problem starts with (it grows fourfold when full).
@@ -324,4 +326,5 @@ def integrate_compiled(
         seconds=time.perf_counter() - start,
         u_stop=u_stop,
         states_at=states_at if status == Status.OK else None,
+        step_starts=rec_t[:steps].copy(),
     )
