@@ -81,6 +81,10 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
+#: The implicit stepper's longest step: this fraction of the first elastic period (L-stable
+#: Radau IIA damps what its steps do not resolve).
+STEP_PERIOD_FRACTION = 8.0
+
 
 @dataclass(frozen=True, eq=False)
 class ExactMatrices(RitzMatrices):
@@ -1317,7 +1321,7 @@ class ExactEquations(BeamEquations):
             np.array(floors),
             rtol=sim.rtol,
             first=scale * 1e-3,
-            longest=period / 8.0,
+            longest=period / STEP_PERIOD_FRACTION,
         )
         with np.errstate(all="ignore"):
             out = integrate_states(
@@ -1337,6 +1341,7 @@ class ExactEquations(BeamEquations):
             **out.stats,
             "rejected": stepper.rejected,
             "newton_iterations": stepper.iterations,
+            "newton_matrices": stepper.jacobians,
             "newton_failures": stepper.newton_failures,
             "force_evaluations": stepper.evaluations,
             "modes": int(modes.omega.size),
