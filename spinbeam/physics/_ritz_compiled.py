@@ -10,6 +10,9 @@ where ``θ̇ = bᵀv`` under the torque drive (``b`` the hub row of the free-hub
 prescribed θ̇(t) under the velocity drive, ``s = xᵀA⁻x``, ``q = vᵀA⁻x`` with ``A⁻`` the
 deformation-dependent hub inertia in modal coordinates, and ``g_a`` the θ̇² part plus the
 applied torque M(t) along ``b`` (the hub row of ``(μ + eᵀAe)θ̈ + 2θ̇eᵀAė + cᵀë = M``).
+Where the effective inertia ``1 + s |b|²`` is below its floor
+(:data:`spinbeam.physics.equations.HUB_INERTIA_FLOOR`) the remainder is NaN: the equations
+are undefined there, and the run stops as diverged.
 
 The solver calls :func:`remainder` through the signature
 :data:`spinbeam.solvers._compiled.REMAINDER` with the data :func:`pack` lays out: it knows
@@ -46,6 +49,7 @@ def pack(
     hub: FloatArray,
     hub_norm: float,
     cdiag: FloatArray,
+    floor: float,
     rate: tuple[FloatArray, FloatArray],
     torque: tuple[FloatArray, FloatArray],
 ) -> tuple[FloatArray, NDArray[np.int64]]:
@@ -62,13 +66,16 @@ def pack(
         (N,): the modal ω², the hub row ``b``, the modal damping's diagonal.
     hub_norm
         ``|b|²``.
+    floor
+        The smallest effective hub inertia ``1 + s |b|²`` the equations hold for.
     rate, torque
         θ̇(t) and M(t) as piecewise-polynomial ``(breaks, table)`` (rows: the pieces, then
         the tail; ``inf`` breaks: none).
     """
     n = int(lam2.size)
     (rb, rt), (qb, qt) = rate, torque
-    head = [np.ravel(np.asarray(a, dtype=float)) for a in (kc, ainv, lam2, hub, [hub_norm], cdiag)]
+    parts = (kc, ainv, lam2, hub, [hub_norm], cdiag, [floor])
+    head = [np.ravel(np.asarray(a, dtype=float)) for a in parts]
     size = sum(a.size for a in head)
     ints = np.zeros(_INTS, dtype=np.int64)
     ints[:4] = n, free_hub, has_rate, full
@@ -110,6 +117,7 @@ def remainder(t, u, g, real, ints, work):
     lam2, hub = 2 * n * n, 2 * n * n + n
     hub_norm = real[2 * n * n + 2 * n]
     cdiag = 2 * n * n + 2 * n + 1
+    floor = real[2 * n * n + 3 * n + 1]
     if free_hub:
         rate = 0.0
         for k in range(n):
@@ -138,6 +146,7 @@ def remainder(t, u, g, real, ints, work):
             b = real[hub + k]
             total = g[k] + (torque - 2.0 * rate * q) * b
             num += b * (total - real[lam2 + k] * u[k] - real[cdiag + k] * u[n + k])
-        accel = num / (1.0 + s * hub_norm)
+        margin = 1.0 + s * hub_norm  # the effective hub inertia over the undeformed one
+        accel = num / margin if margin >= floor else math.nan
         for k in range(n):
             g[k] -= (2.0 * rate * q + s * accel) * real[hub + k]

@@ -57,6 +57,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CRITICAL_RATE_MARGIN",
+    "HUB_INERTIA_FLOOR",
     "BeamEquations",
     "EquationsOfMotion",
     "RitzEquations",
@@ -71,8 +72,19 @@ __all__ = [
 #: critical rate to a non-finite state in 0.07 ms, four fifths of the run's 43 000 steps).
 #: Stopping here gives the same status and the same explanation, for a fifth of the work.
 #: Not for ``full``: there a runaway rate follows the collapse of the hub's effective inertia,
-#: and the run goes on to the deformation that shows it, which its message names.
+#: and the run goes on to the deformation that shows it, which its message names (and which
+#: :data:`HUB_INERTIA_FLOOR` stops).
 CRITICAL_RATE_MARGIN = 4.0
+
+#: Under the torque drive the ``full`` variant's hub equation ``(μ + eᵀAe)θ̈ + … = M`` is
+#: singular where the deformation-dependent inertia, a second-order expansion, cancels the
+#: hub's: its remainder is undefined (non-finite, so the run stops as diverged) once the
+#: effective inertia ``1 + s (M₀⁻¹)₀₀`` has fallen below this fraction of its undeformed
+#: value. θ̈ is then amplified a thousandfold, long past where the expansion holds; the
+#: integration would take steps shorter and shorter as it went on (the paper's beam under a
+#: 0.02 s torque slew: 544 steps to here, then 522 000 more, nine seconds, until the state
+#: became non-finite, with the same explanation).
+HUB_INERTIA_FLOOR = 1e-3
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -796,7 +808,7 @@ class RitzRemainder:
         real, ints = _ritz_compiled.pack(
             free_hub=self.free_hub, has_rate=has_rate, full=full,
             kc=self.kc[0], ainv=self.ainv[0], lam2=self.lam[:, 0], hub=self.hub[:, 0],
-            hub_norm=float(self.hub_norm[0]), cdiag=cdiag,
+            hub_norm=float(self.hub_norm[0]), cdiag=cdiag, floor=HUB_INERTIA_FLOOR,
             rate=table(self.rate_poly), torque=table(self.torque_poly),
         )  # fmt: skip
         return CompiledRemainder(_ritz_compiled.remainder, real, ints)
@@ -846,7 +858,11 @@ class RitzRemainder:
             if self.cdamp is not None:
                 accel_rhs = accel_rhs - mat(self.cdamp, v)
             norm = self.hub_norm if single else self.hub_norm[cases]
-            accel = np.sum(hub * accel_rhs, axis=0) / (1.0 + s * norm)
+            margin = 1.0 + s * norm  # the effective hub inertia over the undeformed one
+            with np.errstate(divide="ignore", invalid="ignore"):
+                accel = np.where(
+                    margin >= HUB_INERTIA_FLOOR, np.sum(hub * accel_rhs, axis=0) / margin, np.nan
+                )
             g = g - 2.0 * rate * q * hub - (s * accel) * hub
         out = np.concatenate([np.zeros_like(g), g])
         if self.inverse is not None:
