@@ -13,6 +13,10 @@ LAPACK's LU from SciPy's Cython interface. ``tests/test_large_deflection.py`` pi
 to the NumPy reference for both drives, and the compiled iteration to the NumPy loop (the same
 steps and the same response to rounding). Their point is the per-call cost: the NumPy versions
 make some 30 small array calls each, and the implicit stepper calls them 5 to 9 times per step.
+The tangents and Newton's matrix are compiled with the solver's floating-point licence
+(:data:`spinbeam.solvers._compiled.FAST_MATH`: sums reassociated, so that their quadrature
+loops vectorise, twice as fast): they steer Newton's iteration and never enter its answer,
+which the residual, compiled without it, decides.
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ import math
 import numba
 import numpy as np
 from numba.extending import get_cython_function_address
+
+from spinbeam.solvers._compiled import FAST_MATH
 
 __all__ = ["COMPILE_SECONDS", "collocation", "lapack", "velocity_residual", "velocity_tangents"]
 
@@ -90,7 +96,7 @@ def velocity_residual(
                 out[n + k, s] += psi_map[k, q] * moment
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FAST_MATH)  # Newton's matrix only
 def velocity_tangents(
     bend, skew, trans, dw_map, psi_map, dpsi_map, wq, ea, kga, n, ys, rate, accel, out,
 ):  # fmt: skip
@@ -201,7 +207,7 @@ def _residual(model, free_hub, ys, vs, acc, rate, accel, torque, out):
         out[0, s] = (mu + delta) * theta_ddot + hub - torque[s]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FAST_MATH)  # Newton's matrix only
 def _tangents(model, free_hub, ys, vs, acc, rate, accel, m_j, k_t, c_t):
     """``(M_J, K_T, C_T)`` of every stage, each (s, d, d): the derivatives of
     :func:`_residual` with respect to ``ÿ``, ``y`` and ``ẏ``
@@ -276,7 +282,7 @@ def _hub_mass(model, ys, m_j):
         m_j[s, 0, 0] += delta
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FAST_MATH)  # Newton's matrix only
 def _newton_matrix(m_j, k_t, c_t, a, abar, h, jac):
     """``δᵢⱼ M_J(i) + h² āᵢⱼ K_T(i) + h aᵢⱼ C_T(i)``, stage i's tangents in block row i,
     written transposed: the C-ordered ``jac`` is the matrix in LAPACK's column order."""
