@@ -14,6 +14,7 @@ used is half a unit in the last digit printed.
 from __future__ import annotations
 
 import argparse
+import math
 import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
@@ -42,7 +43,7 @@ from spinbeam.inputs.config import load_config
 from spinbeam.inputs.presets import paper_beam, preset
 from spinbeam.outputs.io import write_text
 from spinbeam.outputs.plotting import figure, save_figure
-from spinbeam.simulation.simulate import simulate
+from spinbeam.simulation.simulate import equations_of, simulate
 
 WRIGHT = SOURCES["wright1982"].short()
 HAMZA = SOURCES["hamza2004"].short()
@@ -60,6 +61,9 @@ class Comparison:
     ours: float
     tolerance: float  # absolute
     source: str
+    #: the relative rounding error of ``ours`` where it limits the digits (the Ritz
+    #: eigenproblem of a slender Timoshenko beam); 0: printed to 9 digits
+    rounding: float = 0.0
 
     @property
     def error(self) -> float:
@@ -112,12 +116,25 @@ def _rows(
     tolerance: float,
     source: str,
     relative: bool = False,
+    rounding: Iterable[float] | None = None,
 ) -> list[Comparison]:
     out = []
+    ours = list(ours)
+    errors = [0.0] * len(ours) if rounding is None else [float(e) for e in rounding]
     for k, (r, o) in enumerate(zip(reference, ours, strict=True)):
         tol = tolerance * abs(r) if relative else tolerance
-        out.append(Comparison(f"{label}, mode {k + 1}", float(r), float(o), tol, source))
+        out.append(Comparison(f"{label}, mode {k + 1}", float(r), float(o), tol, source, errors[k]))
     return out
+
+
+def _rounding(case: Case, count: int) -> np.ndarray:
+    """The relative rounding error of the first ``count`` clamped Ritz frequencies of
+    ``case``, as spinbeam estimates it with the modes (half that of ω²)."""
+    modes = equations_of(case).modes()
+    elastic = modes.eigenvalues > 0.0
+    if modes.rounding is None:
+        return np.zeros(count)
+    return 0.5 * np.asarray(modes.rounding)[elastic][:count]
 
 
 # ---------------------------------------------------------------------------- cases
@@ -314,14 +331,18 @@ def paper_beams() -> Section:
         ritz = natural_frequencies(case, count=3).frequencies
         coll = rotating_frequencies(beam, tip=tip, count=3)
         src = "exact (frequency equation, 3 decimals)"
-        rows += _rows(f"h = {h:g} m, Ritz", ref, ritz, 6e-4, src) + _rows(
+        rounding = _rounding(case, 3)
+        rows += _rows(f"h = {h:g} m, Ritz", ref, ritz, 6e-4, src, rounding=rounding) + _rows(
             f"h = {h:g} m, collocation", ref, coll, 6e-4, src
         )
     return Section(
         "The paper's Table 1 beams",
         "Non-rotating frequencies (rad/s) of the Timoshenko beam clamped at the "
         "hub, with tip mass and tip rotary inertia; 12 Legendre terms (the "
-        "default).",
+        "default). For the slender beams rounding limits the Ritz eigenproblem (shear "
+        "stiffness κGA dwarfs bending EI/L²): their Ritz values and differences are printed "
+        "to the digits that the rounding estimate spinbeam computes with the modes leaves "
+        "(the same estimate behind its accuracy note).",
         rows,
     )
 
@@ -646,8 +667,22 @@ SLOW_CASES: list[Callable[[], Section]] = [large_deflection]
 
 
 # ---------------------------------------------------------------------------- output
-def _fmt(x: float) -> str:
-    return f"{x:.9g}"
+def _fmt(x: float, rounding: float = 0.0) -> str:
+    """``x`` to 9 significant digits, or to those its relative ``rounding`` leaves."""
+    if rounding <= 0.0 or x == 0.0:
+        return f"{x:.9g}"
+    digits = int(np.clip(math.floor(-math.log10(2.0 * rounding)), 3, 9))
+    return f"{x:.{digits}g}"
+
+
+def _fmt_error(r: Comparison) -> str:
+    """The difference to two digits, or, where rounding limits ``ours``, to the decimals
+    that leaves (ten times its rounding error)."""
+    if r.rounding <= 0.0:
+        return f"{r.error:.1e}"
+    spread = 10.0 * r.rounding * abs(r.ours)
+    decimals = max(0, -math.floor(math.log10(spread)))
+    return f"{r.error:.{decimals}f}"
 
 
 def _sources() -> list[str]:
@@ -705,8 +740,8 @@ def build_gallery(out: Path, figures: bool = True) -> str:
             ]
             for r in section.rows:
                 lines.append(
-                    f"| {r.label} | {_fmt(r.reference)} | {_fmt(r.ours)} | "
-                    f"{r.error:.1e} | {r.tolerance:.0e} | {r.source} |"
+                    f"| {r.label} | {_fmt(r.reference)} | {_fmt(r.ours, r.rounding)} | "
+                    f"{_fmt_error(r)} | {r.tolerance:.0e} | {r.source} |"
                 )
             worst = max(abs(r.error) / r.tolerance if r.tolerance else 0.0 for r in section.rows)
             lines += [

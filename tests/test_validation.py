@@ -60,6 +60,15 @@ _SUMMARY = re.compile(
 )
 
 
+def _row_value(line: str) -> float:
+    """The larger of a comparison row's reference and spinbeam value (1 for other lines)."""
+    cells = [c.strip() for c in line.split("|")]
+    try:
+        return max(abs(float(cells[2])), abs(float(cells[3])), 1.0)
+    except (IndexError, ValueError):
+        return 1.0
+
+
 @pytest.mark.slow
 def test_committed_gallery_is_current(tmp_path):
     # docs/validation.md is generated, not typed: regenerate with
@@ -83,5 +92,8 @@ def test_committed_gallery_is_current(tmp_path):
             assert float(former[2]) <= 1.0 and float(summary[2]) <= 1.0, (old, new)
             continue
         # a difference column carries the rounding of the value it is taken from: 1e-8 of
-        # the value (the exact tables' tolerance is 5e-8) on top of the last printed digit
-        assert_printed_equal(old, new, relative=1e-5 if loose else 0.0, absolute=1e-8)
+        # the row's value (the exact tables' tolerance is 5e-8; a free hub of 1e9 kg m²
+        # moves a frequency of 1443 rad/s by 4e-8 between OpenBLAS kernels) on top of the
+        # last printed digit
+        scale = _row_value(old)
+        assert_printed_equal(old, new, relative=1e-5 if loose else 0.0, absolute=1e-8 * scale)
