@@ -34,7 +34,10 @@ def test_modal_remainder_is_the_projection_of_the_physical_remainder(variant, dr
     n = phi.shape[1]
     rng = np.random.default_rng(7)
     for t in (0.013, 0.05, 0.2):
-        x = rng.normal(size=n) * 1e-2
+        # modal amplitudes of 1e-3: the full variant's effective hub inertia falls to 0.5 of
+        # its undeformed value, far into its nonlinear terms (at 1e-2 it would be negative,
+        # a state its equations do not describe: the run stops before, HUB_INERTIA_FLOOR)
+        x = rng.normal(size=n) * 1e-3
         v = rng.normal(size=n)
         f = eom.force(t, phi @ x, phi @ v) - _known(eom, t)
         expected = np.concatenate([np.zeros(n), phi.T @ f])
@@ -42,6 +45,7 @@ def test_modal_remainder_is_the_projection_of_the_physical_remainder(variant, dr
             assert np.abs(expected).max() <= 1e-12 * (1 + np.abs(phi.T @ _known(eom, t)).max())
             continue
         got = problem.remainder.evaluate(np.array([t]), np.concatenate([x, v])[:, None], [0])
+        assert np.all(np.isfinite(got))
         assert got[:, 0] == pytest.approx(expected, rel=1e-10, abs=1e-10 * np.abs(f).max())
 
 
@@ -56,11 +60,14 @@ def test_a_stacked_remainder_evaluates_each_case_as_its_own(drive):
     stacked = RitzRemainder.stack(parts)
     n = parts[0].kc.shape[1]
     rng = np.random.default_rng(3)
-    u = rng.normal(size=(2 * n, 4)) * np.concatenate([np.full(n, 1e-2), np.ones(n)])[:, None]
+    # amplitudes at which the full variant's hub inertia stays positive (0.73 of its
+    # undeformed value for the full case; see above)
+    u = rng.normal(size=(2 * n, 4)) * np.concatenate([np.full(n, 5e-4), np.ones(n)])[:, None]
     t = np.array([0.02, 0.03, 0.07, 0.2])
     got = stacked.evaluate(t, u, np.arange(4))
     for b, single in enumerate(singles):
         alone = single.evaluate(t[b : b + 1], u[:, b : b + 1], np.array([0]))
+        assert np.all(np.isfinite(alone))
         assert got[:, b] == pytest.approx(alone[:, 0], rel=1e-12, abs=1e-14)
 
 
