@@ -81,3 +81,35 @@ def test_summary_reports_peaks_and_residual_frequency(result):
     # the residual vibration after a velocity maneuver is the clamped first mode
     assert s["residual_frequency_rad_s"] == pytest.approx(299.087, rel=1e-3)
     assert s["peak_tip_deflection_after"] < s["peak_tip_deflection_during"]
+
+
+def test_signals_are_computed_when_first_read_and_the_same_in_any_order():
+    """``run`` computes a signal when it is first read, not before (a script that reads the
+    tip deflection never pays for the energy); the values do not depend on the order in
+    which they are read (under the torque drive θ̈ can come from the hub row alone or with
+    ë), and a pickled result carries every signal."""
+    import pickle
+
+    from spinbeam.core.signals import SIGNALS, Signal, register
+
+    calls = []
+    register(Signal("counted_tip", "m", "the tip deflection, counted",
+                    compute=lambda ctx: calls.append(1) or ctx.get("tip_deflection")))  # fmt: skip
+    try:
+        config = {"preset": "paper-hL0.10", "model": {"drive": "torque"}}
+        first = spinbeam.run(config)
+        assert calls == []  # not computed by the run
+        assert first.tip_deflection.size == first.t.size and calls == []
+        assert np.array_equal(first.counted_tip, first.tip_deflection) and calls == [1]
+        forward = {name: np.array(first.signals[name]) for name in first.signals}
+        assert calls == [1]  # computed once
+        second = spinbeam.run(config)
+        backward = {name: np.array(second.signals[name]) for name in reversed(list(SIGNALS))
+                    if name in second.signals}  # fmt: skip
+        assert forward.keys() == backward.keys() and "theta_ddot" in forward
+        for name, value in forward.items():
+            assert np.array_equal(value, backward[name]), name
+        copy = pickle.loads(pickle.dumps(spinbeam.run(config)))
+        assert isinstance(copy.signals, dict) and copy.signals.keys() == forward.keys()
+    finally:
+        SIGNALS.pop("counted_tip", None)

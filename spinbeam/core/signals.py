@@ -24,7 +24,7 @@ Examples
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -36,6 +36,7 @@ from spinbeam.core.errors import ConfigError
 __all__ = [
     "SIGNALS",
     "Context",
+    "LazySignals",
     "Signal",
     "SignalSource",
     "check_signal_names",
@@ -189,19 +190,23 @@ class Context:
     hub_acceleration: Callable[[], FloatArray | None] | None = None
     modal: tuple[FloatArray, FloatArray] | None = None
     cache: dict[str, FloatArray | None] = field(default_factory=dict)
+    _solved_theta_ddot: FloatArray | None = field(default=None, init=False, repr=False)
 
     def _solve(self) -> None:
         assert self.accelerations is not None, "Context needs accelerations"
-        theta_ddot, self.e_ddot_given = self.accelerations()
-        if self.theta_ddot_given is None:
-            self.theta_ddot_given = theta_ddot
+        self._solved_theta_ddot, self.e_ddot_given = self.accelerations()
 
     @property
     def theta_ddot(self) -> FloatArray:
+        # the same θ̈ whichever signal asks first: a free hub's from ``hub_acceleration``
+        # (without ë) when it gives one, else the one solved with ë
         if self.theta_ddot_given is None and self.hub_acceleration is not None:
-            self.theta_ddot_given = self.hub_acceleration()  # a free hub's, without ë
+            self.theta_ddot_given = self.hub_acceleration()
+            self.hub_acceleration = None  # asked once
         if self.theta_ddot_given is None:  # solved with ë
-            self._solve()
+            if self._solved_theta_ddot is None:
+                self._solve()
+            self.theta_ddot_given = self._solved_theta_ddot
         assert self.theta_ddot_given is not None
         return self.theta_ddot_given
 
@@ -231,6 +236,49 @@ class Context:
             if value is not None:
                 out[name] = value
         return out
+
+
+class LazySignals(Mapping[str, FloatArray]):
+    """A run's signals, each computed from its :class:`Context` when first read.
+
+    ``signals["energy"]``, ``"energy" in signals`` and ``result.energy`` compute that signal
+    (and what it reads) only; iterating, ``len`` and copying compute every signal that
+    applies, in registry order, as an eager run would. The values do not depend on the
+    order of access (the context's accelerations are solved the same way whichever signal
+    asks first). Non-finite states give NaN without numpy's warnings, as during the run.
+    Pickled, it is the plain dictionary of every signal.
+    """
+
+    def __init__(self, ctx: Context) -> None:
+        self._ctx = ctx
+        self._every: dict[str, FloatArray] | None = None
+
+    def __getitem__(self, name: str) -> FloatArray:
+        if name not in SIGNALS:
+            raise KeyError(name)
+        with np.errstate(all="ignore"):
+            value = self._ctx.get(name)
+        if value is None:
+            raise KeyError(name)
+        return value
+
+    def _all(self) -> dict[str, FloatArray]:
+        if self._every is None:
+            with np.errstate(all="ignore"):
+                self._every = self._ctx.all()
+        return self._every
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._all())
+
+    def __len__(self) -> int:
+        return len(self._all())
+
+    def __repr__(self) -> str:
+        return f"LazySignals({list(self._all())})"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (dict, (self._all(),))
 
 
 def cumulative(t: FloatArray, power: FloatArray) -> FloatArray:

@@ -84,7 +84,10 @@ class SimulationResult:
     t
         The output times (s).
     signals
-        Signal name → array over ``t``, in registry order.
+        Signal name → array over ``t``, in registry order. From :func:`spinbeam.run` a
+        :class:`~spinbeam.core.signals.LazySignals`: each signal is computed when first
+        read (a script that reads the tip deflection does not pay for the energy), all of
+        them when iterated or saved.
     coordinates, coordinate_rates
         Elastic coordinates ``e(t)`` and ``ė(t)``, shape ``(len(t), N)``.
     case
@@ -113,7 +116,7 @@ class SimulationResult:
     """
 
     t: FloatArray
-    signals: dict[str, FloatArray]
+    signals: Mapping[str, FloatArray]
     coordinates: FloatArray
     coordinate_rates: FloatArray
     case: Case | None = None

@@ -11,6 +11,7 @@ import collections
 import dataclasses
 import math
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,7 +28,7 @@ from spinbeam.core.errors import (
     SmallDeflectionWarning,
 )
 from spinbeam.core.registry import VARIANTS
-from spinbeam.core.signals import Context
+from spinbeam.core.signals import Context, LazySignals
 from spinbeam.discretisation.eigen import check_rounding, generalized_modes
 from spinbeam.discretisation.steady import spin_stiffness
 from spinbeam.inputs.case import MAX_TERMS, Case
@@ -309,8 +310,9 @@ def finish(
         ),
         modal=None if modal is None else (modal[1], modal[2]),
     )
+    values: Mapping[str, Any]
     if signals is None:
-        values = ctx.all()
+        values = LazySignals(ctx)  # each computed when first read
     else:
         values = {}
         for name in signals:
