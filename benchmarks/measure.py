@@ -209,6 +209,19 @@ def suite() -> dict[str, Any]:
     return {"seconds": time.perf_counter() - start}
 
 
+def _cpu() -> str:
+    """The processor's model name: ratios against NumPy-bound code such as the v0.1
+    integrator differ by half from one processor to another (2026-12-18 and -23: 164× and
+    109× for the same code)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return " ".join(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "?"
+
+
 def _host() -> dict[str, Any]:
     import numba
     import numpy
@@ -218,6 +231,7 @@ def _host() -> dict[str, Any]:
 
     return {
         "date": dt.date.today().isoformat(),
+        "cpu": _cpu(),
         "cores": len(os.sched_getaffinity(0))
         if hasattr(os, "sched_getaffinity")
         else os.cpu_count(),
@@ -248,8 +262,9 @@ def table(data: dict[str, Any]) -> str:
     def row(what: str, value: str, key: str) -> None:
         host = data.get(key, {}).get("host", {})
         where = (
-            f"{host.get('date', '?')}, {host.get('cores', '?')} cores, "
-            f"numba {host.get('numba', '?')}"
+            f"{host.get('date', '?')}, {host.get('cores', '?')} cores"
+            + (f" of {host['cpu']}" if host.get("cpu") else "")
+            + f", numba {host.get('numba', '?')}"
         )
         lines.append(f"| {what} | {value} | {where} |")
 
