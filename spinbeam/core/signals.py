@@ -247,13 +247,19 @@ class LazySignals(Mapping[str, FloatArray]):
     order of access (the context's accelerations are solved the same way whichever signal
     asks first). Non-finite states give NaN without numpy's warnings, as during the run.
     Pickled, it is the plain dictionary of every signal.
+
+    Until every signal has been computed it keeps the context, and with it the run's
+    states (under the torque drive a copy the size of the coordinates and their rates);
+    once they all have been, it keeps only the signals.
     """
 
     def __init__(self, ctx: Context) -> None:
-        self._ctx = ctx
+        self._ctx: Context | None = ctx
         self._every: dict[str, FloatArray] | None = None
 
     def __getitem__(self, name: str) -> FloatArray:
+        if self._every is not None or self._ctx is None:
+            return self._all()[name]
         if name not in SIGNALS:
             raise KeyError(name)
         with np.errstate(all="ignore"):
@@ -264,8 +270,10 @@ class LazySignals(Mapping[str, FloatArray]):
 
     def _all(self) -> dict[str, FloatArray]:
         if self._every is None:
+            assert self._ctx is not None
             with np.errstate(all="ignore"):
                 self._every = self._ctx.all()
+            self._ctx = None  # the states are no longer needed
         return self._every
 
     def __iter__(self) -> Iterator[str]:
