@@ -9,6 +9,7 @@ import math
 import subprocess
 import sys
 import textwrap
+import warnings
 
 import numpy as np
 import pytest
@@ -71,6 +72,19 @@ def _both(monkeypatch, config):
     monkeypatch.setenv("SPINBEAM_COMPILED", "1")
     compiled = spinbeam.run(config)
     return reference, compiled
+
+
+def _integrated_both(monkeypatch, case):
+    """``[(equations, trajectory)]`` of ``case`` integrated on the reference path, then on
+    the compiled one (the integrator's own output, before the signals)."""
+    from spinbeam.simulation.simulate import equations_of, integrate_case
+
+    runs = []
+    for flag in ("0", "1"):
+        monkeypatch.setenv("SPINBEAM_COMPILED", flag)
+        eom = equations_of(case)
+        runs.append((eom, integrate_case(case, eom)))
+    return runs
 
 
 @pytest.mark.parametrize("variant", ["linear", "softening", "paper", "full"])
@@ -161,10 +175,7 @@ def test_both_paths_hand_the_diagnosis_the_state_where_a_run_stopped(monkeypatch
          "maneuver": {"duration": 0.02}}
     )  # fmt: skip
     stops = []
-    for flag in ("0", "1"):
-        monkeypatch.setenv("SPINBEAM_COMPILED", flag)
-        eom = equations_of(case)
-        out = integrate_case(case, eom)
+    for _eom, out in _integrated_both(monkeypatch, case):
         assert out.status == "diverged" and out.y_stop is not None
         assert out.t_stop > out.t[-1]  # it stopped between outputs
         assert out.y_stop[0] > out.y[0, -1] > 0.0  # the hub angle went on past the output
@@ -173,6 +184,36 @@ def test_both_paths_hand_the_diagnosis_the_state_where_a_run_stopped(monkeypatch
     # a run that did not diverge carries no stop state
     calm = load_config("paper-hL0.05")
     assert integrate_case(calm, equations_of(calm)).y_stop is None
+
+
+def test_the_full_hub_inertias_collapse_stops_the_run_at_its_floor_on_both_paths(monkeypatch):
+    # the paper's beam under a 0.02 s torque slew on `full`: the deformation-dependent
+    # inertia cancels the hub's at 1.35 ms. The run stops once the effective inertia is below
+    # HUB_INERTIA_FLOOR of its undeformed value (a few hundred steps), where it went on for
+    # 522 000 steps until the state became non-finite; the same on both paths
+    from spinbeam.inputs.config import load_config
+    from spinbeam.physics.equations import HUB_INERTIA_FLOOR
+
+    case = load_config(
+        {"preset": "paper-hL0.10", "model": {"variant": "full", "drive": "torque"},
+         "maneuver": {"duration": 0.02}}
+    )  # fmt: skip
+    runs = []
+    for eom, out in _integrated_both(monkeypatch, case):
+        assert out.status == "diverged" and out.stats["steps"] < 2000
+        margin = eom.diagnose(out.y_stop[:, None])["hub_inertia_margin"]
+        # the last accepted state is just above the floor (its next step's stages below)
+        assert HUB_INERTIA_FLOOR <= margin < 10 * HUB_INERTIA_FLOOR
+        runs.append(out)
+    assert runs[0].t_stop == pytest.approx(runs[1].t_stop, rel=1e-6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spinbeam.SpinbeamWarning)
+        result = spinbeam.run(case)
+    assert result.status == "diverged"
+    assert "the hub's effective inertia fell to 0.001 of its undeformed value" in result.message
+    # the output stops at the last grid row the run reached
+    assert result.t[-1] <= runs[1].t_stop < result.t[-1] + (result.t[1] - result.t[0])
+    assert 0.00134 < runs[1].t_stop <= 0.00136
 
 
 def test_problems_the_kernel_cannot_take_fall_back_to_the_reference(monkeypatch):
@@ -209,7 +250,6 @@ def test_a_remainder_in_python_is_called_back_from_the_kernel(monkeypatch, confi
     called back from the compiled kernel in Python: the same steps and states as the
     reference path."""
     from spinbeam.inputs.config import load_config
-    from spinbeam.simulation.simulate import equations_of, integrate_case
 
     law = config.pop("control", None)
     case = load_config(config)
@@ -217,11 +257,7 @@ def test_a_remainder_in_python_is_called_back_from_the_kernel(monkeypatch, confi
         import dataclasses
 
         case = dataclasses.replace(case, control=spinbeam.Control(**law))
-    outs = {}
-    for flag in ("0", "1"):
-        monkeypatch.setenv("SPINBEAM_COMPILED", flag)
-        outs[flag] = integrate_case(case, equations_of(case))
-    reference, compiled = outs["0"], outs["1"]
+    (_e0, reference), (_e1, compiled) = _integrated_both(monkeypatch, case)
     assert compiled.stats["method"] == "etd (compiled)" and reference.stats["method"] == "etd"
     assert compiled.stats["steps"] == reference.stats["steps"]
     scale = np.max(np.abs(reference.y))

@@ -209,40 +209,6 @@ def test_a_runaway_free_hub_stops_at_four_times_the_critical_rate():
     assert "the hub's effective inertia fell to" in collapsed.message
 
 
-def test_the_full_hub_inertias_collapse_stops_the_run_at_its_floor_on_both_paths(monkeypatch):
-    # the paper's beam under a 0.02 s torque slew on `full`: the deformation-dependent
-    # inertia cancels the hub's at 1.35 ms. The run stops once the effective inertia is below
-    # HUB_INERTIA_FLOOR of its undeformed value (a few hundred steps), where it went on for
-    # 522 000 steps until the state became non-finite; the same on both paths
-    from spinbeam.inputs.config import load_config
-    from spinbeam.physics.equations import HUB_INERTIA_FLOOR
-    from spinbeam.simulation.simulate import equations_of, integrate_case
-
-    case = load_config(
-        {"preset": "paper-hL0.10", "model": {"variant": "full", "drive": "torque"},
-         "maneuver": {"duration": 0.02}}
-    )  # fmt: skip
-    runs = []
-    for flag in ("0", "1"):
-        monkeypatch.setenv("SPINBEAM_COMPILED", flag)
-        eom = equations_of(case)
-        out = integrate_case(case, eom)
-        assert out.status == "diverged" and out.stats["steps"] < 2000
-        margin = eom.diagnose(out.y_stop[:, None])["hub_inertia_margin"]
-        # the last accepted state is just above the floor (its next step's stages below)
-        assert HUB_INERTIA_FLOOR <= margin < 10 * HUB_INERTIA_FLOOR
-        runs.append(out)
-    assert runs[0].t_stop == pytest.approx(runs[1].t_stop, rel=1e-6)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", spinbeam.SpinbeamWarning)
-        result = spinbeam.run(case)
-    assert result.status == "diverged"
-    assert "the hub's effective inertia fell to 0.001 of its undeformed value" in result.message
-    # the output stops at the last grid row the run reached
-    assert result.t[-1] <= runs[1].t_stop < result.t[-1] + (result.t[1] - result.t[0])
-    assert 0.00134 < runs[1].t_stop <= 0.00136
-
-
 @pytest.mark.parametrize(
     "model",
     [
