@@ -326,5 +326,5 @@ def integrate_compiled(
         seconds=time.perf_counter() - start,
         u_stop=u_stop,
         states_at=states_at if status == Status.OK else None,
-        step_starts=rec_t[:steps].copy(),
+        step_starts=rec_t[:steps],  # a view: the record is not reused
     )
