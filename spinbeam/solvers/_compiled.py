@@ -31,6 +31,12 @@ from spinbeam.solvers import rules
 
 _SMALL = 1.5
 _TERMS = 26
+#: ``|sλ|`` below which the dense output takes φ_j from a Taylor series; above it from
+#: ``e^{sλ}`` upwards, which there loses at most a few units in the 14th digit of φ₃ (the
+#: outputs are not fed back into the steps, which use :data:`_SMALL`).
+_DENSE_SMALL = 0.5
+#: Step lengths whose ``e^{−λh}`` the dense output keeps (the ladder's sizes repeat).
+_BACK_SLOTS = 16
 
 OK, DIVERGED, NONFINITE, STEP_LIMIT, GUARDED, FULL = 0, 1, 2, 3, 4, 9
 
@@ -635,7 +641,7 @@ def _taylor_radii(top, fact):
 
 @numba.njit(cache=True)
 def _phis_short(z, top, terms, inv_fact, out):
-    """φ_0(z) … φ_top(z) by a Taylor series of ``terms`` terms (``|z|`` < _SMALL); ``inv_fact``
+    """φ_0(z) … φ_top(z) by a Taylor series of ``terms`` terms (``|z|`` < 1.5); ``inv_fact``
     holds 1/k! (the same numbers as dividing here, without the divisions)."""
     phi = complex(inv_fact[top + terms])
     for m in range(terms - 1, -1, -1):
@@ -646,7 +652,7 @@ def _phis_short(z, top, terms, inv_fact, out):
         out[j - 1] = phi
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=_FAST)
 def dense(
     omega, zeta, fvec, pdeg, top, rec_t, rec_h, rec_u, rec_staged, rec_c, rec_tay,
     index, offset, out, first,
@@ -658,9 +664,10 @@ def dense(
     ``u(s) = φ_0 u_i + Σ_j s^j φ_j V_j`` with ``V_j`` the forcing's Taylor coefficients and
     the remainder's stage combinations (weights 1, 1/h, 2/h² for j = 1, 2, 3), formed once
     per step. ``e^{sλ}`` is advanced along equally spaced outputs of a step by one complex
-    multiplication per mode, ``e^{λ(s+δ)} = e^{λs} e^{λδ}`` (recomputed exactly every 256
-    outputs); the φ_j follow from it by their recurrence, or, for ``|sλ|`` < 1.5, from a Taylor
-    series with as many terms as ``|sλ|`` needs.
+    multiplication per mode, ``e^{λ(s+δ)} = e^{λs} e^{λδ}``, and into the next step by
+    ``e^{−λh}`` too, kept per step length (recomputed exactly every 256 outputs); the φ_j
+    follow from it by their recurrence, or, for ``|sλ|`` < :data:`_DENSE_SMALL`, from a
+    Taylor series with as many terms as ``|sλ|`` needs.
     """
     n = omega.size
     nf = fvec.shape[0]
@@ -688,6 +695,9 @@ def dense(
     ecur = np.empty(n, np.complex128)
     estep = np.empty(n, np.complex128)
     eback = np.zeros(n, np.complex128)
+    back_h = np.full(_BACK_SLOTS, -1.0)
+    back_e = np.zeros((_BACK_SLOTS, n), np.complex128)
+    back_next = 0
     back_length = -1.0
     prev_step = -1
     prev_s = 0.0
@@ -742,16 +752,33 @@ def dense(
             elif i == prev_step + 1:
                 length = rec_t[i] - rec_t[prev_step]
                 if abs(s + length - prev_s - delta) <= 1e-9 * delta:
-                    if length != back_length:
-                        back_length = length
+                    # e^{−λ length} = e^{−λh} (1 − λε): h the step's size, ε = length − h
+                    # the rounding of t + h (|λε| < 1e-10, so the product is exact to it)
+                    hb = rec_h[prev_step]
+                    eps = length - hb
+                    if abs(eps) > 1e-12 * hb:
+                        hb = length
+                        eps = 0.0
+                    if hb != back_length:
+                        back_length = hb
+                        slot = -1
+                        for q in range(_BACK_SLOTS):
+                            if back_h[q] == hb:
+                                slot = q
+                        if slot < 0:
+                            slot = back_next
+                            back_next = (back_next + 1) % _BACK_SLOTS
+                            back_h[slot] = hb
+                            for k in range(n):
+                                if -lam[k].real * hb <= 30.0:
+                                    back_e[slot, k] = np.exp(-hb * lam[k])
+                                else:
+                                    back_e[slot, k] = 0.0  # marks: exact
                         for k in range(n):
-                            if -lam[k].real * length <= 30.0:
-                                eback[k] = np.exp(-length * lam[k])
-                            else:
-                                eback[k] = 0.0  # marks: exact
+                            eback[k] = back_e[slot, k]
                     for k in range(n):
                         if eback[k] != 0.0:
-                            ecur[k] = ecur[k] * estep[k] * eback[k]
+                            ecur[k] = ecur[k] * estep[k] * eback[k] * (1.0 - eps * lam[k])
                         else:
                             ecur[k] = np.exp(s * lam[k])
                     advanced = True
@@ -796,7 +823,7 @@ def dense(
             if az == 0.0:
                 for j in range(need + 1):
                     work[j] = inv_fact[j]
-            elif az < _SMALL:
+            elif az < _DENSE_SMALL:
                 terms = 1
                 while terms < _TERMS and radii[terms] < az:
                     terms += 1
