@@ -10,6 +10,7 @@ import subprocess
 import sys
 import textwrap
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -272,6 +273,22 @@ def test_an_error_in_a_python_remainder_reaches_the_caller():
     law = spinbeam.Control(law=lambda t, s: math.nan if t > 0.01 else 0.0)
     with pytest.raises(spinbeam.ConfigError, match=r"control\.law.*finite torques"):
         spinbeam.run(dataclasses.replace(case, control=law))
+
+
+def test_a_change_of_the_rules_recompiles_the_kernel_instead_of_loading_a_stale_one():
+    """numba's cache checks only the file of the function it caches; the rules, compiled
+    into the kernel, live in another. The cached entry point therefore carries the rules'
+    digest as a closure constant (part of numba's cache key), and what calls a rule is not
+    cached on its own (its cached copy would keep the old rules)."""
+    import hashlib
+
+    from spinbeam.solvers import _compiled, rules
+
+    digest = hashlib.sha256(Path(rules.__file__).read_bytes()).hexdigest()
+    cells = [c.cell_contents for c in _compiled.advance.py_func.__closure__ or ()]
+    assert digest in cells
+    for uncached in (_compiled._advance, _compiled._combine):
+        assert type(uncached._cache).__name__ == "NullCache", uncached
 
 
 def test_the_step_size_rules_are_written_once():

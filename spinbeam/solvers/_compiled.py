@@ -20,6 +20,7 @@ for the kernel to be cached).
 
 from __future__ import annotations
 
+import hashlib
 import math
 import types
 
@@ -206,7 +207,7 @@ def _apply_forcing(vectors, tay, pdeg, size, out, acc):
             out[i] += acc[i]
 
 
-@numba.njit(cache=True)
+@numba.njit  # not cached on its own: it calls a rule (see advance)
 def _combine(co, c2, comb):
     """The step's final weights on [0; g], as (bs, a − c2 bs) per mode:
     comb[0] = φ₁ − 3φ₂ + 4φ₃ (on r_u), comb[1] = 2φ₂ − 4φ₃ (on r_a + r_b, in the step and
@@ -291,8 +292,8 @@ def _lookup(cache_h, cache_n, h):
     return -1
 
 
-@numba.njit(cache=True)
-def advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record, resume, u_resume):
+@numba.njit  # cached as advance, whose key holds the rules' digest
+def _advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record, resume, u_resume):
     """Integrate one case from 0 through ``stops`` (the last is t_end); record every
     accepted step. Returns (status, steps, rejected, t reached).
 
@@ -531,6 +532,30 @@ def advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record,
             h = _next_step(h, size, _step_factor(ratio), accept, landing)
 
 
+def rules_digest():
+    """The SHA-256 of :mod:`.rules`' source. numba's cache checks only the file of the
+    function it caches, and the rules are compiled into the kernel from another file: the
+    digest, a closure constant of :func:`advance`, is part of its cache's key, so a change of
+    the rules compiles the kernel anew instead of loading one with the old rules."""
+    with open(rules.__file__, "rb") as source:
+        return hashlib.sha256(source.read()).hexdigest()
+
+
+def _keyed(digest):
+    @numba.njit(cache=True)
+    def advance(modes, u0, forcing, remainder, rdata, stops, rows, settings, record, resume,
+                u_resume):  # fmt: skip
+        digest  # noqa: B018 (in the cache's key, see rules_digest)
+        return _advance(
+            modes, u0, forcing, remainder, rdata, stops, rows, settings, record, resume, u_resume
+        )
+
+    advance.__doc__ = _advance.__doc__
+    return advance
+
+
+#: :func:`_advance` behind its cache key (:func:`rules_digest`): the kernel's entry point.
+advance = _keyed(rules_digest())
 _ADVANCE = advance  # the dispatcher itself (a test may wrap the module's name)
 
 
