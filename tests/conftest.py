@@ -53,6 +53,41 @@ def cli(capsys, monkeypatch):
     return run
 
 
+def _untracked() -> set[str] | None:
+    """The repository's untracked, unignored paths (``None`` outside a git checkout)."""
+    try:
+        r = subprocess.run(
+            ["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=all"],
+            capture_output=True, text=True, timeout=60, check=True,
+        )  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return {line[3:] for line in r.stdout.splitlines() if line.startswith("?? ")}
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    session.config.stash[_BEFORE] = _untracked()
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """A test writes into tmp_path, never into the repository: files it left there (a
+    test once wrote a local ``file:/…`` folder that was then committed) fail the run."""
+    if hasattr(session.config, "workerinput"):
+        return  # the controller checks once for all pytest-xdist workers
+    before = session.config.stash.get(_BEFORE, None)
+    after = _untracked()
+    if before is None or after is None:
+        return
+    left = sorted(after - before)
+    if left:
+        shown = ", ".join(left[:5]) + (" …" if len(left) > 5 else "")
+        print(f"\nthe tests left {len(left)} untracked file(s) in the repository: {shown}")
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+_BEFORE = pytest.StashKey[set[str] | None]()
+
+
 @pytest.fixture(autouse=True)
 def _agg_backend():
     """Plots in tests never need a display."""
