@@ -367,6 +367,20 @@ def _max_steps():
     return SimulationOptions().max_steps
 
 
+@claim("dense-taylor-radius", "equals")
+def _dense_taylor():
+    from spinbeam.solvers import _compiled
+
+    return _compiled._DENSE_SMALL
+
+
+@claim("step-taylor-radius", "equals")
+def _step_taylor():
+    from spinbeam.solvers import _compiled
+
+    return _compiled._SMALL
+
+
 # ---------------------------------------------------------------- the paper's cases
 def _paper_run(height: float | None, drive: str, variant: str = "paper"):
     import warnings
