@@ -67,6 +67,44 @@ def test_the_first_compilation_is_announced_once_and_a_cached_one_not(tmp_path):
     assert second.stderr == "" and second.stdout.split() == ["False", "3.0", "False"]
 
 
+def test_a_cache_of_the_same_source_with_another_closure_constant_counts_as_cold(tmp_path):
+    # the kernel's entry point is a closure over the rules' digest: after an edit of the
+    # rules, numba's index still holds the old digest's entry, which is not this function's
+    (tmp_path / "keyed.py").write_text(
+        textwrap.dedent(
+            """
+            import os
+            import numba
+
+            def _keyed(key):
+                @numba.njit(cache=True)
+                def scaled(x):
+                    return key * x
+                return scaled
+
+            scaled = _keyed(float(os.environ["KEY"]))
+            """
+        )
+    )
+    script = "import keyed\nfrom spinbeam.solvers import kernel\n"
+    script += "print(kernel.cold((keyed.scaled,)), keyed.scaled(1.5))"
+    env = {"PYTHONPATH": str(tmp_path), "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PATH": ""}
+
+    def run(key):
+        process = subprocess.run(
+            [sys.executable, "-c", script],
+            capture_output=True,
+            text=True,
+            env={**env, "KEY": key},
+            check=True,
+        )
+        return process.stdout.split()
+
+    assert run("2") == ["True", "3.0"]  # nothing cached
+    assert run("2") == ["False", "3.0"]  # cached with this key
+    assert run("3") == ["True", "4.5"]  # cached with another key only
+
+
 def _both(monkeypatch, config):
     monkeypatch.setenv("SPINBEAM_COMPILED", "0")
     reference = spinbeam.run(config)

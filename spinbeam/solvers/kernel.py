@@ -56,12 +56,18 @@ _ANNOUNCED: set[str] = set()
 def cold(kernels: Sequence[Any]) -> bool:
     """Whether calling the numba functions ``kernels`` will compile one of them: it is
     neither compiled in this process nor in numba's cache (a fresh install, a new numba, or
-    changed source). ``False`` when it cannot be told."""
+    changed source, or other closure constants such as the kernel's rules digest).
+    ``False`` when it cannot be told."""
     for dispatcher in kernels:
         if getattr(dispatcher, "signatures", None):
             continue  # compiled (or loaded) in this process
         try:  # numba's cache index: {} when the cache is missing or stale
-            if not dispatcher._cache._cache_file._load_index():
+            cache = dispatcher._cache
+            index = cache._cache_file._load_index()
+            codegen = dispatcher.targetctx.codegen()
+            # an entry counts only if its key is this function's own (the index keeps the
+            # entries of the same source with other closure constants)
+            if not any(cache._index_key(key[0], codegen) == key for key in index):
                 return True
         except Exception:  # not a cached numba function, or another numba: say nothing
             return False
