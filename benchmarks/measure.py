@@ -331,10 +331,15 @@ def readme_block(data: dict[str, Any]) -> str:
     velocity = [v["best_ms"] for k, v in single.items() if k.endswith("velocity")]
     torque = [v["best_ms"] for k, v in single.items() if k.endswith("torque")]
     parts = []
+
+    def span(times: list[float]) -> str:  # "3 ms", or "7 to 11 ms" (as printed)
+        low, high = f"{min(times):.0f}", f"{max(times):.0f}"
+        return f"{low} ms" if low == high else f"{low} to {high} ms"
+
     if velocity and torque:
         parts.append(
-            f"a paper case takes {min(velocity):.0f} to {max(velocity):.0f} ms under the velocity "
-            f"drive and {min(torque):.0f} to {max(torque):.0f} ms under the torque drive"
+            f"a paper case takes {span(velocity)} under the velocity drive and {span(torque)} "
+            "under the torque drive"
         )
     if "paper" in data:
         parts.append(f"`spinbeam paper` {data['paper']['values']['best_s']:.0f} s")
