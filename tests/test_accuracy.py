@@ -100,6 +100,32 @@ def test_the_chosen_exact_settings_reach_the_accuracy_on_the_slender_beam():
     assert peak_error(chosen, converged, "velocity") <= 1e-3
 
 
+def test_the_exact_torque_rows_error_is_the_damped_jitter_of_the_hub_rate():
+    """docs/numerics.md: at a loose tolerance the collocation steps damp the hub rate's fast
+    jitter (more terms leave it as it was), so its peak is off by far more than the tip's;
+    a tight tolerance resolves it. The maneuver alone of the h/L = 0.05 beam."""
+
+    def peaks(terms, rtol):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            s = spinbeam.run(
+                {
+                    "preset": "paper-hL0.10",
+                    "beam": {"height": 0.03625},
+                    "model": {"variant": "exact", "drive": "torque", "terms": terms},
+                    "simulation": {"rtol": rtol, "t_end": 0.1},
+                }
+            ).summary()
+        return s["peak_theta_dot"], s["peak_tip_deflection_during"]
+
+    (rate_12, tip_12), (rate_16, _tip_16) = peaks(12, 1e-3), peaks(16, 1e-3)
+    rate_fine, tip_fine = peaks(12, 1e-6)
+    assert rate_16 == pytest.approx(rate_12, rel=1e-6)  # damped, not converged in terms
+    rate_error = abs(rate_12 - rate_fine) / rate_fine
+    tip_error = abs(tip_12 - tip_fine) / tip_fine
+    assert rate_error > 1e-2 and rate_error > 10.0 * tip_error, (rate_error, tip_error)
+
+
 def test_check_says_whether_a_run_met_its_accuracy():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
