@@ -30,7 +30,11 @@ from spinbeam.core.errors import (
     SpinbeamWarning,
 )
 from spinbeam.core.version import __version__
-from spinbeam.discretisation.closed_form import clamped_frequencies, clamped_modes
+from spinbeam.discretisation.closed_form import (
+    axial_frequencies,
+    clamped_frequencies,
+    clamped_modes,
+)
 from spinbeam.discretisation.matrices import RitzMatrices, assemble
 from spinbeam.inputs.case import Beam, Case, Hub, ModelOptions, SimulationOptions, Tip
 from spinbeam.inputs.config import case_to_dict, load_config
@@ -86,6 +90,7 @@ __all__ = [
     "Tip",
     "__version__",
     "assemble",
+    "axial_frequencies",
     "campbell",
     "case_to_dict",
     "check",

@@ -216,7 +216,7 @@ def test_converge_prints_errors_against_independent_references(cli, tmp_path):
         "--plot", tmp_path / "conv.png",
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
-    assert "frequency reference (exact" in r.stdout
+    assert "frequency reference (closed form, Ω = 0 rad/s)" in r.stdout
     rows = list(csv.DictReader(out.open()))
     assert len(rows) == 6 and {row["family"] for row in rows} == {"legendre", "modes"}
     r = cli("converge", "--preset", "paper-hL0.10", "--families", "chebyshev")

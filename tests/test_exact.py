@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy.linalg import eigh
 
+import spinbeam
 from spinbeam import Beam, Tip, assemble, clamped_frequencies, clamped_modes, preset
 from spinbeam.inputs.presets import paper_beam
 
@@ -98,3 +99,31 @@ def test_mode_shapes_satisfy_the_boundary_conditions():
         assert shear == pytest.approx(tip.mass * omega**2 * w[0, k, 1], rel=1e-7)
         moment = beam.bending_stiffness * p[1, k, 1]
         assert moment == pytest.approx(tip.rotary_inertia * omega**2 * p[0, k, 1], rel=1e-6)
+
+
+def test_the_axial_frequencies_in_their_limits():
+    """Without a tip mass the clamped-free rod's ω_k = (k − ½)π c/L; under a heavy tip mass
+    the first tends to the spring-mass √(EA/(L m_t))."""
+    from spinbeam.discretisation.closed_form import axial_frequencies
+
+    beam = _unit_beam()
+    speed = np.sqrt(beam.youngs_modulus / beam.density) / beam.length
+    free = axial_frequencies(beam, None, 3)
+    assert free == pytest.approx([(k - 0.5) * np.pi * speed for k in (1, 2, 3)], rel=1e-14)
+    heavy = 1e6 * beam.density * beam.area * beam.length
+    spring = np.sqrt(beam.youngs_modulus * beam.area / (beam.length * heavy))
+    assert axial_frequencies(beam, Tip(mass=heavy), 1)[0] == pytest.approx(spring, rel=1e-6)
+
+
+def test_the_exact_variant_has_the_closed_form_axial_frequencies_among_its_modes():
+    """About the straight beam at rest the geometrically exact beam's axial and bending
+    motions decouple: its Ritz frequencies are the closed-form bending and axial ones."""
+    from spinbeam.analyses.modal import natural_frequencies
+    from spinbeam.discretisation.closed_form import axial_frequencies
+
+    case = spinbeam.load_config("paper-hL0.10", {"model": {"variant": "exact", "terms": 12}})
+    ritz = natural_frequencies(case, 0.0, count=4).frequencies
+    bending = clamped_frequencies(case.beam, case.tip, 3)
+    axial = axial_frequencies(case.beam, case.tip, 1)
+    expected = np.sort(np.concatenate([bending, axial]))
+    assert ritz == pytest.approx(expected, rel=1e-9)

@@ -4,9 +4,11 @@ For each family and each ``n`` it reports the first natural frequencies at a spi
 (if the case has a maneuver) the tip response. Errors are measured against references that
 do not come from the family under test:
 
-* frequencies: the exact solution (:mod:`spinbeam.discretisation.closed_form`) at Ω = 0, the
-Chebyshev
-  collocation of the strong form (:mod:`spinbeam.discretisation.collocation`) otherwise;
+* frequencies: the closed-form solution (:mod:`spinbeam.discretisation.closed_form`) at
+  Ω = 0 (for a variant with axial stretching, ``exact``, its bending and axial frequencies
+  together), the Chebyshev collocation of the strong form
+  (:mod:`spinbeam.discretisation.collocation`) otherwise (not for a variant with axial
+  stretching: refused);
 * tip response: a run with eight more Legendre terms than the largest ``n`` asked for and a
   tight tolerance, as the largest difference relative to its peak.
 
@@ -33,7 +35,7 @@ import numpy as np
 from spinbeam.analyses.modal import natural_frequencies
 from spinbeam.core.errors import ConfigError
 from spinbeam.core.registry import FAMILIES, VARIANTS
-from spinbeam.discretisation.closed_form import clamped_frequencies
+from spinbeam.discretisation.closed_form import axial_frequencies, clamped_frequencies
 from spinbeam.discretisation.collocation import rotating_frequencies
 from spinbeam.inputs.case import Case
 from spinbeam.inputs.config import load_config
@@ -126,12 +128,21 @@ class ConvergenceStudy:
 
 def _reference_frequencies(case: Case, spin_rate: float, count: int) -> tuple[np.ndarray, str]:
     m = case.model
+    axial = VARIANTS.get(m.variant).axial_modes
     if spin_rate == 0.0:
-        return (
-            clamped_frequencies(
-                case.beam, case.tip, count, shear=m.shear, rotary_inertia=m.rotary_inertia
-            ),
-            "exact",
+        bending = clamped_frequencies(
+            case.beam, case.tip, count, shear=m.shear, rotary_inertia=m.rotary_inertia
+        )
+        if not axial:
+            return bending, "closed form"
+        both = np.concatenate([bending, axial_frequencies(case.beam, case.tip, count)])
+        return np.sort(both)[:count], "closed form, bending and axial"
+    if axial:
+        raise ConfigError(
+            "spin_rate",
+            f"0 for variant '{m.variant}' (its modes include the axial stretching, which the "
+            "reference at spin, a collocation of the bending equations, does not have)",
+            spin_rate,
         )
     return (
         rotating_frequencies(
@@ -198,8 +209,13 @@ def convergence_study(
     ref_tip = None
     if response:
         fine = case.with_model(terms=min(max(terms) + 8, 60), trial_functions="legendre")
-        ref_tip = simulate(fine.with_simulation(rtol=1e-10)).tip_deflection
+        reference = simulate(fine.with_simulation(rtol=1e-10))
         notes.append(f"response reference: {fine.model.terms} legendre terms, rtol = 1e-10")
+        if reference.ok:
+            ref_tip = reference.tip_deflection
+        else:  # nothing to measure the runs against: no response columns
+            response = False
+            notes.append(f"the response reference {reference.status}: {reference.message}")
     rows: list[dict[str, Any]] = []
     for family in families:
         for n in terms:
@@ -222,12 +238,13 @@ def convergence_study(
                 row["seconds"] = time.perf_counter() - start
                 tip = result.tip_deflection
                 peak = float(np.max(np.abs(ref_tip)))
-                row["peak_tip_deflection"] = float(np.max(np.abs(tip)))
-                row["response_error"] = (
-                    float(np.max(np.abs(tip - ref_tip))) / peak
-                    if result.ok and tip.shape == ref_tip.shape
-                    else math.nan
-                )
+                if result.ok and tip.shape == ref_tip.shape:
+                    row["peak_tip_deflection"] = float(np.max(np.abs(tip)))
+                    row["response_error"] = float(np.max(np.abs(tip - ref_tip))) / peak
+                else:  # no peak of a run that stopped: a note says why
+                    row["peak_tip_deflection"] = math.nan
+                    row["response_error"] = math.nan
+                    notes.append(f"{family}, n = {n}: the run {result.status}: {result.message}")
             rows.append(row)
     return ConvergenceStudy(
         rows=rows,

@@ -57,7 +57,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from spinbeam.inputs.case import Beam, Tip
 
-__all__ = ["ExactModes", "clamped_frequencies", "clamped_modes"]
+__all__ = ["ExactModes", "axial_frequencies", "clamped_frequencies", "clamped_modes"]
 
 FloatArray = NDArray[np.float64]
 
@@ -283,6 +283,49 @@ def clamped_frequencies(
     """
     sec = _section(beam, tip or Tip(), shear, rotary_inertia)
     return np.array(_find(sec, int(count)))
+
+
+def axial_frequencies(beam: Beam, tip: Tip | None = None, count: int = 3) -> FloatArray:
+    """First ``count`` natural frequencies (rad/s) of the beam's axial (stretching) motion,
+    clamped at ``x = 0`` with the tip body's mass at ``x = L``: the roots of
+
+        x tan x = ρAL / m_t,      ω = (x / L) √(E/ρ),
+
+    one in each interval ``((k − 1)π, (k − ½)π)`` (``x = (k − ½)π`` without a tip mass).
+    The geometrically exact beam's modes about the straight, non-rotating state are these and
+    the bending ones of :func:`clamped_frequencies` (the two motions decouple there).
+
+    Parameters
+    ----------
+    beam, tip
+        The beam and the tip body (``None``: no tip body; its rotary inertia plays no part).
+    count
+        How many frequencies, lowest first.
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequencies (rad/s).
+
+    Examples
+    --------
+    >>> from spinbeam.inputs.presets import paper_beam
+    >>> beam, tip = paper_beam(0.0725)
+    >>> [round(float(w), 1) for w in axial_frequencies(beam, tip, 2)]
+    [5766.1, 22959.1]
+    """
+    mass = 0.0 if tip is None else float(tip.mass)
+    speed = math.sqrt(beam.youngs_modulus / beam.density) / beam.length
+    ratio = beam.density * beam.area * beam.length / mass if mass > 0.0 else math.inf
+
+    def equation(x: float) -> float:  # x sin x − ratio cos x: one sign change an interval
+        return x * math.sin(x) - ratio * math.cos(x)
+
+    roots = []
+    for k in range(1, int(count) + 1):
+        lo, hi = (k - 1) * math.pi, (k - 0.5) * math.pi
+        roots.append(hi if mass <= 0.0 else brentq(equation, lo, hi, xtol=1e-15))
+    return np.array(roots) * speed
 
 
 @dataclass(frozen=True)

@@ -72,6 +72,10 @@ class Variant:
     linearisable
         Its equations linearise about steady spin (``spinbeam linearize``, ``modes`` at a
         spin rate); ``False``: ask for the small-deflection variant its linearisation equals.
+    axial_modes
+        Its coordinates include the beam's axial stretching, so its modes are the bending
+        ones and the rod's (at rest: :func:`~spinbeam.discretisation.closed_form.
+        axial_frequencies` among the bending frequencies).
     """
 
     name: ClassVar[str] = ""
@@ -86,6 +90,7 @@ class Variant:
     large_deflection: ClassVar[bool] = False
     modal: ClassVar[bool] = True
     linearisable: ClassVar[bool] = True
+    axial_modes: ClassVar[bool] = False
 
     def matrices(self, case: Case) -> RitzMatrices:
         """The discretised model of ``case`` that this variant's equations are written on."""

@@ -46,6 +46,7 @@ class Exact(Variant):
     large_deflection: ClassVar[bool] = True
     modal: ClassVar[bool] = False
     linearisable: ClassVar[bool] = True
+    axial_modes: ClassVar[bool] = True
 
     def matrices(self, case: Case) -> ExactMatrices:
         self.check_model(case.model)  # planar, shear-deformable, with rotary inertia
