@@ -247,7 +247,7 @@ def residual_vibration(
         pair = abs(np.imag(lam[i])) > 1e-12 * size[i]
         amplitude = (2.0 if pair else 1.0) * abs(contribution[i])
         zeta = float(-np.real(lam[i]) / size[i])
-        modes.append((int(i), float(size[i]), amplitude, zeta))
+        modes.append((int(i), float(size[i]), float(amplitude), zeta))
     beam = sorted((mm for mm in modes if mm[0] not in hub_index), key=lambda mm: mm[1])
     hub = sorted((mm for mm in modes if mm[0] in hub_index), key=lambda mm: mm[1])
 
