@@ -1201,8 +1201,9 @@ def design(
         modal = ", ".join(n for n in VARIANTS.names() if VARIANTS.get(n).modal)
         raise ConfigError(
             "design.variant",
-            f"a variant with a modal model to design on ({modal}); verify a run of "
-            f"{variant!r} with Design.verify({variant!r})",
+            f"a variant with a modal model to design on ({modal}: design.variant, "
+            f"--design-variant), then verify the maneuver on {variant!r} "
+            f"(Design.verify({variant!r}), --verify {variant})",
             variant,
         )
     base = check_choice("design.base", base, tuple(BASES))
