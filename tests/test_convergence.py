@@ -21,6 +21,14 @@ def test_the_exact_variants_frequencies_are_measured_against_its_bending_and_axi
     assert all(row[f"frequency_error_{k}"] < 1e-8 for k in (1, 2, 3)), row
 
 
+def test_the_exact_variants_response_reference_is_its_own_stepper_at_1e_8():
+    config = {"preset": "paper-hL0.10", "model": {"variant": "exact"}}
+    config["simulation"] = {"t_end": 0.03}
+    study = convergence_study(config, [4], ["legendre"])
+    assert "response reference: 12 legendre terms, rtol = 1e-8" in study.notes
+    assert study.rows[0]["response_error"] < 1e-3
+
+
 def test_the_exact_variant_at_spin_is_refused_in_one_line():
     config = {"preset": "paper-hL0.10", "model": {"variant": "exact"}}
     with pytest.raises(spinbeam.ConfigError, match=r"^spin_rate: expected 0 for variant") as info:

@@ -10,7 +10,8 @@ do not come from the family under test:
   (:mod:`spinbeam.discretisation.collocation`) otherwise (not for a variant with axial
   stretching: refused);
 * tip response: a run with eight more Legendre terms than the largest ``n`` asked for and a
-  tight tolerance, as the largest difference relative to its peak.
+  tight tolerance (1e-10; 1e-8 for a variant integrated by its own implicit stepper), as the
+  largest difference relative to its peak.
 
 Examples
 --------
@@ -209,8 +210,11 @@ def convergence_study(
     ref_tip = None
     if response:
         fine = case.with_model(terms=min(max(terms) + 8, 60), trial_functions="legendre")
-        reference = simulate(fine.with_simulation(rtol=1e-10))
-        notes.append(f"response reference: {fine.model.terms} legendre terms, rtol = 1e-10")
+        # the implicit stepper of a non-modal variant: 1e-8 (1e-10 takes it twice as long,
+        # a minute for exact under the torque drive at 28 terms, for no visible change)
+        tight = "1e-10" if VARIANTS.get(case.model.variant).modal else "1e-8"
+        reference = simulate(fine.with_simulation(rtol=float(tight)))
+        notes.append(f"response reference: {fine.model.terms} legendre terms, rtol = {tight}")
         if reference.ok:
             ref_tip = reference.tip_deflection
         else:  # nothing to measure the runs against: no response columns
