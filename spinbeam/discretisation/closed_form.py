@@ -57,7 +57,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from spinbeam.inputs.case import Beam, Tip
 
-__all__ = ["ExactModes", "axial_frequencies", "clamped_frequencies", "clamped_modes"]
+__all__ = ["ClosedFormModes", "axial_frequencies", "clamped_frequencies", "clamped_modes"]
 
 FloatArray = NDArray[np.float64]
 
@@ -233,7 +233,7 @@ def _find(sec: _Section, count: int) -> tuple[float, ...]:
     found: list[float] = []
     while len(found) < count:
         if len(grid) > 2_000_000:
-            raise RuntimeError("exact frequency search did not find the requested roots")
+            raise RuntimeError("closed-form frequency search did not find the requested roots")
         omega = grid[-1]
         nxt = omega * (1.0 + min(0.05, _PHASE_STEP / max(_phase(sec, omega), 1e-12)))
         value = _det(sec, nxt)
@@ -329,7 +329,7 @@ def axial_frequencies(beam: Beam, tip: Tip | None = None, count: int = 3) -> Flo
 
 
 @dataclass(frozen=True)
-class ExactModes:
+class ClosedFormModes:
     """Exact natural frequencies and mode shapes of the clamped beam with tip body.
 
     Shapes are scaled to unit root-mean-square deflection over ``0 ≤ x ≤ L`` and signed so
@@ -360,7 +360,7 @@ class ExactModes:
 
 
 @lru_cache(maxsize=64)
-def _modes(sec: _Section, count: int) -> ExactModes:
+def _modes(sec: _Section, count: int) -> ClosedFormModes:
     freqs = _find(sec, count)
     xq, wq = np.polynomial.legendre.leggauss(80)
     xq = (xq + 1.0) * sec.length / 2.0
@@ -381,7 +381,7 @@ def _modes(sec: _Section, count: int) -> ExactModes:
         )
         ref = wl if abs(wl) > 1e-6 * rms else float(w[np.argmax(np.abs(w))])
         coefs.append(tuple(float(c) for c in v * (math.copysign(1.0, ref) / rms)))
-    return ExactModes(section=sec, frequencies=freqs, coefficients=tuple(coefs))
+    return ClosedFormModes(section=sec, frequencies=freqs, coefficients=tuple(coefs))
 
 
 def clamped_modes(
@@ -391,9 +391,9 @@ def clamped_modes(
     *,
     shear: bool = True,
     rotary_inertia: bool = True,
-) -> ExactModes:
-    """Exact frequencies and mode shapes of the first ``count`` modes (see
-    :class:`ExactModes`). Results are cached per beam, so repeated calls are cheap.
+) -> ClosedFormModes:
+    """Closed-form frequencies and mode shapes of the first ``count`` modes (see
+    :class:`ClosedFormModes`). Results are cached per beam, so repeated calls are cheap.
 
     Parameters
     ----------
@@ -406,6 +406,11 @@ def clamped_modes(
 
     Returns
     -------
-    ExactModes
+    ClosedFormModes
         Frequencies (rad/s) and mode shapes of the non-rotating clamped beam."""
     return _modes(_section(beam, tip or Tip(), shear, rotary_inertia), int(count))
+
+
+#: The former name of :class:`ClosedFormModes` (before "exact" came to mean only the
+#: geometrically exact variant).
+ExactModes = ClosedFormModes

@@ -10,7 +10,7 @@ uncertain by a few 1e-4 in double precision, at ``S ≈ 10⁴`` by per cents, wh
 discretisation. :attr:`Modes.rounding` measures it: the eigenvalues are solved again with
 every matrix entry perturbed at the level of its own rounding (4 ε, two fixed random
 patterns), and three times the largest change is the estimate (it brackets the true error,
-measured against the exact frequency equation, within a factor of 3 from S = 35 to 25 000).
+measured against the closed-form frequency equation, within a factor of 3 from S = 35 to 25 000).
 :func:`check_rounding` warns beyond the package's stated accuracy and refuses beyond 1 %.
 """
 

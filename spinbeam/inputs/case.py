@@ -406,7 +406,7 @@ class ModelOptions(Section):
         "legendre",
         kind="choice",
         choices=FAMILIES.names,
-        help="Trial-function family: `legendre`, `modes` (exact non-rotating modes, the "
+        help="Trial-function family: `legendre`, `modes` (closed-form non-rotating modes, the "
         "paper's basis) or `monomial`.",
     )
     bending: str = param(

@@ -15,7 +15,7 @@ Built-in families (see ``docs/numerics.md`` for how they compare):
     Powers ``ξ^k``: the textbook choice, badly conditioned beyond ``n ≈ 10``; kept for
     comparison.
 ``modes``
-    The exact mode shapes of the non-rotating clamped beam with its tip body, computed by
+    The closed-form mode shapes of the non-rotating clamped beam with its tip body, computed by
     :mod:`spinbeam.discretisation.closed_form` (the paper's basis; with ``n = 2`` its
     discretisation).
 

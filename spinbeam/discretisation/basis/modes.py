@@ -1,4 +1,4 @@
-"""Trial functions from the exact non-rotating modes of the clamped beam with its tip body."""
+"""Trial functions from the closed-form non-rotating modes of the clamped beam with its tip body."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from numpy.typing import ArrayLike
 
 from spinbeam.core.registry import FAMILIES
 from spinbeam.discretisation.basis.base import FloatArray, Problem, TrialFunctions
-from spinbeam.discretisation.closed_form import ExactModes, clamped_modes
+from spinbeam.discretisation.closed_form import ClosedFormModes, clamped_modes
 
 __all__ = ["ExactModeFunctions"]
 
@@ -25,7 +25,7 @@ class ExactModeFunctions(TrialFunctions):
 
     def __init__(self, n: int, problem: Problem) -> None:
         super().__init__(n, problem.shear)
-        self.modes: ExactModes = clamped_modes(
+        self.modes: ClosedFormModes = clamped_modes(
             problem.beam, problem.tip, n, shear=problem.shear, rotary_inertia=problem.rotary_inertia
         )
         self.length = problem.beam.length
