@@ -29,11 +29,11 @@ import spinbeam  # noqa: E402
 CASE = {"preset": "paper-hL0.10", "beam": {"height": 0.00725}}
 TARGET = 1e-3
 #: spinbeam's settings, cheapest first; the first that meets the target is timed. Under the
-#: torque drive the residual after the maneuver needs 12 terms (8: 1.4e-2, 10: 1.4e-3 of
-#: the peak, whatever the tolerance), which 1e-3 then suffices for.
+#: torque drive the residual after the maneuver needs 11 terms (8: 1.4e-2, 10: 1.4e-3 of
+#: the peak, whatever the tolerance; 11: 1.9e-4, 12: 5.2e-4), which 1e-3 then suffices for.
 LADDER = (
-    (6, 1e-3), (8, 1e-3), (8, 3e-4), (8, 1e-4), (10, 1e-3), (12, 1e-3), (10, 1e-5),
-    (12, 1e-4), (12, 1e-6),
+    (6, 1e-3), (8, 1e-3), (8, 3e-4), (8, 1e-4), (10, 1e-3), (11, 1e-3), (12, 1e-3),
+    (10, 1e-5), (12, 1e-4), (12, 1e-6),
 )  # fmt: skip
 
 
