@@ -213,3 +213,27 @@ def _eigenvalues(system):
     damping = np.zeros((n, n)) if system.damping is None else system.damping
     a[n:] = -np.linalg.solve(system.mass, np.hstack([system.stiffness, damping]))
     return np.linalg.eigvals(a)
+
+
+def test_the_static_deflection_is_the_equilibrium_the_run_settles_to():
+    """A PD law too slow to track the maneuver leaves the hub turning at 12 rad/s when it
+    ends: the linear projection of that state alone put the equilibrium off by more than
+    the static deflection itself, and the hub mode of the two variants 10x apart. The
+    equilibrium is found from the equations: it is where the damped run settles, and the
+    variants agree on the hub mode."""
+    hub = {}
+    for variant in ("paper", "exact"):
+        config = {
+            "preset": "paper-hL0.10",
+            "beam": {"height": 0.02},
+            "model": {"variant": variant, "drive": "torque", "terms": 6},
+            "loads": {"gravity": 9.81, "tip_force": 2.0},
+            "control": {"law": "pd", "kp": 50.0, "kd": 5.0},
+            "simulation": {"t_end": 0.3},
+        }
+        vibration = _run(config).residual_vibration()
+        settled = _run({**config, "simulation": {"t_end": 3.0}}).tip_deflection[-1]
+        assert abs(settled) > 1e-4  # a static deflection of 0.42 mm
+        assert vibration.static_tip == pytest.approx(settled, rel=1e-4), variant
+        (hub[variant],) = vibration.hub
+    assert hub["exact"].tip_amplitude == pytest.approx(hub["paper"].tip_amplitude, rel=0.05)

@@ -11,9 +11,15 @@ law and the same law written as a Python callable give the same numbers) and the
 where ``z_eq`` is the (moving) equilibrium: the hub turning at ``Ω_f``, the beam at its
 static deflection under constant loads. The state at the first output at or after the
 maneuver's end and its rate ``ż`` (from the equations of motion: nonlinear terms, loads and
-the law included) give the modal coefficients without solving for the equilibrium:
-``c = Λ⁻¹ W (ż − ż_eq)`` with ``A = V Λ W`` (``W = V⁻¹``), for every mode with ``λ ≠ 0``. The
-tip amplitude of a mode is ``2|r V_k c_k|`` (a complex pair; ``|r V_k c_k|`` for a real,
+the law included) give the modal coefficients ``c = Λ⁻¹ W (ż − ż_eq)`` with ``A = V Λ W``
+(``W = V⁻¹``), for every mode with ``λ ≠ 0``. Where the state there is not yet small (a
+feedback law that has not caught up leaves the hub turning), ``ż`` carries nonlinear terms
+that this projection would read as an offset of the equilibrium; so the equilibrium is
+solved for (Newton on ``ÿ(y_eq, ẏ_eq) = 0`` from that estimate, the linear stiffness as its
+Jacobian) and ``c = W (z − z_eq)``, wherever there is one (a free hub under a constant load
+torque keeps accelerating: there the projection stands). The undamped open-loop modes of
+a small-deflection variant at rest take the same projection in their real modes. The tip
+amplitude of a mode is ``2|r V_k c_k|`` (a complex pair; ``|r V_k c_k|`` for a real,
 overdamped one), ``r`` the tip-deflection row.
 
 **Beam modes and hub modes.** A free hub's rigid mode (``λ = 0``) does not vibrate; under a
@@ -223,6 +229,11 @@ def residual_vibration(
     coefficients = np.zeros(2 * n, dtype=complex)
     coefficients[moving] = (w @ zdot)[moving] / lam[moving]
     tip = system.row("tip_deflection")
+    y_eq = _equilibrium(eom, float(t[k]), y, drift[:n], np.real(v[:n] @ coefficients), system,
+                        stiffness)  # fmt: skip
+    if y_eq is not None:  # the offset from the equilibrium itself, not from ż alone
+        offset = np.concatenate([y - y_eq, yd - drift[:n]])
+        coefficients[moving] = (w @ offset)[moving]
     contribution = tip @ v[:n] * coefficients  # each mode's tip displacement at t_k
     # hub modes: as many as the rigid ones a free hub has (a complex pair, or two real
     # roots), those whose shapes are closest to the rigid rotation (mass-weighted: the
@@ -259,7 +270,11 @@ def residual_vibration(
         return tuple(sorted((r for r in numbered if r.tip_amplitude > 0.0),
                             key=lambda r: -r.tip_amplitude))  # fmt: skip
 
-    static = float(tip @ y - np.sum(np.real(contribution[moving])))
+    static = (
+        float(tip @ y_eq)
+        if y_eq is not None
+        else float(tip @ y - np.sum(np.real(contribution[moving])))
+    )
     out = Residual(
         beam=listed(beam, "beam"),
         hub=listed(hub, "hub"),
@@ -270,6 +285,55 @@ def residual_vibration(
         uncertainty=2.0 * case.simulation.rtol * largest if math.isfinite(largest) else 0.0,
     )
     return _checked(out, case, variant, peak_after)
+
+
+#: Newton iterations for the equilibrium after the maneuver (:func:`_equilibrium`).
+EQUILIBRIUM_ITERATIONS = 30
+
+
+def _equilibrium(
+    eom: EquationsOfMotion,
+    t: float,
+    y: FloatArray,
+    rates: FloatArray,
+    moving: FloatArray,
+    system: Any,
+    stiffness: FloatArray,
+) -> FloatArray | None:
+    """The equilibrium ``y_eq`` the state ``y`` at ``t`` vibrates about, with the rates
+    ``ẏ_eq = rates`` (the hub turning at Ω_f): ``ÿ(t, y_eq, ẏ_eq) = 0`` by Newton's method
+    on the equations themselves, from the linear estimate ``y − moving`` (``moving`` the
+    modes' part of ``y``, from ``ż``), with the linear stiffness (the feedback law's
+    included) as its Jacobian. The linear estimate alone takes the nonlinear terms of the
+    state at ``t`` (a hub still turning as the maneuver ends, say) for an offset of the
+    equilibrium; ``None`` where there is none to find (the iteration does not settle: a
+    free hub driven by a constant load, for one)."""
+    y_eq = y - moving
+    modes = eom.modes().vectors
+
+    def acceleration(at: FloatArray) -> FloatArray:
+        return np.asarray(
+            modes @ eom.modal_accelerations(np.array([t]), at[:, None], rates[:, None])[:, 0]
+        )
+
+    top = max(float(np.max(np.abs(y_eq))), 1e-300)
+    accel = acceleration(y_eq)
+    first = max(float(np.max(np.abs(accel))), 1e-300)
+    try:  # Δy = K⁺ M ÿ (least squares where a free hub leaves K singular)
+        newton = np.linalg.pinv(stiffness) @ system.mass
+    except np.linalg.LinAlgError:
+        return None
+    for _ in range(EQUILIBRIUM_ITERATIONS):
+        step = newton @ accel
+        if not np.all(np.isfinite(step)):
+            return None
+        y_eq = y_eq + step
+        accel = acceleration(y_eq)
+        if float(np.max(np.abs(step))) <= 1e-12 * top:
+            # settled; an equilibrium only where the accelerations vanish there (a free hub
+            # under a constant load torque keeps accelerating: no equilibrium to find)
+            return y_eq if float(np.max(np.abs(accel))) <= 1e-8 * first else None
+    return None
 
 
 def _real_modes(
