@@ -237,3 +237,22 @@ def test_the_static_deflection_is_the_equilibrium_the_run_settles_to():
         assert vibration.static_tip == pytest.approx(settled, rel=1e-4), variant
         (hub[variant],) = vibration.hub
     assert hub["exact"].tip_amplitude == pytest.approx(hub["paper"].tip_amplitude, rel=0.05)
+
+
+def test_the_undamped_static_deflection_under_gravity_is_the_equilibrium():
+    """Undamped and open loop (the real-mode path): gravity's stiffening is not in the
+    linear model, so the projection alone put the static deflection of the slewed beam off
+    (paper: -0.2545 mm where it settles at -0.2603 mm). The equilibrium from the equations
+    is where a heavily damped run of the same case settles."""
+    for variant in ("paper", "exact"):
+        config = {
+            "preset": "paper-hL0.05",
+            "model": {"variant": variant, "terms": 6},
+            "loads": {"gravity": 9.81},
+            "maneuver": {"angle": 1.0},
+        }
+        vibration = _run(config).residual_vibration()
+        damped = {**config, "damping": {"modal": 0.3}, "simulation": {"t_end": 1.0}}
+        settled = _run(damped).tip_deflection[-1]
+        assert abs(settled) > 1e-4  # 0.26 mm
+        assert vibration.static_tip == pytest.approx(settled, rel=1e-5), variant

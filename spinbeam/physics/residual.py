@@ -17,8 +17,9 @@ feedback law that has not caught up leaves the hub turning), ``ż`` carries nonl
 that this projection would read as an offset of the equilibrium; so the equilibrium is
 solved for (Newton on ``ÿ(y_eq, ẏ_eq) = 0`` from that estimate, the linear stiffness as its
 Jacobian) and ``c = W (z − z_eq)``, wherever there is one (a free hub under a constant load
-torque keeps accelerating: there the projection stands). The undamped open-loop modes of
-a small-deflection variant at rest take the same projection in their real modes. The tip
+torque keeps accelerating: there the projection stands), unless the equations are linear
+from there on (their remainder vanishes: the projection is then exact). The undamped
+open-loop case takes the same steps in the equations' own real modes. The tip
 amplitude of a mode is ``2|r V_k c_k|`` (a complex pair; ``|r V_k c_k|`` for a real,
 overdamped one), ``r`` the tip-deflection row.
 
@@ -308,6 +309,8 @@ def _equilibrium(
     state at ``t`` (a hub still turning as the maneuver ends, say) for an offset of the
     equilibrium; ``None`` where there is none to find (the iteration does not settle: a
     free hub driven by a constant load, for one)."""
+    if eom.remainder_vanishes_after() <= t:
+        return None  # linear from t on: the projection is exact
     y_eq = y - moving
     modes = eom.modes().vectors
 
@@ -351,7 +354,10 @@ def _real_modes(
     xdd = eom.modal_accelerations(np.array([t]), y[:, None], yd[:, None])[:, 0]
     omega = np.where(elastic, modes.omega, 1.0)
     tip = system.row("tip_deflection") @ modes.vectors
-    offset = -xdd / omega**2  # x_k − x_eq,k
+    offset = np.where(elastic, -xdd / omega**2, 0.0)  # x_k − x_eq,k
+    y_eq = _equilibrium(eom, t, y, drift, modes.vectors @ offset, system, system.stiffness)
+    if y_eq is not None:  # the offset from the equilibrium itself (see the module)
+        offset = np.where(elastic, modes.to_modal(y - y_eq), 0.0)
     amplitude = np.abs(tip) * np.sqrt(offset**2 + (xd / omega) ** 2)
     number = np.cumsum(elastic)
     beam = tuple(
@@ -364,7 +370,11 @@ def _real_modes(
             key=lambda r: -r.tip_amplitude,
         )
     )
-    static = float(system.row("tip_deflection") @ y - np.sum((tip * offset)[elastic]))
+    static = (
+        float(system.row("tip_deflection") @ y_eq)
+        if y_eq is not None
+        else float(system.row("tip_deflection") @ y - np.sum((tip * offset)[elastic]))
+    )
     return Residual(
         beam=beam,
         static_tip=static if abs(static) > 1e-12 * eom.case.beam.length else 0.0,
