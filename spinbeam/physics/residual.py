@@ -16,9 +16,10 @@ the law included) give the modal coefficients ``c = Λ⁻¹ W (ż − ż_eq)`` w
 feedback law that has not caught up leaves the hub turning), ``ż`` carries nonlinear terms
 that this projection would read as an offset of the equilibrium; so the equilibrium is
 solved for (Newton on ``ÿ(y_eq, ẏ_eq) = 0`` from that estimate, the linear stiffness as its
-Jacobian) and ``c = W (z − z_eq)``, wherever there is one (a free hub under a constant load
-torque keeps accelerating: there the projection stands), unless the equations are linear
-from there on (their remainder vanishes: the projection is then exact). The undamped
+Jacobian) and ``c = W (z − z_eq)``, wherever something holds the hub (clamped, or free
+under a feedback law; a free hub without one has no fixed equilibrium, and a constant load
+torque keeps it accelerating: there the projection stands), unless the equations are
+linear from there on (their remainder vanishes: the projection is then exact). The undamped
 open-loop case takes the same steps in the equations' own real modes. The tip
 amplitude of a mode is ``2|r V_k c_k|`` (a complex pair; ``|r V_k c_k|`` for a real,
 overdamped one), ``r`` the tip-deflection row.
@@ -230,8 +231,9 @@ def residual_vibration(
     coefficients = np.zeros(2 * n, dtype=complex)
     coefficients[moving] = (w @ zdot)[moving] / lam[moving]
     tip = system.row("tip_deflection")
+    anchored = not free_hub or case.control is not None
     y_eq = _equilibrium(eom, float(t[k]), y, drift[:n], np.real(v[:n] @ coefficients), system,
-                        stiffness)  # fmt: skip
+                        stiffness, anchored)  # fmt: skip
     if y_eq is not None:  # the offset from the equilibrium itself, not from ż alone
         offset = np.concatenate([y - y_eq, yd - drift[:n]])
         coefficients[moving] = (w @ offset)[moving]
@@ -300,6 +302,7 @@ def _equilibrium(
     moving: FloatArray,
     system: Any,
     stiffness: FloatArray,
+    anchored: bool,
 ) -> FloatArray | None:
     """The equilibrium ``y_eq`` the state ``y`` at ``t`` vibrates about, with the rates
     ``ẏ_eq = rates`` (the hub turning at Ω_f): ``ÿ(t, y_eq, ẏ_eq) = 0`` by Newton's method
@@ -307,10 +310,14 @@ def _equilibrium(
     modes' part of ``y``, from ``ż``), with the linear stiffness (the feedback law's
     included) as its Jacobian. The linear estimate alone takes the nonlinear terms of the
     state at ``t`` (a hub still turning as the maneuver ends, say) for an offset of the
-    equilibrium; ``None`` where there is none to find (the iteration does not settle: a
-    free hub driven by a constant load, for one)."""
+    equilibrium. ``None`` where the equations are linear from ``t`` on (the estimate is
+    exact), where nothing holds the hub (not ``anchored``: a free hub without a feedback
+    law, whose stiffness is singular and which a constant load torque keeps accelerating),
+    and where the iteration does not settle."""
     if eom.remainder_vanishes_after() <= t:
         return None  # linear from t on: the projection is exact
+    if not anchored:
+        return None  # a free hub without a law: its equilibrium turns, if there is one
     y_eq = y - moving
     modes = eom.modes().vectors
 
@@ -319,11 +326,10 @@ def _equilibrium(
             modes @ eom.modal_accelerations(np.array([t]), at[:, None], rates[:, None])[:, 0]
         )
 
-    top = max(float(np.max(np.abs(y_eq))), 1e-300)
+    top = max(float(np.max(np.abs(y))), float(np.max(np.abs(y_eq))), 1e-300)
     accel = acceleration(y_eq)
-    first = max(float(np.max(np.abs(accel))), 1e-300)
-    try:  # Δy = K⁺ M ÿ (least squares where a free hub leaves K singular)
-        newton = np.linalg.pinv(stiffness) @ system.mass
+    try:  # Δy = K⁻¹ M ÿ
+        newton = np.linalg.solve(stiffness, system.mass)
     except np.linalg.LinAlgError:
         return None
     for _ in range(EQUILIBRIUM_ITERATIONS):
@@ -333,9 +339,7 @@ def _equilibrium(
         y_eq = y_eq + step
         accel = acceleration(y_eq)
         if float(np.max(np.abs(step))) <= 1e-12 * top:
-            # settled; an equilibrium only where the accelerations vanish there (a free hub
-            # under a constant load torque keeps accelerating: no equilibrium to find)
-            return y_eq if float(np.max(np.abs(accel))) <= 1e-8 * first else None
+            return y_eq  # settled (K regular: the accelerations vanish there)
     return None
 
 
@@ -355,7 +359,9 @@ def _real_modes(
     omega = np.where(elastic, modes.omega, 1.0)
     tip = system.row("tip_deflection") @ modes.vectors
     offset = np.where(elastic, -xdd / omega**2, 0.0)  # x_k − x_eq,k
-    y_eq = _equilibrium(eom, t, y, drift, modes.vectors @ offset, system, system.stiffness)
+    y_eq = _equilibrium(
+        eom, t, y, drift, modes.vectors @ offset, system, system.stiffness, not system.free_hub
+    )
     if y_eq is not None:  # the offset from the equilibrium itself (see the module)
         offset = np.where(elastic, modes.to_modal(y - y_eq), 0.0)
     amplitude = np.abs(tip) * np.sqrt(offset**2 + (xd / omega) ** 2)
