@@ -327,17 +327,15 @@ def _equilibrium(
         )
 
     top = max(float(np.max(np.abs(y))), float(np.max(np.abs(y_eq))), 1e-300)
-    accel = acceleration(y_eq)
     try:  # Δy = K⁻¹ M ÿ
         newton = np.linalg.solve(stiffness, system.mass)
     except np.linalg.LinAlgError:
         return None
     for _ in range(EQUILIBRIUM_ITERATIONS):
-        step = newton @ accel
+        step = newton @ acceleration(y_eq)
         if not np.all(np.isfinite(step)):
             return None
         y_eq = y_eq + step
-        accel = acceleration(y_eq)
         if float(np.max(np.abs(step))) <= 1e-12 * top:
             return y_eq  # settled (K regular: the accelerations vanish there)
     return None
