@@ -208,6 +208,7 @@ def convergence_study(
     ref, kind = _reference_frequencies(case, float(spin_rate), count)
     notes: list[str] = []
     ref_tip = None
+    ref_peak = math.nan
     if response:
         fine = case.with_model(terms=min(max(terms) + 8, 60), trial_functions="legendre")
         # the implicit stepper of a non-modal variant: 1e-8 (1e-10 takes it twice as long,
@@ -217,6 +218,7 @@ def convergence_study(
         notes.append(f"response reference: {fine.model.terms} legendre terms, rtol = {tight}")
         if reference.ok:
             ref_tip = reference.tip_deflection
+            ref_peak = float(np.max(np.abs(ref_tip)))
         else:  # nothing to measure the runs against: no response columns
             response = False
             notes.append(f"the response reference {reference.status}: {reference.message}")
@@ -241,10 +243,9 @@ def convergence_study(
                 result = simulate(trial)
                 row["seconds"] = time.perf_counter() - start
                 tip = result.tip_deflection
-                peak = float(np.max(np.abs(ref_tip)))
                 if result.ok and tip.shape == ref_tip.shape:
                     row["peak_tip_deflection"] = float(np.max(np.abs(tip)))
-                    row["response_error"] = float(np.max(np.abs(tip - ref_tip))) / peak
+                    row["response_error"] = float(np.max(np.abs(tip - ref_tip))) / ref_peak
                 else:  # no peak of a run that stopped: a note says why
                     row["peak_tip_deflection"] = math.nan
                     row["response_error"] = math.nan
