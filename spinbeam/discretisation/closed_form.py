@@ -330,7 +330,7 @@ def axial_frequencies(beam: Beam, tip: Tip | None = None, count: int = 3) -> Flo
 
 @dataclass(frozen=True)
 class ClosedFormModes:
-    """Exact natural frequencies and mode shapes of the clamped beam with tip body.
+    """Closed-form natural frequencies and mode shapes of the clamped beam with tip body.
 
     Shapes are scaled to unit root-mean-square deflection over ``0 ≤ x ≤ L`` and signed so
     that the tip deflection is positive (the deflection at its largest point if the tip

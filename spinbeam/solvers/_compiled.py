@@ -666,7 +666,8 @@ def _taylor_radii(top, fact):
 
 @numba.njit(cache=True)
 def _phis_short(z, top, terms, inv_fact, out):
-    """φ_0(z) … φ_top(z) by a Taylor series of ``terms`` terms (``|z|`` < 1.5); ``inv_fact``
+    """φ_0(z) … φ_top(z) by a Taylor series of ``terms`` terms (``|z|`` below
+    :data:`_DENSE_SMALL`, the dense output's radius; :func:`_taylor_radii`); ``inv_fact``
     holds 1/k! (the same numbers as dividing here, without the divisions)."""
     phi = complex(inv_fact[top + terms])
     for m in range(terms - 1, -1, -1):
@@ -790,6 +791,7 @@ def dense(
                         for q in range(_BACK_SLOTS):
                             if back_h[q] == hb:
                                 slot = q
+                                break
                         if slot < 0:
                             slot = back_next
                             back_next = (back_next + 1) % _BACK_SLOTS
