@@ -181,3 +181,24 @@ def test_a_sweep_over_gains_damping_and_loads(tmp_path):
         )
     )
     assert stored == pytest.approx(one.summary()["peak_tip_deflection"], rel=1e-9)
+
+
+@pytest.mark.parametrize("compiled", ["0", "1"])
+def test_a_run_that_diverges_under_a_law_is_diverged_not_the_laws_fault(monkeypatch, compiled):
+    """`full` under a slow PD law on a slender beam: its deformation-dependent hub inertia
+    collapses and the state turns non-finite. The law, handed that state, gives NaN: that is
+    the run's divergence (status and its diagnosis), not a law returning bad torques (a
+    ConfigError blamed control.law before)."""
+    monkeypatch.setenv("SPINBEAM_COMPILED", compiled)
+    config = {
+        "preset": "paper-hL0.10",
+        "beam": {"height": 0.02},
+        "model": {"variant": "full", "drive": "torque", "terms": 6},
+        "loads": {"gravity": 9.81, "tip_force": 2.0},
+        "control": {"law": "pd", "kp": 50.0, "kd": 5.0},
+        "simulation": {"t_end": 0.3},
+    }
+    with pytest.warns(spinbeam.SimulationWarning):
+        result = spinbeam.run(config)
+    assert result.status == "diverged"
+    assert "the hub's effective inertia fell to 0.001 of its undeformed value" in result.message

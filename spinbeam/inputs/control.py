@@ -259,7 +259,13 @@ class Control(Section):
         else:
             values = self._reference_terms(ref, ref_rate, ref_accel, rigid_inertia)
             values = values - self.kp * theta - self.kd * theta_dot
-        bad = ~np.isfinite(values)
+        # a non-finite torque is the law's fault only at a finite state: a state that has
+        # already diverged passes its NaN on, and the integrator reports the divergence
+        finite_state = (
+            np.isfinite(theta) & np.isfinite(theta_dot)
+            & np.all(np.isfinite(e), axis=0) & np.all(np.isfinite(e_dot), axis=0)
+        )  # fmt: skip
+        bad = ~np.isfinite(values) & finite_state
         if np.any(bad):
             j = int(np.argmax(bad))
             raise ConfigError(
